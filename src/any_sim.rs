@@ -1,0 +1,69 @@
+//! A simulation of either dimension, chosen by the scene at run time.
+
+use crate::diagnostics::Diagnostics;
+use crate::dim::{D2, D3};
+use crate::error::Result;
+use crate::output;
+use crate::scene::SceneConfig;
+use crate::sim::{PhaseTimings, Simulation};
+use std::path::Path;
+
+pub enum AnySimulation {
+    D2(Simulation<D2>),
+    D3(Simulation<D3>),
+}
+
+macro_rules! dispatch {
+    ($self:expr, $s:ident => $body:expr) => {
+        match $self {
+            AnySimulation::D2($s) => $body,
+            AnySimulation::D3($s) => $body,
+        }
+    };
+}
+
+impl AnySimulation {
+    pub fn new(config: SceneConfig) -> Result<Self> {
+        config.validate()?;
+        Ok(match config.dimension {
+            2 => AnySimulation::D2(Simulation::new(config)?),
+            _ => AnySimulation::D3(Simulation::new(config)?),
+        })
+    }
+
+    pub fn step(&mut self) -> Result<()> {
+        dispatch!(self, s => s.step())
+    }
+
+    pub fn time(&self) -> f64 {
+        dispatch!(self, s => s.time)
+    }
+
+    pub fn steps(&self) -> u64 {
+        dispatch!(self, s => s.step)
+    }
+
+    pub fn dt(&self) -> f64 {
+        dispatch!(self, s => s.dt())
+    }
+
+    pub fn config(&self) -> &SceneConfig {
+        dispatch!(self, s => &s.config)
+    }
+
+    pub fn point_count(&self) -> usize {
+        dispatch!(self, s => s.particles.len())
+    }
+
+    pub fn diagnostics(&self) -> Diagnostics {
+        dispatch!(self, s => s.diagnostics())
+    }
+
+    pub fn timings(&self) -> PhaseTimings {
+        dispatch!(self, s => s.timings)
+    }
+
+    pub fn write_vtu(&self, path: &Path) -> Result<()> {
+        dispatch!(self, s => output::write_vtu(path, &s.particles, s.eos(), s.config.plane))
+    }
+}

@@ -1,0 +1,48 @@
+//! The Dirichlet inflow: a buffer of ghost layers behind an inflow window moves at the inflow
+//! velocity with density rho0; a ghost that crosses into the domain becomes fluid and a new ghost
+//! takes its place at the back of the buffer, so the inflow runs as long as the simulation.
+
+use super::BoundaryCounters;
+use crate::dim::{Dim, Vector};
+use crate::particles::{Kind, Particles};
+use crate::scene::Face;
+
+#[derive(Clone, Debug)]
+pub struct Inflow<D: Dim> {
+    pub id: u32,
+    pub face: Face,
+    /// Coordinate of the face on its axis.
+    pub plane: f64,
+    pub velocity: D::V,
+    /// Buffer depth along the face axis: layers x spacing.
+    pub depth: f64,
+}
+
+impl<D: Dim> Inflow<D> {
+    /// Converts crossed ghosts to fluid and refills the buffer behind them.
+    pub fn update(&self, p: &mut Particles<D>, rho0: f64, counters: &mut BoundaryCounters) {
+        let sign = self.face.inward_sign();
+        let axis = self.face.axis;
+        let mut refill = Vec::new();
+        for i in 0..p.len() {
+            if p.kind[i] != Kind::InflowGhost || p.tag[i] != self.id {
+                continue;
+            }
+            if sign * (p.pos[i].comp(axis) - self.plane) >= 0.0 {
+                p.kind[i] = Kind::Fluid;
+                p.vel[i] = self.velocity;
+                // The ghost moved at constant velocity, so its half-step velocity is the same.
+                p.vel_half[i] = self.velocity;
+                p.rho[i] = rho0;
+                let mut behind = p.pos[i];
+                behind.set_comp(axis, behind.comp(axis) - sign * self.depth);
+                refill.push((behind, p.mass[i]));
+            }
+        }
+        counters.inflow_to_fluid += refill.len() as u64;
+        counters.inflow_refilled += refill.len() as u64;
+        for (pos, mass) in refill {
+            p.push(Kind::InflowGhost, pos, self.velocity, rho0, mass, self.id);
+        }
+    }
+}

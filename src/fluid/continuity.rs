@@ -1,0 +1,37 @@
+//! Density rate by the anti-symmetrised continuity equation (3.9).
+
+use crate::dim::Vector;
+use crate::neighbours::NeighbourLists;
+use crate::particles::Kind;
+use rayon::prelude::*;
+
+/// d rho_i / dt = rho_i sum_j (m_j / rho_j) (u_i - u_j) . grad psi_h(r_i - r_j)   (3.9)
+/// for fluid points; zero for every other kind (their density is held at rho0).
+pub fn density_rates<V: Vector>(
+    lists: &NeighbourLists<V>,
+    kind: &[Kind],
+    vel: &[V],
+    rho: &[f64],
+    mass: &[f64],
+    out: &mut [f64],
+) {
+    out.par_chunks_mut(lists.chunk_size)
+        .zip(lists.chunks.par_iter())
+        .for_each(|(out, chunk)| {
+            for (k, slot) in out.iter_mut().enumerate() {
+                let i = chunk.start + k;
+                if kind[i] != Kind::Fluid {
+                    *slot = 0.0;
+                    continue;
+                }
+                let (js, grads) = chunk.of(k);
+                let ui = vel[i];
+                let mut sum = 0.0;
+                for (&j, &g) in js.iter().zip(grads) {
+                    let j = j as usize;
+                    sum += mass[j] / rho[j] * (ui - vel[j]).dot(g);
+                }
+                *slot = rho[i] * sum;
+            }
+        });
+}

@@ -1,0 +1,7 @@
+//! The paper's weakly compressible fluid equations, one file per equation.
+
+pub mod continuity;
+pub mod momentum;
+pub mod tait;
+
+pub use tait::Tait;

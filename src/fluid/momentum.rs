@@ -1,0 +1,45 @@
+//! Acceleration by the anti-symmetrised momentum equation (3.11), inviscid.
+
+use crate::dim::Vector;
+use crate::neighbours::NeighbourLists;
+use crate::particles::Kind;
+use rayon::prelude::*;
+
+/// du_i/dt = -sum_j m_j (p_i / rho_i^2 + p_j / rho_j^2) grad psi_h(r_i - r_j) + b   (3.11)
+///
+/// `p_over_rho2[j]` is p_j / rho_j^2. For fluid points `body_force` is added. For rigid points
+/// the neighbour lists hold fluid only and p_i = 0, so the result is the pressure part of (3.22)
+/// divided by m_i c_V; the body adds gravity itself. Other kinds get zero.
+pub fn accelerations<V: Vector>(
+    lists: &NeighbourLists<V>,
+    kind: &[Kind],
+    mass: &[f64],
+    p_over_rho2: &[f64],
+    body_force: V,
+    out: &mut [V],
+) {
+    out.par_chunks_mut(lists.chunk_size)
+        .zip(lists.chunks.par_iter())
+        .for_each(|(out, chunk)| {
+            for (k, slot) in out.iter_mut().enumerate() {
+                let i = chunk.start + k;
+                let ki = kind[i];
+                if !ki.needs_neighbours() {
+                    *slot = V::ZERO;
+                    continue;
+                }
+                let (js, grads) = chunk.of(k);
+                let pi = p_over_rho2[i];
+                let mut sum = V::ZERO;
+                for (&j, &g) in js.iter().zip(grads) {
+                    let j = j as usize;
+                    sum += g * (mass[j] * (pi + p_over_rho2[j]));
+                }
+                *slot = if ki == Kind::Fluid {
+                    body_force - sum
+                } else {
+                    -sum
+                };
+            }
+        });
+}

@@ -1,0 +1,54 @@
+//! Tait's equation of state (3.12).
+
+#[derive(Clone, Copy, Debug)]
+pub struct Tait {
+    pub rho0: f64,
+    pub gamma: f64,
+    /// c^2 rho0 / gamma.
+    stiffness: f64,
+    /// gamma as an exponent for `powi` when it is a small integer (gamma = 7 for water).
+    int_gamma: Option<i32>,
+}
+
+impl Tait {
+    pub fn new(rho0: f64, speed_of_sound: f64, gamma: f64) -> Self {
+        let int_gamma =
+            (gamma.fract() == 0.0 && (1.0..=16.0).contains(&gamma)).then_some(gamma as i32);
+        Self {
+            rho0,
+            gamma,
+            stiffness: speed_of_sound * speed_of_sound * rho0 / gamma,
+            int_gamma,
+        }
+    }
+
+    /// p = c^2 rho0 / gamma ((rho / rho0)^gamma - 1). (3.12)
+    /// Exactly zero at rho = rho0, so walls, ghosts and body points push with no pressure of their own.
+    #[inline(always)]
+    pub fn pressure(&self, rho: f64) -> f64 {
+        let ratio = rho / self.rho0;
+        let power = match self.int_gamma {
+            Some(g) => ratio.powi(g),
+            None => ratio.powf(self.gamma),
+        };
+        self.stiffness * (power - 1.0)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Tait;
+
+    #[test]
+    fn tait_is_zero_at_rest_and_matches_formula() {
+        let eos = Tait::new(1000.0, 20.0, 7.0);
+        assert_eq!(eos.pressure(1000.0), 0.0);
+        let p = eos.pressure(1010.0);
+        let expected = 400.0 * 1000.0 / 7.0 * (1.01f64.powf(7.0) - 1.0);
+        assert!((p - expected).abs() < 1e-9 * expected);
+        assert!(eos.pressure(990.0) < 0.0);
+        let eos_frac = Tait::new(1000.0, 20.0, 7.5);
+        let expected = 400.0 * 1000.0 / 7.5 * (1.01f64.powf(7.5) - 1.0);
+        assert!((eos_frac.pressure(1010.0) - expected).abs() < 1e-9 * expected);
+    }
+}

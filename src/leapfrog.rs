@@ -1,0 +1,86 @@
+//! The leapfrog integrator (3.13)-(3.16) for fluid points, and constant-velocity advection of
+//! ghosts. Walls are never touched and rigid points are moved by their body.
+//!
+//! The paper leaves the density's time integration open. Two choices exist here
+//! ([`DensityUpdate`]); the default evaluates (3.9) with the half-step velocities u(t + tau/2),
+//! which makes the (rho, u) pair a staggered, energy-neutral leapfrog. Evaluating it with the
+//! extrapolated full-step u(t) of (3.15) amplifies every acoustic mode by 1 + O((c k tau)^2) per
+//! step and blows up without artificial dissipation (docs/paper-mapping.md has the analysis).
+
+use crate::dim::Dim;
+use crate::particles::{Kind, Particles};
+use rayon::prelude::*;
+use serde::{Deserialize, Serialize};
+
+/// Chunk length of the parallel loops: large enough to amortise scheduling.
+const CHUNK: usize = 4096;
+
+/// Which velocity the continuity equation (3.9) sees within a leapfrog step.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DensityUpdate {
+    /// rho(t+tau) = rho(t) + tau drho/dt(r(t), u(t+tau/2)): stable for c tau / h below ~1.
+    #[default]
+    Staggered,
+    /// rho(t+tau) = rho(t) + tau drho/dt(r(t), u(t)) with u(t) from (3.15): unstable
+    /// without dissipation; kept to show it.
+    Explicit,
+}
+
+/// (3.16): u(-tau/2) = u(0) - du/dt(0) tau/2, done once before the first step.
+pub fn half_step_start<D: Dim>(p: &mut Particles<D>, acc: &[D::V], dt: f64) {
+    for i in 0..p.len() {
+        if p.kind[i] == Kind::Fluid {
+            p.vel_half[i] = p.vel[i] - acc[i] * (0.5 * dt);
+        }
+    }
+}
+
+/// u(t+tau/2) = u(t-tau/2) + du/dt(t) tau   (3.13), fluid points only.
+pub fn kick<D: Dim>(p: &mut Particles<D>, acc: &[D::V], dt: f64) {
+    p.vel_half
+        .par_chunks_mut(CHUNK)
+        .zip(p.kind.par_chunks(CHUNK))
+        .zip(acc.par_chunks(CHUNK))
+        .for_each(|((vel_half, kind), acc)| {
+            for k in 0..vel_half.len() {
+                if kind[k] == Kind::Fluid {
+                    vel_half[k] += acc[k] * dt;
+                }
+            }
+        });
+}
+
+/// Moves every point from t to t + tau after the kick.
+///
+/// Fluid: r(t+tau) = r(t) + u(t+tau/2) tau (3.14), u(t+tau) = u(t+tau/2) + du/dt(t) tau/2
+/// (3.15), rho(t+tau) = rho(t) + tau drho/dt. Ghosts: r += u tau with u fixed.
+pub fn drift<D: Dim>(p: &mut Particles<D>, acc: &[D::V], drho: &[f64], dt: f64) {
+    let half = 0.5 * dt;
+    (
+        p.pos.par_chunks_mut(CHUNK),
+        p.vel.par_chunks_mut(CHUNK),
+        p.vel_half.par_chunks(CHUNK),
+        p.rho.par_chunks_mut(CHUNK),
+        p.kind.par_chunks(CHUNK),
+        acc.par_chunks(CHUNK),
+        drho.par_chunks(CHUNK),
+    )
+        .into_par_iter()
+        .for_each(|(pos, vel, vel_half, rho, kind, acc, drho)| {
+            for k in 0..pos.len() {
+                match kind[k] {
+                    Kind::Fluid => {
+                        let uh = vel_half[k];
+                        pos[k] += uh * dt; // (3.14)
+                        vel[k] = uh + acc[k] * half; // (3.15)
+                        rho[k] += drho[k] * dt; // (3.9), integrated over the step
+                    }
+                    Kind::InflowGhost | Kind::OutflowGhost => {
+                        pos[k] += vel[k] * dt;
+                    }
+                    Kind::Wall | Kind::Rigid => {}
+                }
+            }
+        });
+}

@@ -1,0 +1,25 @@
+//! surf_env: weakly compressible SPH with a rigid surfboard and the ODE foot-force controller of
+//! Septiawan (2018), "An ODE control system of a rigid body on an ocean wave for a surfer
+//! simulation in the SPH method". See `docs/paper-mapping.md` for equation -> code.
+
+pub mod any_sim;
+pub mod boundary;
+pub mod diagnostics;
+pub mod dim;
+pub mod error;
+pub mod fluid;
+pub mod kernel;
+pub mod leapfrog;
+pub mod neighbours;
+pub mod output;
+pub mod particles;
+pub mod scene;
+pub mod sim;
+pub mod stability;
+
+pub use any_sim::AnySimulation;
+pub use dim::{Dim, Vector, D2, D3};
+pub use error::{Result, SimError};
+pub use particles::{Kind, Particles};
+pub use scene::SceneConfig;
+pub use sim::Simulation;

@@ -1,0 +1,201 @@
+//! Uniform cell grid with counting sort; cells are at least the kernel support (2h) wide so that
+//! every neighbour of a point lies in its own or an adjacent cell.
+
+use crate::dim::{Dim, Vector};
+use crate::error::SimError;
+
+/// How one axis of the grid is laid out.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum GridAxis {
+    /// Cells cover the points' extent along this axis.
+    Open,
+    /// Positions wrap on [min, min + length); cells tile that interval exactly.
+    Periodic { min: f64, length: f64 },
+}
+
+/// Cells never exceed this count: a wider spread of points means the run has blown up.
+const MAX_CELLS: usize = 1 << 26;
+
+#[derive(Clone, Debug, Default)]
+pub struct CellGrid {
+    pub origin: [f64; 3],
+    pub inv_cell: [f64; 3],
+    pub dims: [usize; 3],
+    pub periodic_len: [Option<f64>; 3],
+    /// Points of cell `c` are `cell_start[c]..cell_start[c + 1]` after sorting.
+    pub cell_start: Vec<u32>,
+    keys: Vec<u32>,
+    counts: Vec<u32>,
+}
+
+impl CellGrid {
+    /// Lays out cells for `pos` and returns the counting-sort order (new index -> old index).
+    /// The sort is stable, so the order depends only on positions, never on thread count.
+    pub fn sort<D: Dim>(
+        &mut self,
+        pos: &[D::V],
+        axes: &[GridAxis],
+        support: f64,
+        order: &mut Vec<u32>,
+    ) -> Result<(), SimError> {
+        self.layout::<D>(pos, axes, support)?;
+        let ncells = self.dims.iter().product::<usize>();
+        let mut keys = std::mem::take(&mut self.keys);
+        keys.clear();
+        keys.extend(pos.iter().map(|&p| self.cell_of::<D>(p) as u32));
+        self.keys = keys;
+        self.counts.clear();
+        self.counts.resize(ncells + 1, 0);
+        for &k in &self.keys {
+            self.counts[k as usize + 1] += 1;
+        }
+        for c in 0..ncells {
+            self.counts[c + 1] += self.counts[c];
+        }
+        self.cell_start.clear();
+        self.cell_start.extend_from_slice(&self.counts);
+        order.clear();
+        order.resize(pos.len(), 0);
+        for (i, &k) in self.keys.iter().enumerate() {
+            let slot = &mut self.counts[k as usize];
+            order[*slot as usize] = i as u32;
+            *slot += 1;
+        }
+        Ok(())
+    }
+
+    fn layout<D: Dim>(
+        &mut self,
+        pos: &[D::V],
+        axes: &[GridAxis],
+        support: f64,
+    ) -> Result<(), SimError> {
+        self.dims = [1; 3];
+        self.origin = [0.0; 3];
+        self.inv_cell = [0.0; 3];
+        self.periodic_len = [None; 3];
+        for (axis, layout) in axes.iter().enumerate().take(D::N) {
+            match *layout {
+                GridAxis::Periodic { min, length } => {
+                    // At least 3 cells so that the -1, 0, +1 neighbours are distinct cells.
+                    let n = ((length / support).floor() as usize).max(1);
+                    if n < 3 {
+                        return Err(SimError::scene(
+                            "domain.periodic",
+                            format!("a periodic axis must be at least 3 kernel supports (6h) long; axis {axis} is {length} for support {support}"),
+                        ));
+                    }
+                    self.dims[axis] = n;
+                    self.origin[axis] = min;
+                    self.inv_cell[axis] = n as f64 / length;
+                    self.periodic_len[axis] = Some(length);
+                }
+                GridAxis::Open => {
+                    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+                    for p in pos {
+                        let x = p.comp(axis);
+                        lo = lo.min(x);
+                        hi = hi.max(x);
+                    }
+                    if pos.is_empty() {
+                        lo = 0.0;
+                        hi = 0.0;
+                    }
+                    if !(lo.is_finite() && hi.is_finite()) {
+                        return Err(SimError::NonFinite {
+                            what: "position".into(),
+                        });
+                    }
+                    let n = ((hi - lo) / support).floor() as usize + 1;
+                    self.dims[axis] = n;
+                    self.origin[axis] = lo;
+                    self.inv_cell[axis] = 1.0 / support;
+                }
+            }
+        }
+        let total = self
+            .dims
+            .iter()
+            .try_fold(1usize, |acc, &d| acc.checked_mul(d));
+        match total {
+            Some(t) if t <= MAX_CELLS => Ok(()),
+            _ => Err(SimError::Spread {
+                dims: self.dims,
+                limit: MAX_CELLS,
+            }),
+        }
+    }
+
+    #[inline(always)]
+    pub fn cell_coords<D: Dim>(&self, p: D::V) -> [usize; 3] {
+        let mut c = [0usize; 3];
+        for (axis, slot) in c.iter_mut().enumerate().take(D::N) {
+            let f = ((p.comp(axis) - self.origin[axis]) * self.inv_cell[axis]).floor();
+            *slot = (f.max(0.0) as usize).min(self.dims[axis] - 1);
+        }
+        c
+    }
+
+    #[inline(always)]
+    pub fn linear(&self, c: [usize; 3]) -> usize {
+        (c[2] * self.dims[1] + c[1]) * self.dims[0] + c[0]
+    }
+
+    #[inline(always)]
+    pub fn cell_of<D: Dim>(&self, p: D::V) -> usize {
+        self.linear(self.cell_coords::<D>(p))
+    }
+
+    /// The distinct cells adjacent to `c` (including `c`), written to `out`.
+    pub fn adjacent_cells<D: Dim>(&self, c: [usize; 3], out: &mut Vec<usize>) {
+        out.clear();
+        let range = |axis: usize| -> (i64, i64) {
+            if axis < D::N {
+                (-1, 1)
+            } else {
+                (0, 0)
+            }
+        };
+        let (r0, r1, r2) = (range(0), range(1), range(2));
+        for dz in r2.0..=r2.1 {
+            for dy in r1.0..=r1.1 {
+                for dx in r0.0..=r0.1 {
+                    let offs = [dx, dy, dz];
+                    let mut cc = [0usize; 3];
+                    let mut inside = true;
+                    for axis in 0..3 {
+                        let n = self.dims[axis] as i64;
+                        let mut v = c[axis] as i64 + offs[axis];
+                        if self.periodic_len[axis].is_some() {
+                            v = v.rem_euclid(n);
+                        } else if v < 0 || v >= n {
+                            inside = false;
+                            break;
+                        }
+                        cc[axis] = v as usize;
+                    }
+                    if inside {
+                        out.push(self.linear(cc));
+                    }
+                }
+            }
+        }
+    }
+
+    /// `a - b` with the minimum-image convention on periodic axes.
+    #[inline(always)]
+    pub fn separation<D: Dim>(&self, a: D::V, b: D::V) -> D::V {
+        let mut d = a - b;
+        for axis in 0..D::N {
+            if let Some(len) = self.periodic_len[axis] {
+                let v = d.comp(axis);
+                if v > 0.5 * len {
+                    d.set_comp(axis, v - len);
+                } else if v < -0.5 * len {
+                    d.set_comp(axis, v + len);
+                }
+            }
+        }
+        d
+    }
+}

@@ -1,0 +1,143 @@
+//! Structure-of-arrays storage for every SPH point, whatever its kind.
+
+use crate::dim::Dim;
+use serde::{Deserialize, Serialize};
+
+/// What a point is and how it is moved (the paper's Section 4 boundary kinds).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, Serialize, Deserialize)]
+#[repr(u8)]
+pub enum Kind {
+    /// Integrated by the leapfrog (3.13)-(3.16); density by (3.9).
+    Fluid = 0,
+    /// Fixed boundary point: never moves, density held at rho0 (zero pressure).
+    Wall = 1,
+    /// Dirichlet inflow ghost: velocity fixed to the inflow velocity, density rho0.
+    InflowGhost = 2,
+    /// Free-boundary ghost: a fluid point that left the domain; velocity frozen, density rho0.
+    OutflowGhost = 3,
+    /// Rigid-body point: moved by its body (3.25)-(3.26), density rho0; sees fluid only (3.22).
+    Rigid = 4,
+}
+
+impl Kind {
+    pub const ALL: [Kind; 5] = [
+        Kind::Fluid,
+        Kind::Wall,
+        Kind::InflowGhost,
+        Kind::OutflowGhost,
+        Kind::Rigid,
+    ];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Kind::Fluid => "fluid",
+            Kind::Wall => "wall",
+            Kind::InflowGhost => "inflow_ghost",
+            Kind::OutflowGhost => "outflow_ghost",
+            Kind::Rigid => "rigid",
+        }
+    }
+
+    /// Points whose interactions are summed: fluid (everything) and rigid (fluid only).
+    #[inline(always)]
+    pub fn needs_neighbours(self) -> bool {
+        matches!(self, Kind::Fluid | Kind::Rigid)
+    }
+
+    /// Whether a point of kind `self` sums the interaction with a neighbour of kind `other`.
+    /// Fluid sees every kind; rigid points see only fluid, as (3.22) sums over fluid only.
+    #[inline(always)]
+    pub fn sees(self, other: Kind) -> bool {
+        match self {
+            Kind::Fluid => true,
+            Kind::Rigid => other == Kind::Fluid,
+            _ => false,
+        }
+    }
+}
+
+/// One array per attribute. Index `i` is the same point in every array.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+#[serde(bound = "")]
+pub struct Particles<D: Dim> {
+    pub pos: Vec<D::V>,
+    /// u(t), the full-step velocity (3.15); for ghosts, their fixed velocity.
+    pub vel: Vec<D::V>,
+    /// u(t - tau/2), the leapfrog half-step velocity (3.13).
+    pub vel_half: Vec<D::V>,
+    pub rho: Vec<f64>,
+    pub mass: Vec<f64>,
+    pub kind: Vec<Kind>,
+    /// Kind-specific index: the body point for rigid points, the inflow for inflow ghosts.
+    pub tag: Vec<u32>,
+}
+
+impl<D: Dim> Particles<D> {
+    pub fn len(&self) -> usize {
+        self.pos.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.pos.is_empty()
+    }
+
+    pub fn push(&mut self, kind: Kind, pos: D::V, vel: D::V, rho: f64, mass: f64, tag: u32) {
+        self.pos.push(pos);
+        self.vel.push(vel);
+        self.vel_half.push(vel);
+        self.rho.push(rho);
+        self.mass.push(mass);
+        self.kind.push(kind);
+        self.tag.push(tag);
+    }
+
+    pub fn count(&self, kind: Kind) -> usize {
+        self.kind.iter().filter(|&&k| k == kind).count()
+    }
+
+    /// Reorders every array so that new index `k` holds old point `order[k]`.
+    pub fn permute(&mut self, order: &[u32], scratch: &mut PermuteScratch<D>) {
+        fn apply<T: Copy>(v: &mut Vec<T>, order: &[u32], tmp: &mut Vec<T>) {
+            tmp.clear();
+            tmp.extend(order.iter().map(|&o| v[o as usize]));
+            std::mem::swap(v, tmp);
+        }
+        apply(&mut self.pos, order, &mut scratch.vecs);
+        apply(&mut self.vel, order, &mut scratch.vecs);
+        apply(&mut self.vel_half, order, &mut scratch.vecs);
+        apply(&mut self.rho, order, &mut scratch.scalars);
+        apply(&mut self.mass, order, &mut scratch.scalars);
+        apply(&mut self.kind, order, &mut scratch.kinds);
+        apply(&mut self.tag, order, &mut scratch.tags);
+    }
+
+    /// Drops every point for which `remove[i]` is true, keeping the order of the rest.
+    pub fn retain_mask(&mut self, remove: &[bool]) {
+        fn keep<T: Copy>(v: &mut Vec<T>, remove: &[bool]) {
+            let mut k = 0;
+            for i in 0..v.len() {
+                if !remove[i] {
+                    v[k] = v[i];
+                    k += 1;
+                }
+            }
+            v.truncate(k);
+        }
+        keep(&mut self.pos, remove);
+        keep(&mut self.vel, remove);
+        keep(&mut self.vel_half, remove);
+        keep(&mut self.rho, remove);
+        keep(&mut self.mass, remove);
+        keep(&mut self.kind, remove);
+        keep(&mut self.tag, remove);
+    }
+}
+
+/// Reused buffers for [`Particles::permute`].
+#[derive(Debug, Default)]
+pub struct PermuteScratch<D: Dim> {
+    vecs: Vec<D::V>,
+    scalars: Vec<f64>,
+    kinds: Vec<Kind>,
+    tags: Vec<u32>,
+}

@@ -1,0 +1,40 @@
+//! Scenes compiled into the library; the same files ship in `scenes/`.
+
+/// (name, TOML text) of every built-in scene.
+pub const BUILTIN_SCENES: &[(&str, &str)] = &[
+    (
+        "hydrostatic_2d",
+        include_str!("../../scenes/hydrostatic_2d.toml"),
+    ),
+    (
+        "hydrostatic_3d",
+        include_str!("../../scenes/hydrostatic_3d.toml"),
+    ),
+    (
+        "dam_break_2d",
+        include_str!("../../scenes/dam_break_2d.toml"),
+    ),
+    (
+        "dam_break_3d",
+        include_str!("../../scenes/dam_break_3d.toml"),
+    ),
+    (
+        "surf_flow_2d",
+        include_str!("../../scenes/surf_flow_2d.toml"),
+    ),
+    (
+        "surf_flow_3d",
+        include_str!("../../scenes/surf_flow_3d.toml"),
+    ),
+];
+
+pub fn builtin_names() -> Vec<&'static str> {
+    BUILTIN_SCENES.iter().map(|(n, _)| *n).collect()
+}
+
+pub fn builtin_scene_toml(name: &str) -> Option<&'static str> {
+    BUILTIN_SCENES
+        .iter()
+        .find(|(n, _)| *n == name)
+        .map(|(_, t)| *t)
+}

@@ -1,0 +1,535 @@
+//! The scene schema. Unknown keys are rejected; [`SceneConfig::validate`] checks every value and
+//! names the offending key and its limit.
+
+use crate::error::{Result, SimError};
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SceneConfig {
+    pub name: String,
+    #[serde(default)]
+    pub description: String,
+    /// 2 or 3.
+    pub dimension: usize,
+    /// How a 2D scene sits in 3D space for output and for the board: "xy" maps (a, b) to
+    /// (a, b, 0); "yz" maps (a, b) to (0, a, b), the paper's y-z slice.
+    #[serde(default)]
+    pub plane: Plane,
+    pub fluid: FluidConfig,
+    pub time: TimeConfig,
+    pub domain: DomainConfig,
+    #[serde(default)]
+    pub fluid_blocks: Vec<FluidBlockConfig>,
+    #[serde(default)]
+    pub walls: Vec<BoxConfig>,
+    #[serde(default)]
+    pub inflows: Vec<InflowConfig>,
+    #[serde(default)]
+    pub numerics: NumericsConfig,
+    #[serde(default)]
+    pub output: OutputConfig,
+}
+
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "lowercase")]
+pub enum Plane {
+    #[default]
+    Xy,
+    Yz,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct FluidConfig {
+    /// Reference density rho0 of (3.12).
+    pub rho0: f64,
+    /// c of (3.12).
+    pub speed_of_sound: f64,
+    /// gamma of (3.12); 7 for water.
+    #[serde(default = "default_gamma")]
+    pub gamma: f64,
+    /// Kernel parameter h of (3.3); the support is 2h.
+    pub h: f64,
+    /// Lattice spacing of the initial points. The paper uses spacing = h.
+    pub spacing: f64,
+    /// Point mass; default rho0 * spacing^n, so that V(E_i) = m / rho0 = spacing^n (3.6).
+    #[serde(default)]
+    pub mass: Option<f64>,
+}
+
+fn default_gamma() -> f64 {
+    7.0
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TimeConfig {
+    /// Time step tau of (3.13)-(3.16).
+    pub dt: f64,
+    /// End time of a run.
+    pub end: f64,
+    /// The step must satisfy dt <= 0.25 h / (c + |u|max) unless this is true (the paper's own
+    /// surf scene runs at 2.2 times that limit).
+    #[serde(default)]
+    pub allow_dt_above_cfl: bool,
+    /// Body force per unit mass b of (3.11).
+    pub gravity: Vec<f64>,
+    /// Gravity rises smoothly from 0 to its full value over this time (0: on from the start).
+    #[serde(default)]
+    pub gravity_ramp: f64,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct DomainConfig {
+    pub min: Vec<f64>,
+    pub max: Vec<f64>,
+    /// Axes with periodic boundaries.
+    #[serde(default)]
+    pub periodic: Vec<bool>,
+    /// Faces with the paper's free boundary ("x_min", "y_max", ...): a fluid point crossing one
+    /// becomes a ghost. Crossing any other non-periodic face by more than h is a leak: an error.
+    #[serde(default)]
+    pub open_faces: Vec<String>,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct FluidBlockConfig {
+    pub min: Vec<f64>,
+    pub max: Vec<f64>,
+    /// Initial velocity u_i(0); zero if absent.
+    #[serde(default)]
+    pub velocity: Option<Vec<f64>>,
+}
+
+/// A box filled with fixed wall points.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct BoxConfig {
+    pub min: Vec<f64>,
+    pub max: Vec<f64>,
+    /// The velocity the points carry in (3.9) while their positions stay fixed: the paper's
+    /// "non-zero Dirichlet boundary by non-moving boundary points" (its sea bed moves with the
+    /// water in the wave frame). Zero if absent: a wall at rest.
+    #[serde(default)]
+    pub velocity: Option<Vec<f64>>,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct InflowConfig {
+    /// The domain face the flow enters through, e.g. "z_min".
+    pub face: String,
+    /// The inflow window on that face: min and max on the face axis must both equal the face's
+    /// coordinate; the other axes give the window's extent.
+    pub min: Vec<f64>,
+    pub max: Vec<f64>,
+    /// Velocity of the ghost buffer and of the fluid it feeds; must point into the domain.
+    pub velocity: Vec<f64>,
+    /// Ghost layers behind the face; default ceil(2h / spacing), the kernel support.
+    #[serde(default)]
+    pub layers: Option<usize>,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct NumericsConfig {
+    /// A fluid point with |rho / rho0 - 1| above this stops the run as a blow-up.
+    #[serde(default = "default_max_density_error")]
+    pub max_density_error: f64,
+    /// Reorder the point arrays by grid cell every step for memory locality.
+    #[serde(default = "default_true")]
+    pub reorder: bool,
+    /// Which velocity the continuity equation (3.9) sees within a step: "staggered" (u(t+tau/2),
+    /// stable) or "explicit" (u(t) of (3.15), unstable without dissipation).
+    #[serde(default)]
+    pub density_update: crate::leapfrog::DensityUpdate,
+}
+
+fn default_max_density_error() -> f64 {
+    0.25
+}
+fn default_true() -> bool {
+    true
+}
+
+impl Default for NumericsConfig {
+    fn default() -> Self {
+        Self {
+            max_density_error: default_max_density_error(),
+            reorder: true,
+            density_update: Default::default(),
+        }
+    }
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct OutputConfig {
+    /// Simulated time between diagnostics rows (and frames, when frames are written).
+    #[serde(default = "default_output_every")]
+    pub every: f64,
+}
+
+fn default_output_every() -> f64 {
+    0.01
+}
+
+impl Default for OutputConfig {
+    fn default() -> Self {
+        Self {
+            every: default_output_every(),
+        }
+    }
+}
+
+/// One face of the domain box.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Face {
+    pub axis: usize,
+    /// false: the min face, true: the max face.
+    pub upper: bool,
+}
+
+/// Names of the axes of a scene: "x", "y" (and "z"); a 2D scene in the "yz" plane has "y", "z".
+pub fn axis_names(dimension: usize, plane: Plane) -> &'static [&'static str] {
+    match (dimension, plane) {
+        (2, Plane::Yz) => &["y", "z"],
+        (2, _) => &["x", "y"],
+        _ => &["x", "y", "z"],
+    }
+}
+
+impl Face {
+    pub fn parse(name: &str, dimension: usize, plane: Plane) -> Option<Face> {
+        let (axis, side) = name.split_once('_')?;
+        let axis = axis_names(dimension, plane)
+            .iter()
+            .position(|a| *a == axis)?;
+        let upper = match side {
+            "min" => false,
+            "max" => true,
+            _ => return None,
+        };
+        Some(Face { axis, upper })
+    }
+
+    /// +1 if the inward normal points along +axis.
+    pub fn inward_sign(self) -> f64 {
+        if self.upper {
+            -1.0
+        } else {
+            1.0
+        }
+    }
+}
+
+fn check_vec(key: &str, v: &[f64], n: usize) -> Result<()> {
+    if v.len() != n {
+        return Err(SimError::scene(
+            key,
+            format!(
+                "expected {n} components (the scene's dimension), got {}",
+                v.len()
+            ),
+        ));
+    }
+    if let Some(x) = v.iter().find(|x| !x.is_finite()) {
+        return Err(SimError::scene(
+            key,
+            format!("components must be finite, got {x}"),
+        ));
+    }
+    Ok(())
+}
+
+fn check_positive(key: &str, v: f64) -> Result<()> {
+    if !(v.is_finite() && v > 0.0) {
+        return Err(SimError::scene(
+            key,
+            format!("must be a finite number > 0, got {v}"),
+        ));
+    }
+    Ok(())
+}
+
+fn check_box(key: &str, min: &[f64], max: &[f64], n: usize) -> Result<()> {
+    check_vec(&format!("{key}.min"), min, n)?;
+    check_vec(&format!("{key}.max"), max, n)?;
+    for a in 0..n {
+        if min[a] > max[a] {
+            return Err(SimError::scene(
+                format!("{key}.max"),
+                format!("axis {a}: max {} must be >= min {}", max[a], min[a]),
+            ));
+        }
+    }
+    Ok(())
+}
+
+impl SceneConfig {
+    pub fn is_periodic(&self, axis: usize) -> bool {
+        self.domain.periodic.get(axis).copied().unwrap_or(false)
+    }
+
+    pub fn particle_mass(&self) -> f64 {
+        self.fluid
+            .mass
+            .unwrap_or_else(|| self.fluid.rho0 * self.fluid.spacing.powi(self.dimension as i32))
+    }
+
+    pub fn inflow_layers(&self, inflow: &InflowConfig) -> usize {
+        inflow
+            .layers
+            .unwrap_or_else(|| ((2.0 * self.fluid.h / self.fluid.spacing) - 1e-9).ceil() as usize)
+    }
+
+    /// The largest speed the scene starts with or feeds in.
+    pub fn max_initial_speed(&self) -> f64 {
+        let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let blocks = self
+            .fluid_blocks
+            .iter()
+            .filter_map(|b| b.velocity.as_deref())
+            .map(norm);
+        let inflows = self.inflows.iter().map(|i| norm(&i.velocity));
+        blocks.chain(inflows).fold(0.0, f64::max)
+    }
+
+    /// The time-step limit 0.25 h / (c + |u|max).
+    pub fn cfl_dt(&self) -> f64 {
+        0.25 * self.fluid.h / (self.fluid.speed_of_sound + self.max_initial_speed())
+    }
+
+    pub fn open_faces(&self) -> Vec<Face> {
+        self.domain
+            .open_faces
+            .iter()
+            .filter_map(|f| Face::parse(f, self.dimension, self.plane))
+            .collect()
+    }
+
+    /// Checks every value; the error names the key and the limit.
+    pub fn validate(&self) -> Result<()> {
+        let n = self.dimension;
+        if n != 2 && n != 3 {
+            return Err(SimError::scene(
+                "dimension",
+                format!("must be 2 or 3, got {n}"),
+            ));
+        }
+        if self.name.trim().is_empty() {
+            return Err(SimError::scene("name", "must not be empty"));
+        }
+        if n == 3 && self.plane != Plane::Xy {
+            return Err(SimError::scene("plane", "only 2D scenes choose a plane"));
+        }
+        let f = &self.fluid;
+        check_positive("fluid.rho0", f.rho0)?;
+        check_positive("fluid.speed_of_sound", f.speed_of_sound)?;
+        check_positive("fluid.h", f.h)?;
+        check_positive("fluid.spacing", f.spacing)?;
+        if !(f.gamma.is_finite() && f.gamma >= 1.0) {
+            return Err(SimError::scene(
+                "fluid.gamma",
+                format!("must be >= 1, got {}", f.gamma),
+            ));
+        }
+        if let Some(m) = f.mass {
+            check_positive("fluid.mass", m)?;
+        }
+        if f.h < 0.5 * f.spacing || f.h > 4.0 * f.spacing {
+            return Err(SimError::scene(
+                "fluid.h",
+                format!(
+                    "must lie in [0.5, 4] x spacing ({}); got h = {}",
+                    f.spacing, f.h
+                ),
+            ));
+        }
+
+        let t = &self.time;
+        check_positive("time.dt", t.dt)?;
+        if !(t.end.is_finite() && t.end >= 0.0) {
+            return Err(SimError::scene(
+                "time.end",
+                format!("must be finite and >= 0, got {}", t.end),
+            ));
+        }
+        check_vec("time.gravity", &t.gravity, n)?;
+        if !(t.gravity_ramp.is_finite() && t.gravity_ramp >= 0.0) {
+            return Err(SimError::scene(
+                "time.gravity_ramp",
+                format!("must be >= 0, got {}", t.gravity_ramp),
+            ));
+        }
+
+        let d = &self.domain;
+        check_box("domain", &d.min, &d.max, n)?;
+        for a in 0..n {
+            if d.max[a] <= d.min[a] {
+                return Err(SimError::scene(
+                    "domain.max",
+                    format!("axis {a}: max must be > min"),
+                ));
+            }
+        }
+        if !d.periodic.is_empty() && d.periodic.len() != n {
+            return Err(SimError::scene(
+                "domain.periodic",
+                format!(
+                    "expected {n} flags (one per axis), got {}",
+                    d.periodic.len()
+                ),
+            ));
+        }
+        for a in 0..n {
+            if self.is_periodic(a) {
+                let len = d.max[a] - d.min[a];
+                if len < 6.0 * f.h {
+                    return Err(SimError::scene(
+                        "domain.periodic",
+                        format!(
+                            "periodic axis {a} is {len} long; it must be at least 6h = {}",
+                            6.0 * f.h
+                        ),
+                    ));
+                }
+                let cells = len / f.spacing;
+                if (cells - cells.round()).abs() > 1e-6 {
+                    return Err(SimError::scene(
+                        "domain.periodic",
+                        format!("periodic axis {a} length {len} must be a whole number of spacings ({})", f.spacing),
+                    ));
+                }
+            }
+        }
+        for (k, name) in d.open_faces.iter().enumerate() {
+            let key = format!("domain.open_faces[{k}]");
+            let face = Face::parse(name, n, self.plane).ok_or_else(|| {
+                let faces: Vec<String> = axis_names(n, self.plane)
+                    .iter()
+                    .flat_map(|a| [format!("{a}_min"), format!("{a}_max")])
+                    .collect();
+                SimError::scene(
+                    &key,
+                    format!("unknown face `{name}`; faces are {}", faces.join(", ")),
+                )
+            })?;
+            if self.is_periodic(face.axis) {
+                return Err(SimError::scene(
+                    key,
+                    format!("face `{name}` is on a periodic axis"),
+                ));
+            }
+        }
+
+        if self.fluid_blocks.is_empty() {
+            return Err(SimError::scene(
+                "fluid_blocks",
+                "the scene has no fluid: give at least one [[fluid_blocks]]",
+            ));
+        }
+        let mut fluid_points = 0usize;
+        for (k, b) in self.fluid_blocks.iter().enumerate() {
+            let key = format!("fluid_blocks[{k}]");
+            check_box(&key, &b.min, &b.max, n)?;
+            if let Some(v) = &b.velocity {
+                check_vec(&format!("{key}.velocity"), v, n)?;
+            }
+            for a in 0..n {
+                let tol = 1e-9 * (d.max[a] - d.min[a]);
+                if b.min[a] < d.min[a] - tol || b.max[a] > d.max[a] + tol {
+                    return Err(SimError::scene(
+                        format!("{key}.min"),
+                        format!(
+                            "fluid points must start inside the domain: axis {a} spans [{}, {}] but the domain is [{}, {}]",
+                            b.min[a], b.max[a], d.min[a], d.max[a]
+                        ),
+                    ));
+                }
+            }
+            fluid_points += super::lattice_points(&b.min, &b.max, f.spacing).len();
+        }
+        if fluid_points == 0 {
+            return Err(SimError::scene(
+                "fluid_blocks",
+                format!(
+                    "the fluid blocks hold no lattice point at spacing {}",
+                    f.spacing
+                ),
+            ));
+        }
+        for (k, w) in self.walls.iter().enumerate() {
+            check_box(&format!("walls[{k}]"), &w.min, &w.max, n)?;
+            if let Some(v) = &w.velocity {
+                check_vec(&format!("walls[{k}].velocity"), v, n)?;
+            }
+        }
+        for (k, inflow) in self.inflows.iter().enumerate() {
+            let key = format!("inflows[{k}]");
+            let face = Face::parse(&inflow.face, n, self.plane).ok_or_else(|| {
+                SimError::scene(
+                    format!("{key}.face"),
+                    format!("unknown face `{}`", inflow.face),
+                )
+            })?;
+            if self.is_periodic(face.axis) {
+                return Err(SimError::scene(
+                    format!("{key}.face"),
+                    "an inflow cannot sit on a periodic axis",
+                ));
+            }
+            check_box(&key, &inflow.min, &inflow.max, n)?;
+            check_vec(&format!("{key}.velocity"), &inflow.velocity, n)?;
+            let plane = if face.upper {
+                d.max[face.axis]
+            } else {
+                d.min[face.axis]
+            };
+            if (inflow.min[face.axis] - plane).abs() > 1e-9
+                || (inflow.max[face.axis] - plane).abs() > 1e-9
+            {
+                return Err(SimError::scene(
+                    format!("{key}.min"),
+                    format!(
+                        "min and max on the face axis must both equal the face coordinate {plane}"
+                    ),
+                ));
+            }
+            if inflow.velocity[face.axis] * face.inward_sign() <= 0.0 {
+                return Err(SimError::scene(
+                    format!("{key}.velocity"),
+                    "must point into the domain",
+                ));
+            }
+            if let Some(l) = inflow.layers {
+                let needed = ((2.0 * f.h / f.spacing) - 1e-9).ceil() as usize;
+                if l < needed {
+                    return Err(SimError::scene(
+                        format!("{key}.layers"),
+                        format!("must cover the kernel support 2h: at least {needed}, got {l}"),
+                    ));
+                }
+            }
+        }
+
+        let nm = &self.numerics;
+        check_positive("numerics.max_density_error", nm.max_density_error)?;
+        check_positive("output.every", self.output.every)?;
+
+        let limit = self.cfl_dt();
+        if t.dt > limit && !t.allow_dt_above_cfl {
+            return Err(SimError::scene(
+                "time.dt",
+                format!(
+                    "dt = {} exceeds the CFL limit 0.25 h / (c + |u|max) = {limit:.3e}; lower it or set time.allow_dt_above_cfl = true",
+                    t.dt
+                ),
+            ));
+        }
+        Ok(())
+    }
+}

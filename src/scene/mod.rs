@@ -1,0 +1,93 @@
+//! Scenes: every parameter of a run as serde TOML, validated before anything is built.
+
+mod builtin;
+mod config;
+mod lattice;
+
+pub use builtin::{builtin_names, builtin_scene_toml, BUILTIN_SCENES};
+pub use config::{
+    axis_names, BoxConfig, DomainConfig, Face, FluidBlockConfig, FluidConfig, InflowConfig,
+    NumericsConfig, OutputConfig, Plane, SceneConfig, TimeConfig,
+};
+pub use lattice::lattice_points;
+
+use crate::error::{Result, SimError};
+
+impl SceneConfig {
+    /// Parses and validates a scene from TOML text.
+    pub fn from_toml(text: &str) -> Result<Self> {
+        let scene: SceneConfig =
+            toml::from_str(text).map_err(|e| SimError::Parse(e.to_string()))?;
+        scene.validate()?;
+        Ok(scene)
+    }
+
+    /// A built-in scene by name, or a scene file by path.
+    pub fn load(name_or_path: &str) -> Result<Self> {
+        Self::load_with(name_or_path, &[])
+    }
+
+    /// Like [`SceneConfig::load`], with `key=value` overrides applied first (`fluid.h=0.026`,
+    /// `time.gravity=[0.0, -9.81]`); each value is TOML and each key must already exist.
+    pub fn load_with(name_or_path: &str, overrides: &[String]) -> Result<Self> {
+        let text = Self::source_text(name_or_path)?;
+        let mut doc: toml::Table =
+            toml::from_str(&text).map_err(|e| SimError::Parse(e.to_string()))?;
+        for item in overrides {
+            apply_override(&mut doc, item)?;
+        }
+        let scene: SceneConfig = doc
+            .try_into()
+            .map_err(|e: toml::de::Error| SimError::Parse(e.to_string()))?;
+        scene.validate()?;
+        Ok(scene)
+    }
+
+    fn source_text(name_or_path: &str) -> Result<String> {
+        if let Some(text) = builtin_scene_toml(name_or_path) {
+            return Ok(text.to_string());
+        }
+        let path = std::path::Path::new(name_or_path);
+        if path.exists() {
+            return std::fs::read_to_string(path)
+                .map_err(|e| SimError::io(format!("reading scene file {}", path.display()), e));
+        }
+        Err(SimError::UnknownScene {
+            name: name_or_path.to_string(),
+            known: builtin_names().join(", "),
+        })
+    }
+
+    pub fn to_toml(&self) -> String {
+        toml::to_string_pretty(self).expect("scene configs always serialise")
+    }
+}
+
+/// Sets `a.b.c=value` in a parsed scene; tables along the path are created on demand, so an
+/// optional key (`fluid.mass`) can be set, and unknown keys are still rejected by the schema.
+fn apply_override(doc: &mut toml::Table, item: &str) -> Result<()> {
+    let (key, value) = item
+        .split_once('=')
+        .ok_or_else(|| SimError::argument("--set", format!("expected key=value, got `{item}`")))?;
+    let key = key.trim();
+    let parsed: toml::Table = toml::from_str(&format!("v = {}", value.trim())).map_err(|e| {
+        SimError::argument(
+            "--set",
+            format!("`{key}`: value `{value}` is not TOML: {e}"),
+        )
+    })?;
+    let value = parsed["v"].clone();
+    let parts: Vec<&str> = key.split('.').collect();
+    let mut table = doc;
+    for part in &parts[..parts.len() - 1] {
+        table = table
+            .entry(part.to_string())
+            .or_insert_with(|| toml::Value::Table(toml::Table::new()))
+            .as_table_mut()
+            .ok_or_else(|| {
+                SimError::argument("--set", format!("`{key}`: `{part}` is not a table"))
+            })?;
+    }
+    table.insert(parts[parts.len() - 1].to_string(), value);
+    Ok(())
+}

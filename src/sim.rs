@@ -1,0 +1,385 @@
+//! The simulation: state, the scene it was built from, and the step in the paper's order
+//! (Figure 3): neighbours, density and pressure, accelerations, bodies, leapfrog, boundaries.
+
+use crate::boundary::{BoundaryCounters, FreeBoundary, Inflow, Periodic};
+use crate::diagnostics::Diagnostics;
+use crate::dim::{Dim, Vector};
+use crate::error::{Result, SimError};
+use crate::fluid::{continuity, momentum, Tait};
+use crate::kernel::CubicSpline;
+use crate::leapfrog::{self, DensityUpdate};
+use crate::neighbours::{CellGrid, GridAxis, NeighbourLists};
+use crate::particles::{Kind, Particles, PermuteScratch};
+use crate::scene::{lattice_points, Face, SceneConfig};
+use crate::stability;
+use std::collections::HashSet;
+use std::time::{Duration, Instant};
+
+/// Wall-clock time spent in each phase of the step, summed over steps.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PhaseTimings {
+    pub neighbours: Duration,
+    pub density: Duration,
+    pub forces: Duration,
+    pub integrate: Duration,
+    pub boundaries: Duration,
+    pub steps: u64,
+}
+
+pub struct Simulation<D: Dim> {
+    pub config: SceneConfig,
+    pub particles: Particles<D>,
+    pub time: f64,
+    pub step: u64,
+    pub counters: BoundaryCounters,
+    pub timings: PhaseTimings,
+    /// Whether the half-step start (3.16) has been done.
+    started: bool,
+    kernel: CubicSpline<D>,
+    eos: Tait,
+    gravity: D::V,
+    periodic: Periodic,
+    free: FreeBoundary<D>,
+    inflows: Vec<Inflow<D>>,
+    grid_axes: Vec<GridAxis>,
+    grid: CellGrid,
+    lists: NeighbourLists<D::V>,
+    order: Vec<u32>,
+    permute: PermuteScratch<D>,
+    acc: Vec<D::V>,
+    drho: Vec<f64>,
+    p_over_rho2: Vec<f64>,
+    remove: Vec<bool>,
+}
+
+fn vector<D: Dim>(v: &[f64]) -> D::V {
+    D::V::from_slice(v)
+}
+
+impl<D: Dim> Simulation<D> {
+    /// Builds the initial state of a validated scene.
+    pub fn new(config: SceneConfig) -> Result<Self> {
+        config.validate()?;
+        if config.dimension != D::N {
+            return Err(SimError::scene(
+                "dimension",
+                format!(
+                    "scene is {}D but a {} simulation was requested",
+                    config.dimension,
+                    D::NAME
+                ),
+            ));
+        }
+        let f = &config.fluid;
+        let dx = f.spacing;
+        let rho0 = f.rho0;
+        let mass = config.particle_mass();
+        let mut particles = Particles::<D>::default();
+
+        for block in &config.fluid_blocks {
+            let vel = block
+                .velocity
+                .as_deref()
+                .map(vector::<D>)
+                .unwrap_or(D::V::ZERO);
+            for p in lattice_points(&block.min, &block.max, dx) {
+                particles.push(Kind::Fluid, vector::<D>(&p), vel, rho0, mass, 0);
+            }
+        }
+        // Overlapping wall boxes (corners) must not stack two points on one lattice site.
+        let mut seen = HashSet::new();
+        for wall in &config.walls {
+            let vel = wall
+                .velocity
+                .as_deref()
+                .map(vector::<D>)
+                .unwrap_or(D::V::ZERO);
+            for p in lattice_points(&wall.min, &wall.max, dx) {
+                let key: Vec<i64> = p.iter().map(|x| (x / dx * 2.0).round() as i64).collect();
+                if seen.insert(key) {
+                    particles.push(Kind::Wall, vector::<D>(&p), vel, rho0, mass, 0);
+                }
+            }
+        }
+        let mut inflows = Vec::new();
+        for (id, cfg) in config.inflows.iter().enumerate() {
+            let face = Face::parse(&cfg.face, D::N, config.plane).expect("validated");
+            let layers = config.inflow_layers(cfg);
+            let depth = layers as f64 * dx;
+            let sign = face.inward_sign();
+            let plane = cfg.min[face.axis];
+            let mut min = cfg.min.clone();
+            let mut max = cfg.max.clone();
+            // The buffer lies outside the domain, behind the window.
+            if sign > 0.0 {
+                min[face.axis] = plane - depth;
+                max[face.axis] = plane;
+            } else {
+                min[face.axis] = plane;
+                max[face.axis] = plane + depth;
+            }
+            let velocity = vector::<D>(&cfg.velocity);
+            for p in lattice_points(&min, &max, dx) {
+                particles.push(
+                    Kind::InflowGhost,
+                    vector::<D>(&p),
+                    velocity,
+                    rho0,
+                    mass,
+                    id as u32,
+                );
+            }
+            inflows.push(Inflow {
+                id: id as u32,
+                face,
+                plane,
+                velocity,
+                depth,
+            });
+        }
+
+        let n = D::N;
+        let d = &config.domain;
+        let mut periodic_flags = [false; 3];
+        let mut periodic_axes = Vec::new();
+        let mut grid_axes = Vec::new();
+        for (axis, flag) in periodic_flags.iter_mut().enumerate().take(n) {
+            if config.is_periodic(axis) {
+                *flag = true;
+                periodic_axes.push((axis, d.min[axis], d.max[axis] - d.min[axis]));
+                grid_axes.push(GridAxis::Periodic {
+                    min: d.min[axis],
+                    length: d.max[axis] - d.min[axis],
+                });
+            } else {
+                grid_axes.push(GridAxis::Open);
+            }
+        }
+        let mut open = [[false; 2]; 3];
+        for face in config.open_faces() {
+            open[face.axis][face.upper as usize] = true;
+        }
+        let free = FreeBoundary {
+            min: vector::<D>(&d.min),
+            max: vector::<D>(&d.max),
+            open,
+            periodic: periodic_flags,
+            h: f.h,
+        };
+        let periodic = Periodic {
+            axes: periodic_axes,
+        };
+        periodic.wrap::<D>(&mut particles.pos, &particles.kind);
+
+        Ok(Self {
+            kernel: CubicSpline::new(f.h),
+            eos: Tait::new(rho0, f.speed_of_sound, f.gamma),
+            gravity: vector::<D>(&config.time.gravity),
+            periodic,
+            free,
+            inflows,
+            grid_axes,
+            grid: CellGrid::default(),
+            lists: NeighbourLists::default(),
+            order: Vec::new(),
+            permute: PermuteScratch::default(),
+            acc: Vec::new(),
+            drho: Vec::new(),
+            p_over_rho2: Vec::new(),
+            remove: Vec::new(),
+            particles,
+            time: 0.0,
+            step: 0,
+            counters: BoundaryCounters::default(),
+            timings: PhaseTimings::default(),
+            started: false,
+            config,
+        })
+    }
+
+    pub fn dt(&self) -> f64 {
+        self.config.time.dt
+    }
+
+    pub fn kernel(&self) -> &CubicSpline<D> {
+        &self.kernel
+    }
+
+    pub fn eos(&self) -> &Tait {
+        &self.eos
+    }
+
+    /// Body force b(t): gravity, raised smoothly over `time.gravity_ramp` if set.
+    pub fn body_force(&self, t: f64) -> D::V {
+        let ramp = self.config.time.gravity_ramp;
+        if ramp > 0.0 && t < ramp {
+            self.gravity * (0.5 * (1.0 - (std::f64::consts::PI * t / ramp).cos()))
+        } else {
+            self.gravity
+        }
+    }
+
+    /// Pressure of point `i` by (3.12).
+    pub fn pressure(&self, i: usize) -> f64 {
+        self.eos.pressure(self.particles.rho[i])
+    }
+
+    pub fn diagnostics(&self) -> Diagnostics {
+        Diagnostics::measure(
+            &self.particles,
+            self.eos.rho0,
+            self.step,
+            self.time,
+            self.dt(),
+            self.counters,
+        )
+    }
+
+    /// Sorts points into cells (reordering the arrays if the scene asks) and builds the lists.
+    fn update_neighbours(&mut self) -> Result<()> {
+        let support = self.kernel.support();
+        self.grid.sort::<D>(
+            &self.particles.pos,
+            &self.grid_axes,
+            support,
+            &mut self.order,
+        )?;
+        if self.config.numerics.reorder {
+            self.particles.permute(&self.order, &mut self.permute);
+            self.lists.build(
+                &self.grid,
+                None,
+                &self.particles.pos,
+                &self.particles.kind,
+                &self.kernel,
+            );
+        } else {
+            self.lists.build(
+                &self.grid,
+                Some(&self.order),
+                &self.particles.pos,
+                &self.particles.kind,
+                &self.kernel,
+            );
+        }
+        Ok(())
+    }
+
+    /// Pressure (3.12) and acceleration (3.11) at the current time.
+    fn compute_accelerations(&mut self) {
+        let t0 = Instant::now();
+        let n = self.particles.len();
+        let p = &self.particles;
+        self.p_over_rho2.clear();
+        self.p_over_rho2.extend(
+            p.rho
+                .iter()
+                .map(|&rho| self.eos.pressure(rho) / (rho * rho)),
+        );
+        self.acc.resize(n, D::V::ZERO);
+        let b = self.body_force(self.time);
+        momentum::accelerations(
+            &self.lists,
+            &p.kind,
+            &p.mass,
+            &self.p_over_rho2,
+            b,
+            &mut self.acc,
+        );
+        self.timings.forces += t0.elapsed();
+    }
+
+    /// Density rate (3.9) with the velocities the density update chose.
+    fn compute_density_rates(&mut self, use_half_step: bool) {
+        let t0 = Instant::now();
+        let p = &self.particles;
+        self.drho.resize(p.len(), 0.0);
+        let vel = if use_half_step { &p.vel_half } else { &p.vel };
+        continuity::density_rates(&self.lists, &p.kind, vel, &p.rho, &p.mass, &mut self.drho);
+        self.timings.density += t0.elapsed();
+    }
+
+    /// One step t -> t + tau, in the order of the paper's Figure 3.
+    pub fn step(&mut self) -> Result<()> {
+        let dt = self.dt();
+        let t0 = Instant::now();
+        self.update_neighbours()?;
+        self.timings.neighbours += t0.elapsed();
+
+        let staggered = self.config.numerics.density_update == DensityUpdate::Staggered;
+        if !staggered {
+            self.compute_density_rates(false);
+        }
+        self.compute_accelerations();
+
+        let t2 = Instant::now();
+        if !self.started {
+            leapfrog::half_step_start(&mut self.particles, &self.acc, dt); // (3.16)
+            self.started = true;
+        }
+        leapfrog::kick(&mut self.particles, &self.acc, dt);
+        self.timings.integrate += t2.elapsed();
+        if staggered {
+            self.compute_density_rates(true);
+        }
+        let t3 = Instant::now();
+        leapfrog::drift(&mut self.particles, &self.acc, &self.drho, dt);
+        self.timings.integrate += t3.elapsed();
+
+        let t4 = Instant::now();
+        self.step += 1;
+        self.time = self.step as f64 * dt;
+        let check = stability::find_problem(
+            &self.particles,
+            self.eos.rho0,
+            self.config.numerics.max_density_error,
+            dt,
+            self.kernel.h(),
+            &self.free,
+        );
+        if let Some((_, cause)) = check {
+            return Err(SimError::BlowUp {
+                step: self.step,
+                time: self.time,
+                cause,
+            });
+        }
+        self.apply_boundaries();
+        self.timings.boundaries += t4.elapsed();
+        self.timings.steps += 1;
+        Ok(())
+    }
+
+    fn apply_boundaries(&mut self) {
+        let rho0 = self.eos.rho0;
+        if self.periodic.is_active() {
+            self.periodic
+                .wrap::<D>(&mut self.particles.pos, &self.particles.kind);
+        }
+        for inflow in &self.inflows {
+            inflow.update(&mut self.particles, rho0, &mut self.counters);
+        }
+        if self.free.has_open_face() {
+            self.free.update(
+                &mut self.particles,
+                rho0,
+                &mut self.counters,
+                &mut self.remove,
+            );
+        }
+    }
+
+    /// Steps until `time` reaches `end` (within half a step), calling `each` after every step.
+    pub fn run_until(&mut self, end: f64, mut each: impl FnMut(&Self) -> Result<()>) -> Result<()> {
+        while self.time < end - 0.5 * self.dt() {
+            self.step()?;
+            each(self)?;
+        }
+        Ok(())
+    }
+
+    /// Neighbour pairs listed in the last step (for benchmarks).
+    pub fn pair_count(&self) -> usize {
+        self.lists.pair_count()
+    }
+}
