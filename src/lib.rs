@@ -2,8 +2,12 @@
 //! Septiawan (2018), "An ODE control system of a rigid body on an ocean wave for a surfer
 //! simulation in the SPH method". See `docs/paper-mapping.md` for equation -> code.
 
+// Structure-of-arrays loops index several arrays with one point index.
+#![allow(clippy::needless_range_loop)]
+
 pub mod any_sim;
 pub mod boundary;
+pub mod control;
 pub mod diagnostics;
 pub mod dim;
 pub mod error;
@@ -13,9 +17,11 @@ pub mod leapfrog;
 pub mod neighbours;
 pub mod output;
 pub mod particles;
+pub mod rigid;
 pub mod scene;
 pub mod sim;
 pub mod stability;
+pub mod validation;
 
 pub use any_sim::AnySimulation;
 pub use dim::{Dim, Vector, D2, D3};

@@ -378,6 +378,11 @@ impl<D: Dim> Simulation<D> {
         Ok(())
     }
 
+    /// Neighbours listed for point `i` in the last step (points are reordered by then).
+    pub fn neighbour_count(&self, i: usize) -> usize {
+        self.lists.count(i)
+    }
+
     /// Neighbour pairs listed in the last step (for benchmarks).
     pub fn pair_count(&self) -> usize {
         self.lists.pair_count()

@@ -146,36 +146,42 @@ impl CellGrid {
         self.linear(self.cell_coords::<D>(p))
     }
 
-    /// The distinct cells adjacent to `c` (including `c`), written to `out`.
-    pub fn adjacent_cells<D: Dim>(&self, c: [usize; 3], out: &mut Vec<usize>) {
+    /// The cells adjacent to `c` (including `c`), each with the shift to add to `x_i - x_j`
+    /// for a point `j` in it: across a periodic seam the shift is -L or +L, elsewhere zero. Adding
+    /// it to the difference (rather than to a position) keeps r_ij = -r_ji exact.
+    pub fn adjacent_cells<D: Dim>(&self, c: [usize; 3], out: &mut Vec<(usize, D::V)>) {
         out.clear();
-        let range = |axis: usize| -> (i64, i64) {
-            if axis < D::N {
-                (-1, 1)
-            } else {
-                (0, 0)
-            }
-        };
-        let (r0, r1, r2) = (range(0), range(1), range(2));
-        for dz in r2.0..=r2.1 {
-            for dy in r1.0..=r1.1 {
-                for dx in r0.0..=r0.1 {
+        let reach = |axis: usize| -> i64 { i64::from(axis < D::N) };
+        let (r0, r1, r2) = (reach(0), reach(1), reach(2));
+        for dz in -r2..=r2 {
+            for dy in -r1..=r1 {
+                for dx in -r0..=r0 {
                     let offs = [dx, dy, dz];
                     let mut cc = [0usize; 3];
+                    let mut shift = D::V::ZERO;
                     let mut inside = true;
                     for axis in 0..3 {
                         let n = self.dims[axis] as i64;
-                        let mut v = c[axis] as i64 + offs[axis];
-                        if self.periodic_len[axis].is_some() {
-                            v = v.rem_euclid(n);
-                        } else if v < 0 || v >= n {
-                            inside = false;
-                            break;
+                        let v = c[axis] as i64 + offs[axis];
+                        match self.periodic_len[axis] {
+                            Some(len) => {
+                                // j across the upper seam sits near min: x_i - x_j ~ +L.
+                                if v >= n {
+                                    shift.set_comp(axis, -len);
+                                } else if v < 0 {
+                                    shift.set_comp(axis, len);
+                                }
+                                cc[axis] = v.rem_euclid(n) as usize;
+                            }
+                            None if v < 0 || v >= n => {
+                                inside = false;
+                                break;
+                            }
+                            None => cc[axis] = v as usize,
                         }
-                        cc[axis] = v as usize;
                     }
                     if inside {
-                        out.push(self.linear(cc));
+                        out.push((self.linear(cc), shift));
                     }
                 }
             }

@@ -55,6 +55,13 @@ impl<V> NeighbourLists<V> {
     pub fn pair_count(&self) -> usize {
         self.chunks.iter().map(|c| c.index.len()).sum()
     }
+
+    /// Number of neighbours listed for point `i` (0 for kinds that need none).
+    pub fn count(&self, i: usize) -> usize {
+        let chunk = &self.chunks[i / self.chunk_size];
+        let k = i % self.chunk_size;
+        (chunk.offsets[k + 1] - chunk.offsets[k]) as usize
+    }
 }
 
 impl<V: crate::dim::Vector> NeighbourLists<V> {
@@ -96,24 +103,32 @@ impl<V: crate::dim::Vector> NeighbourLists<V> {
                             grid.adjacent_cells::<D>(cc, &mut cells);
                             current_cell = lin;
                         }
-                        for &cell in &cells {
+                        for &(cell, shift) in &cells {
                             let (a, b) = (
                                 grid.cell_start[cell] as usize,
                                 grid.cell_start[cell + 1] as usize,
                             );
-                            for slot in a..b {
-                                let j = match order {
-                                    Some(o) => o[slot] as usize,
-                                    None => slot,
-                                };
-                                if j == i || !ki.sees(kind[j]) {
-                                    continue;
+                            match order {
+                                None => {
+                                    for (j, &pj) in (a..b).zip(&pos[a..b]) {
+                                        let r = (pi - pj) + shift;
+                                        let d2 = r.length_squared();
+                                        if d2 < support2 && j != i && ki.sees(kind[j]) {
+                                            chunk.index.push(j as u32);
+                                            chunk.grad.push(kernel.gradient(r, d2));
+                                        }
+                                    }
                                 }
-                                let r = grid.separation::<D>(pi, pos[j]);
-                                let d2 = r.length_squared();
-                                if d2 < support2 {
-                                    chunk.index.push(j as u32);
-                                    chunk.grad.push(kernel.gradient(r, d2));
+                                Some(order) => {
+                                    for &j in &order[a..b] {
+                                        let j = j as usize;
+                                        let r = (pi - pos[j]) + shift;
+                                        let d2 = r.length_squared();
+                                        if d2 < support2 && j != i && ki.sees(kind[j]) {
+                                            chunk.index.push(j as u32);
+                                            chunk.grad.push(kernel.gradient(r, d2));
+                                        }
+                                    }
                                 }
                             }
                         }

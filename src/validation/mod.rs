@@ -1,0 +1,5 @@
+//! Measurements against analytic and experimental references, shared by the tests and the
+//! `surf-sim validate` command.
+
+pub mod dam_break;
+pub mod hydrostatic;
