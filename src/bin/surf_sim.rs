@@ -50,6 +50,23 @@ enum Command {
     },
     /// List the built-in scenes.
     Scenes,
+    /// Time steps of a scene at several thread counts: point-steps per second and the time of
+    /// each phase (neighbour search, density, forces, integration, boundaries).
+    Bench {
+        #[arg(default_value = "surf_flow_3d")]
+        scene: String,
+        /// Steps timed per configuration (after 10 warm-up steps).
+        #[arg(long, default_value_t = 100)]
+        steps: u64,
+        /// Thread counts to time, comma-separated.
+        #[arg(long, default_value = "1,2", value_delimiter = ',')]
+        threads: Vec<usize>,
+        /// Also time without the per-step reordering of the arrays by cell.
+        #[arg(long)]
+        compare_reorder: bool,
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+    },
     /// Validate the solver: hydrostatic pressure (2D, 3D) and dam-break front (2D, 3D) against
     /// their references; writes CSV tables to the output folder.
     Validate {
@@ -103,6 +120,13 @@ fn run(command: Command) -> Result<(), SimError> {
             }
             Ok(())
         }
+        Command::Bench {
+            scene,
+            steps,
+            threads,
+            compare_reorder,
+            set,
+        } => bench(&scene, steps, &threads, compare_reorder, &set),
         Command::Validate { out, set, only } => validate(&out, &set, only.as_deref()),
         Command::Show { scene } => {
             print!("{}", SceneConfig::load(&scene)?.to_toml());
@@ -360,6 +384,73 @@ fn validate(out: &std::path::Path, set: &[String], only: Option<&str>) -> Result
             100.0 * (sum2 / samples.len() as f64).sqrt()
         );
         write(&format!("{name}_front.csv"), csv)?;
+    }
+    Ok(())
+}
+
+fn bench(scene: &str, steps: u64, threads: &[usize], compare_reorder: bool, set: &[String]) -> Result<(), SimError> {
+    if steps == 0 {
+        return Err(SimError::argument("--steps", "must be >= 1"));
+    }
+    if let Some(&t) = threads.iter().find(|&&t| t == 0) {
+        return Err(SimError::argument("--threads", format!("thread counts must be >= 1, got {t}")));
+    }
+    let reorders: &[bool] = if compare_reorder { &[true, false] } else { &[true] };
+    println!(
+        "{:<14} {:>7} {:>8} {:>8} {:>12} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9}",
+        "scene", "threads", "reorder", "points", "pt-steps/s", "ms/step", "neigh ms", "dens ms", "force ms", "integ ms", "bound ms"
+    );
+    for &reorder in reorders {
+        for &n in threads {
+            let mut overrides = set.to_vec();
+            overrides.push(format!("numerics.reorder={reorder}"));
+            let cfg = SceneConfig::load_with(scene, &overrides)?;
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .build()
+                .map_err(|e| SimError::argument("--threads", e.to_string()))?;
+            let (elapsed, t, points) = pool.install(|| -> Result<_, SimError> {
+                let mut sim = AnySimulation::new(cfg)?;
+                for _ in 0..10 {
+                    sim.step()?;
+                }
+                let before = sim.timings();
+                let mut point_steps = 0usize;
+                let started = std::time::Instant::now();
+                for _ in 0..steps {
+                    point_steps += sim.point_count();
+                    sim.step()?;
+                }
+                let elapsed = started.elapsed().as_secs_f64();
+                let after = sim.timings();
+                let phase = |a: std::time::Duration, b: std::time::Duration| (a - b).as_secs_f64() * 1e3 / steps as f64;
+                Ok((
+                    elapsed,
+                    [
+                        phase(after.neighbours, before.neighbours),
+                        phase(after.density, before.density),
+                        phase(after.forces, before.forces),
+                        phase(after.integrate, before.integrate),
+                        phase(after.boundaries, before.boundaries),
+                    ],
+                    point_steps as f64 / steps as f64,
+                ))
+            })?;
+            println!(
+                "{:<14} {:>7} {:>8} {:>8.0} {:>12.3e} {:>9.2} {:>9.2} {:>9.2} {:>9.2} {:>9.2} {:>9.2}",
+                scene,
+                n,
+                reorder,
+                points,
+                points * steps as f64 / elapsed,
+                elapsed * 1e3 / steps as f64,
+                t[0],
+                t[1],
+                t[2],
+                t[3],
+                t[4]
+            );
+        }
     }
     Ok(())
 }

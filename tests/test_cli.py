@@ -1,0 +1,65 @@
+"""The surf-sim command line, driven as a user would: run, check, show, errors."""
+
+import csv
+import os
+import subprocess
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+BIN = ROOT / "target" / "release" / "surf-sim"
+
+
+def surf_sim(*args, check=True):
+    if not BIN.exists():
+        pytest.fail(f"{BIN} is missing: run `cargo build --release` first")
+    return subprocess.run([str(BIN), *args], capture_output=True, text=True, check=check, cwd=ROOT)
+
+
+def test_run_writes_diagnostics_and_frames(tmp_path):
+    out = tmp_path / "run"
+    res = surf_sim("run", "surf_flow_2d", "--end", "0.05", "--every", "0.01", "--frames", "1", "--out", str(out), "--quiet")
+    assert "surf_flow_2d: t = 0.0500 s in 100 steps" in res.stdout
+    rows = list(csv.DictReader(open(out / "diagnostics.csv")))
+    assert len(rows) == 6  # t = 0 and every 0.01 s
+    assert float(rows[-1]["time"]) == pytest.approx(0.05)
+    assert int(rows[-1]["inflow_to_fluid"]) > 0
+    frames = sorted(os.listdir(out))
+    assert "frames.pvd" in frames and "frame_00005.vtu" in frames
+    text = (out / "frame_00005.vtu").read_text()
+    assert 'Name="velocity"' in text and 'Name="pressure"' in text and 'Name="kind"' in text
+
+
+def test_overrides_change_the_scene(tmp_path):
+    res = surf_sim("check", "dam_break_2d", "--set", "fluid.spacing=0.008", "--set", "fluid.h=0.0104")
+    assert "fluid 325" in res.stdout  # 12 x 25 at a / 12.5
+
+
+def test_bad_input_is_a_clear_error_not_a_panic():
+    res = surf_sim("check", "dam_break_2d", "--set", "fluid.h=-1", check=False)
+    assert res.returncode == 1
+    assert "fluid.h" in res.stderr and "> 0" in res.stderr
+    assert "panicked" not in res.stderr
+    res = surf_sim("run", "nope", check=False)
+    assert res.returncode == 1 and "built-in scenes are" in res.stderr
+    res = surf_sim("run", "dam_break_2d", "--end", "nan", check=False)
+    assert res.returncode == 1 and "--end" in res.stderr
+
+
+def test_blow_up_stops_the_run_with_the_step(tmp_path):
+    res = surf_sim(
+        "run", "hydrostatic_2d", "--quiet", "--out", str(tmp_path),
+        "--set", "time.dt=3e-3", "--set", "time.allow_dt_above_cfl=true", "--set", "time.gravity_ramp=0.0",
+        check=False,
+    )
+    assert res.returncode == 1
+    assert "numerical blow-up at step" in res.stderr
+
+
+def test_show_prints_a_scene_that_check_accepts(tmp_path):
+    text = surf_sim("show", "surf_flow_3d").stdout
+    assert "allow_dt_above_cfl = true" in text
+    path = tmp_path / "scene.toml"
+    path.write_text(text)
+    assert "36000" in surf_sim("check", str(path)).stdout
