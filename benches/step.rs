@@ -9,7 +9,10 @@ fn step(c: &mut Criterion) {
         let mut group = c.benchmark_group(scene);
         group.sample_size(20);
         for threads in [1usize, 2] {
-            let pool = rayon::ThreadPoolBuilder::new().num_threads(threads).build().unwrap();
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
             let mut sim = AnySimulation::new(SceneConfig::load(scene).unwrap()).unwrap();
             for _ in 0..10 {
                 pool.install(|| sim.step()).unwrap();

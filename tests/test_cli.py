@@ -33,7 +33,7 @@ def test_run_writes_diagnostics_and_frames(tmp_path):
 
 def test_overrides_change_the_scene(tmp_path):
     res = surf_sim("check", "dam_break_2d", "--set", "fluid.spacing=0.008", "--set", "fluid.h=0.0104")
-    assert "fluid 325" in res.stdout  # 12 x 25 at a / 12.5
+    assert "fluid 300" in res.stdout  # floor(0.1 / 0.008) x (0.2 / 0.008) = 12 x 25
 
 
 def test_bad_input_is_a_clear_error_not_a_panic():

@@ -388,17 +388,40 @@ fn validate(out: &std::path::Path, set: &[String], only: Option<&str>) -> Result
     Ok(())
 }
 
-fn bench(scene: &str, steps: u64, threads: &[usize], compare_reorder: bool, set: &[String]) -> Result<(), SimError> {
+fn bench(
+    scene: &str,
+    steps: u64,
+    threads: &[usize],
+    compare_reorder: bool,
+    set: &[String],
+) -> Result<(), SimError> {
     if steps == 0 {
         return Err(SimError::argument("--steps", "must be >= 1"));
     }
     if let Some(&t) = threads.iter().find(|&&t| t == 0) {
-        return Err(SimError::argument("--threads", format!("thread counts must be >= 1, got {t}")));
+        return Err(SimError::argument(
+            "--threads",
+            format!("thread counts must be >= 1, got {t}"),
+        ));
     }
-    let reorders: &[bool] = if compare_reorder { &[true, false] } else { &[true] };
+    let reorders: &[bool] = if compare_reorder {
+        &[true, false]
+    } else {
+        &[true]
+    };
     println!(
         "{:<14} {:>7} {:>8} {:>8} {:>12} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9}",
-        "scene", "threads", "reorder", "points", "pt-steps/s", "ms/step", "neigh ms", "dens ms", "force ms", "integ ms", "bound ms"
+        "scene",
+        "threads",
+        "reorder",
+        "points",
+        "pt-steps/s",
+        "ms/step",
+        "neigh ms",
+        "dens ms",
+        "force ms",
+        "integ ms",
+        "bound ms"
     );
     for &reorder in reorders {
         for &n in threads {
@@ -423,7 +446,9 @@ fn bench(scene: &str, steps: u64, threads: &[usize], compare_reorder: bool, set:
                 }
                 let elapsed = started.elapsed().as_secs_f64();
                 let after = sim.timings();
-                let phase = |a: std::time::Duration, b: std::time::Duration| (a - b).as_secs_f64() * 1e3 / steps as f64;
+                let phase = |a: std::time::Duration, b: std::time::Duration| {
+                    (a - b).as_secs_f64() * 1e3 / steps as f64
+                };
                 Ok((
                     elapsed,
                     [
