@@ -63,6 +63,18 @@ impl AnySimulation {
         dispatch!(self, s => s.timings)
     }
 
+    /// The board's CSV header and its last row (time since the release), if there is a board.
+    pub fn board_row(&self) -> Option<(&'static str, String)> {
+        dispatch!(self, s => s.board.as_ref().map(|b| {
+            let header = crate::coupling::Board::<_>::csv_header_for(b);
+            (header, b.csv_row(s.time - b.release_time))
+        }))
+    }
+
+    pub fn board_outside(&self) -> bool {
+        dispatch!(self, s => s.board_outside())
+    }
+
     pub fn write_vtu(&self, path: &Path) -> Result<()> {
         dispatch!(self, s => output::write_vtu(path, &s.particles, s.eos(), s.config.plane))
     }

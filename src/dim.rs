@@ -43,6 +43,8 @@ pub trait Dim: Copy + Send + Sync + Debug + Default + 'static {
     /// alpha_n of the cubic kernel (3.3).
     const KERNEL_ALPHA: f64;
     const NAME: &'static str;
+    /// The rigid body of this dimension.
+    type Body: crate::rigid::Body<V = Self::V>;
 }
 
 #[derive(Clone, Copy, Debug, Default)]
@@ -55,6 +57,7 @@ impl Dim for D2 {
     type V = glam::DVec2;
     const KERNEL_ALPHA: f64 = 15.0 / (7.0 * std::f64::consts::PI); // (3.3), n = 2
     const NAME: &'static str = "2D";
+    type Body = crate::rigid::RigidBody2;
 }
 
 impl Dim for D3 {
@@ -62,6 +65,7 @@ impl Dim for D3 {
     type V = glam::DVec3;
     const KERNEL_ALPHA: f64 = 3.0 / (2.0 * std::f64::consts::PI); // (3.3), n = 3
     const NAME: &'static str = "3D";
+    type Body = crate::rigid::RigidBody3;
 }
 
 impl Vector for glam::DVec2 {

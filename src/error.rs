@@ -24,6 +24,12 @@ pub enum SimError {
     #[error("points are spread over more than {limit} grid cells (grid {dims:?}): the run has blown up or the scene is far too large")]
     Spread { dims: [usize; 3], limit: usize },
 
+    #[error(transparent)]
+    Rigid(#[from] crate::rigid::RigidError),
+
+    #[error("control: {0}")]
+    Control(#[from] crate::control::ControlError),
+
     #[error("snapshot: {0}")]
     Snapshot(String),
 

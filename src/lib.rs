@@ -8,18 +8,23 @@
 pub mod any_sim;
 pub mod boundary;
 pub mod control;
+pub mod coupling;
 pub mod diagnostics;
 pub mod dim;
+pub mod episode;
 pub mod error;
 pub mod fluid;
 pub mod kernel;
 pub mod leapfrog;
+pub mod metrics;
 pub mod neighbours;
 pub mod output;
 pub mod particles;
+pub mod relax;
 pub mod rigid;
 pub mod scene;
 pub mod sim;
+pub mod snapshot;
 pub mod stability;
 pub mod validation;
 

@@ -2,14 +2,17 @@
 //! (Figure 3): neighbours, density and pressure, accelerations, bodies, leapfrog, boundaries.
 
 use crate::boundary::{BoundaryCounters, FreeBoundary, Inflow, Periodic};
+use crate::coupling::Board;
 use crate::diagnostics::Diagnostics;
 use crate::dim::{Dim, Vector};
 use crate::error::{Result, SimError};
+use crate::fluid::artificial_viscosity::ArtificialViscosity;
 use crate::fluid::{continuity, momentum, Tait};
 use crate::kernel::CubicSpline;
 use crate::leapfrog::{self, DensityUpdate};
 use crate::neighbours::{CellGrid, GridAxis, NeighbourLists};
 use crate::particles::{Kind, Particles, PermuteScratch};
+use crate::rigid::Body;
 use crate::scene::{lattice_points, Face, SceneConfig};
 use crate::stability;
 use std::collections::HashSet;
@@ -33,10 +36,13 @@ pub struct Simulation<D: Dim> {
     pub step: u64,
     pub counters: BoundaryCounters,
     pub timings: PhaseTimings,
+    /// The surfboard, if the scene has one.
+    pub board: Option<Board<D>>,
     /// Whether the half-step start (3.16) has been done.
-    started: bool,
+    pub(crate) started: bool,
     kernel: CubicSpline<D>,
     eos: Tait,
+    viscosity: Option<ArtificialViscosity>,
     gravity: D::V,
     periodic: Periodic,
     free: FreeBoundary<D>,
@@ -138,6 +144,8 @@ impl<D: Dim> Simulation<D> {
             });
         }
 
+        let board = Board::from_scene(&config, &mut particles)?;
+
         let n = D::N;
         let d = &config.domain;
         let mut periodic_flags = [false; 3];
@@ -174,13 +182,23 @@ impl<D: Dim> Simulation<D> {
         Ok(Self {
             kernel: CubicSpline::new(f.h),
             eos: Tait::new(rho0, f.speed_of_sound, f.gamma),
+            viscosity: (config.numerics.artificial_viscosity > 0.0).then_some(
+                ArtificialViscosity {
+                    alpha: config.numerics.artificial_viscosity,
+                    speed_of_sound: f.speed_of_sound,
+                    h: f.h,
+                },
+            ),
             gravity: vector::<D>(&config.time.gravity),
             periodic,
             free,
             inflows,
             grid_axes,
             grid: CellGrid::default(),
-            lists: NeighbourLists::default(),
+            lists: NeighbourLists {
+                keep_separation: config.numerics.artificial_viscosity > 0.0,
+                ..Default::default()
+            },
             order: Vec::new(),
             permute: PermuteScratch::default(),
             acc: Vec::new(),
@@ -192,6 +210,7 @@ impl<D: Dim> Simulation<D> {
             step: 0,
             counters: BoundaryCounters::default(),
             timings: PhaseTimings::default(),
+            board,
             started: false,
             config,
         })
@@ -286,6 +305,10 @@ impl<D: Dim> Simulation<D> {
             b,
             &mut self.acc,
         );
+        if let Some(visc) = &self.viscosity {
+            // u(t) for fluid is the (3.15) extrapolation; rigid and ghost points carry theirs.
+            visc.add_accelerations(&self.lists, &p.kind, &p.vel, &p.rho, &p.mass, &mut self.acc);
+        }
         self.timings.forces += t0.elapsed();
     }
 
@@ -311,6 +334,19 @@ impl<D: Dim> Simulation<D> {
             self.compute_density_rates(false);
         }
         self.compute_accelerations();
+        let b = self.body_force(self.time);
+        if let Some(board) = &mut self.board {
+            board
+                .step(&mut self.particles, &self.acc, b, self.time, dt)
+                .map_err(|e| match e {
+                    SimError::BlowUp { time, cause, .. } => SimError::BlowUp {
+                        step: self.step + 1,
+                        time,
+                        cause,
+                    },
+                    other => other,
+                })?;
+        }
 
         let t2 = Instant::now();
         if !self.started {
@@ -376,6 +412,13 @@ impl<D: Dim> Simulation<D> {
             each(self)?;
         }
         Ok(())
+    }
+
+    /// Whether the board's centre of mass has left the domain (non-periodic axes).
+    pub fn board_outside(&self) -> bool {
+        self.board
+            .as_ref()
+            .is_some_and(|b| self.free.outside(b.body.position()).0 > 0.0)
     }
 
     /// Neighbours listed for point `i` in the last step (points are reordered by then).

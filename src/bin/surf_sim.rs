@@ -234,10 +234,30 @@ fn run_scene(
     );
     let started = std::time::Instant::now();
     let mut rows = 0u64;
+    let mut board_csv = match sim.board_row() {
+        Some((header, _)) => {
+            let path = out.join("board.csv");
+            let mut f = std::fs::File::create(&path)
+                .map_err(|e| SimError::io(format!("creating {}", path.display()), e))?;
+            writeln!(f, "{header}").map_err(|e| SimError::io("writing board.csv", e))?;
+            Some(f)
+        }
+        None => None,
+    };
     let result = (|| -> Result<(), SimError> {
         while sim.steps() < total_steps {
             sim.step()?;
             bar.inc(1);
+            if let (Some(f), Some((_, row))) = (board_csv.as_mut(), sim.board_row()) {
+                writeln!(f, "{row}").map_err(|e| SimError::io("writing board.csv", e))?;
+            }
+            if sim.board_outside() {
+                bar.println(format!(
+                    "the board left the domain at t = {:.4} s: stopping",
+                    sim.time()
+                ));
+                break;
+            }
             if sim.steps() % steps_per_row == 0 || sim.steps() == total_steps {
                 bar.set_message(format!("{:.4} s", sim.time()));
                 write_row(&mut csv, &sim.diagnostics())?;

@@ -1,31 +1,17 @@
 //! Scenes compiled into the library; the same files ship in `scenes/`.
 
 /// (name, TOML text) of every built-in scene.
+#[rustfmt::skip]
 pub const BUILTIN_SCENES: &[(&str, &str)] = &[
-    (
-        "hydrostatic_2d",
-        include_str!("../../scenes/hydrostatic_2d.toml"),
-    ),
-    (
-        "hydrostatic_3d",
-        include_str!("../../scenes/hydrostatic_3d.toml"),
-    ),
-    (
-        "dam_break_2d",
-        include_str!("../../scenes/dam_break_2d.toml"),
-    ),
-    (
-        "dam_break_3d",
-        include_str!("../../scenes/dam_break_3d.toml"),
-    ),
-    (
-        "surf_flow_2d",
-        include_str!("../../scenes/surf_flow_2d.toml"),
-    ),
-    (
-        "surf_flow_3d",
-        include_str!("../../scenes/surf_flow_3d.toml"),
-    ),
+    ("hydrostatic_2d", include_str!("../../scenes/hydrostatic_2d.toml")),
+    ("hydrostatic_3d", include_str!("../../scenes/hydrostatic_3d.toml")),
+    ("dam_break_2d", include_str!("../../scenes/dam_break_2d.toml")),
+    ("dam_break_3d", include_str!("../../scenes/dam_break_3d.toml")),
+    ("surf_flow_2d", include_str!("../../scenes/surf_flow_2d.toml")),
+    ("surf_flow_3d", include_str!("../../scenes/surf_flow_3d.toml")),
+    ("surf_board_2d", include_str!("../../scenes/surf_board_2d.toml")),
+    ("surf_board_3d", include_str!("../../scenes/surf_board_3d.toml")),
+    ("surf_board_3d_coarse", include_str!("../../scenes/surf_board_3d_coarse.toml")),
 ];
 
 pub fn builtin_names() -> Vec<&'static str> {

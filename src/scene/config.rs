@@ -29,8 +29,106 @@ pub struct SceneConfig {
     pub numerics: NumericsConfig,
     #[serde(default)]
     pub output: OutputConfig,
+    /// The surfboard (paper Section 4); absent: no board.
+    #[serde(default)]
+    pub board: Option<BoardConfig>,
+    /// The surfer's control of the board; absent: no control (equal feet).
+    #[serde(default)]
+    pub control: Option<ControlConfig>,
 }
 
+/// The rigid board: a box of points at the lattice spacing.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct BoardConfig {
+    /// Box size: (x width, y thickness, z length) in 3D, (y thickness, z length) in 2D.
+    pub size: Vec<f64>,
+    /// Initial centre of mass.
+    pub centre: Vec<f64>,
+    /// rho_b, the board's density (not the density of its SPH points, which is rho0).
+    pub density: f64,
+    /// The board is held still (velocity zero, not integrated) until this time: the paper's
+    /// relaxation. Control starts when it is released.
+    #[serde(default)]
+    pub release_time: f64,
+    /// Omelyan's iteration (3.18): stop when the change is below this (rad/s).
+    #[serde(default = "default_rigid_tolerance")]
+    pub tolerance: f64,
+    /// Omelyan's iteration (3.18): at most this many iterations per step.
+    #[serde(default = "default_rigid_iterations")]
+    pub max_iterations: u32,
+}
+
+fn default_rigid_tolerance() -> f64 {
+    1e-12
+}
+fn default_rigid_iterations() -> u32 {
+    50
+}
+
+/// Where the foot ratio T of (2.13) comes from.
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum ControlMode {
+    /// The paper's ODE controller (2.7) with (2.13).
+    Ode,
+    /// No control: equal feet, T = 0.5.
+    #[default]
+    None,
+    /// T is set from outside before each step (the RL action).
+    External,
+}
+
+/// Direction of the foot forces F_c1, F_c2.
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum FootDirection {
+    /// Along gravity: the surfer's weight.
+    #[default]
+    Gravity,
+    /// Along minus the board's normal (into the board's top face).
+    Normal,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ControlConfig {
+    #[serde(default)]
+    pub mode: ControlMode,
+    /// W of (2.11)-(2.12) in N; per unit width in 2D.
+    pub surfer_weight: f64,
+    /// sigma of (2.13).
+    pub sigma: f64,
+    /// theta_m of (2.13).
+    pub theta_max: f64,
+    /// r_c1, r_c2 relative to the centre of mass in the body frame ((y, z) in 2D).
+    pub contact_1: Vec<f64>,
+    pub contact_2: Vec<f64>,
+    #[serde(default)]
+    pub foot_direction: FootDirection,
+    /// Closed-loop poles of (2.9); the paper's -3, -4, -5 give a = 60/mu, b = 47/mu, c = -12.
+    #[serde(default = "default_poles")]
+    pub poles: Vec<f64>,
+    /// mu of (2.8)-(2.10).
+    pub mu: f64,
+    /// Z~ of (2.7).
+    pub target_z: f64,
+    /// V~ of (2.7).
+    #[serde(default)]
+    pub target_v: f64,
+    /// theta~ of (2.7).
+    pub theta_tilde: f64,
+    /// The external T before any is set (mode = "external").
+    #[serde(default = "default_external_t")]
+    pub external_t: f64,
+}
+
+fn default_poles() -> Vec<f64> {
+    vec![-3.0, -4.0, -5.0]
+}
+fn default_external_t() -> f64 {
+    0.5
+}
 #[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "lowercase")]
 pub enum Plane {
@@ -146,6 +244,10 @@ pub struct NumericsConfig {
     /// stable) or "explicit" (u(t) of (3.15), unstable without dissipation).
     #[serde(default)]
     pub density_update: crate::leapfrog::DensityUpdate,
+    /// Monaghan's artificial viscosity alpha. Not in the paper (inviscid): 0 = off, the paper's
+    /// scheme. A scene that sets it departs from the paper and must say why.
+    #[serde(default)]
+    pub artificial_viscosity: f64,
 }
 
 fn default_max_density_error() -> f64 {
@@ -161,6 +263,7 @@ impl Default for NumericsConfig {
             max_density_error: default_max_density_error(),
             reorder: true,
             density_update: Default::default(),
+            artificial_viscosity: 0.0,
         }
     }
 }
@@ -518,7 +621,98 @@ impl SceneConfig {
 
         let nm = &self.numerics;
         check_positive("numerics.max_density_error", nm.max_density_error)?;
+        if !(nm.artificial_viscosity.is_finite() && (0.0..=1.0).contains(&nm.artificial_viscosity))
+        {
+            return Err(SimError::scene(
+                "numerics.artificial_viscosity",
+                format!(
+                    "must lie in [0, 1] (0: off, the paper's inviscid scheme), got {}",
+                    nm.artificial_viscosity
+                ),
+            ));
+        }
         check_positive("output.every", self.output.every)?;
+
+        if let Some(b) = &self.board {
+            if n == 2 && self.plane != Plane::Yz {
+                return Err(SimError::scene("plane", "a 2D scene with a board must lie in the \"yz\" plane (the board rotates about x)"));
+            }
+            check_vec("board.size", &b.size, n)?;
+            check_vec("board.centre", &b.centre, n)?;
+            for (a, &s) in b.size.iter().enumerate() {
+                if s < f.spacing {
+                    return Err(SimError::scene(
+                        "board.size",
+                        format!(
+                            "axis {a}: must be at least one spacing ({}), got {s}",
+                            f.spacing
+                        ),
+                    ));
+                }
+            }
+            check_positive("board.density", b.density)?;
+            check_positive("board.tolerance", b.tolerance)?;
+            if b.max_iterations == 0 {
+                return Err(SimError::scene("board.max_iterations", "must be >= 1"));
+            }
+            if !(b.release_time.is_finite() && b.release_time >= 0.0) {
+                return Err(SimError::scene(
+                    "board.release_time",
+                    format!("must be finite and >= 0, got {}", b.release_time),
+                ));
+            }
+        }
+        if let Some(c) = &self.control {
+            if self.board.is_none() {
+                return Err(SimError::scene(
+                    "control",
+                    "a [control] section needs a [board]",
+                ));
+            }
+            if !(c.surfer_weight.is_finite() && c.surfer_weight >= 0.0) {
+                return Err(SimError::scene(
+                    "control.surfer_weight",
+                    format!("must be finite and >= 0, got {}", c.surfer_weight),
+                ));
+            }
+            if !(c.sigma.is_finite() && c.sigma >= 0.0) {
+                return Err(SimError::scene(
+                    "control.sigma",
+                    format!("must be finite and >= 0, got {}", c.sigma),
+                ));
+            }
+            for (key, v) in [
+                ("control.theta_max", c.theta_max),
+                ("control.target_z", c.target_z),
+                ("control.target_v", c.target_v),
+                ("control.theta_tilde", c.theta_tilde),
+                ("control.external_t", c.external_t),
+            ] {
+                if !v.is_finite() {
+                    return Err(SimError::scene(key, format!("must be finite, got {v}")));
+                }
+            }
+            check_vec("control.contact_1", &c.contact_1, n)?;
+            check_vec("control.contact_2", &c.contact_2, n)?;
+            if c.poles.len() != 3 {
+                return Err(SimError::scene(
+                    "control.poles",
+                    format!("expected 3 poles, got {}", c.poles.len()),
+                ));
+            }
+            if let Some(p) = c.poles.iter().find(|p| !(p.is_finite() && **p < 0.0)) {
+                return Err(SimError::scene(
+                    "control.poles",
+                    format!("every pole must be finite and < 0 for a stable controller, got {p}"),
+                ));
+            }
+            if !(c.mu.is_finite() && c.mu != 0.0) {
+                return Err(SimError::scene(
+                    "control.mu",
+                    format!("must be finite and non-zero, got {}", c.mu),
+                ));
+            }
+        }
 
         let limit = self.cfl_dt();
         if t.dt > limit && !t.allow_dt_above_cfl {

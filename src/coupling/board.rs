@@ -1,0 +1,320 @@
+//! The surfboard coupled to the flow: its points are SPH points of kind `Rigid` (density rho0,
+//! fluid neighbours only); each step their fluid forces (3.22) and the foot forces (2.11)-(2.12)
+//! move the body (3.23)-(3.24), which then places its points (3.25)-(3.26).
+
+use crate::control::{FootForceParams, OdeController, OdeGains, TSource};
+use crate::dim::{Dim, Vector};
+use crate::error::{Result, SimError};
+use crate::particles::{Kind, Particles};
+use crate::rigid::Body;
+use crate::scene::{lattice_points, ControlMode, FootDirection, SceneConfig};
+use glam::DVec3;
+use serde::{Deserialize, Serialize};
+
+/// What the board did in the last step: the per-step output row.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(bound = "")]
+pub struct BoardRecord<D: Dim> {
+    /// Time at the start of the step the forces were taken at.
+    pub time: f64,
+    pub position: D::V,
+    pub velocity: D::V,
+    pub theta_hat: f64,
+    pub pitch_rate: f64,
+    /// theta of the ODE controller (2.7), if it runs.
+    pub ode_theta: Option<f64>,
+    /// T of (2.13).
+    pub ratio: f64,
+    /// |F_c1|, |F_c2| (2.11)-(2.12).
+    pub foot_1: f64,
+    pub foot_2: f64,
+    /// sum_i f_i of (3.22): the fluid's force on the board.
+    pub fluid_force: D::V,
+    /// The fluid's torque about X (first sum of (3.24)).
+    pub fluid_torque: <D::Body as Body>::Torque,
+    /// Omelyan iterations (3.18) of the step.
+    pub iterations: u32,
+    pub released: bool,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(bound = "")]
+pub struct Board<D: Dim> {
+    pub body: D::Body,
+    /// Body-frame offset of each board point; a rigid point's `tag` indexes it.
+    pub r_hat: Vec<D::V>,
+    pub feet: FootForceParams,
+    pub source: TSource,
+    pub foot_direction: FootDirection,
+    pub release_time: f64,
+    pub tolerance: f64,
+    pub max_iterations: u32,
+    pub record: BoardRecord<D>,
+    /// Whether the ODE controller's theta(0) has been set at the release.
+    controller_armed: bool,
+}
+
+fn vec3_from(v: &[f64]) -> DVec3 {
+    match v.len() {
+        2 => DVec3::new(0.0, v[0], v[1]),
+        _ => DVec3::new(v[0], v[1], v[2]),
+    }
+}
+
+impl<D: Dim> Board<D> {
+    /// Builds the board of a scene and appends its points to `particles` (none if the scene
+    /// has no board).
+    pub fn from_scene(config: &SceneConfig, particles: &mut Particles<D>) -> Result<Option<Self>> {
+        let Some(b) = &config.board else {
+            return Ok(None);
+        };
+        let dx = config.fluid.spacing;
+        let min: Vec<f64> = b
+            .centre
+            .iter()
+            .zip(&b.size)
+            .map(|(c, s)| c - 0.5 * s)
+            .collect();
+        let max: Vec<f64> = b
+            .centre
+            .iter()
+            .zip(&b.size)
+            .map(|(c, s)| c + 0.5 * s)
+            .collect();
+        let points: Vec<D::V> = lattice_points(&min, &max, dx)
+            .iter()
+            .map(|p| D::V::from_slice(p))
+            .collect();
+        let (body, r_hat) = D::Body::from_lattice(&points, dx, b.density)?;
+        let rho0 = config.fluid.rho0;
+        let mass = config.particle_mass();
+        for (k, &p) in points.iter().enumerate() {
+            particles.push(Kind::Rigid, p, D::V::ZERO, rho0, mass, k as u32);
+        }
+        let (feet, source, foot_direction) = match &config.control {
+            None => (
+                FootForceParams::new(0.0, 0.0, 0.0, DVec3::ZERO, DVec3::ZERO)?,
+                TSource::NoControl,
+                FootDirection::Gravity,
+            ),
+            Some(c) => {
+                let feet = FootForceParams::new(
+                    c.surfer_weight,
+                    c.sigma,
+                    c.theta_max,
+                    vec3_from(&c.contact_1),
+                    vec3_from(&c.contact_2),
+                )?;
+                let source = match c.mode {
+                    ControlMode::None => TSource::NoControl,
+                    ControlMode::External => TSource::external(c.external_t)?,
+                    ControlMode::Ode => {
+                        let gains =
+                            OdeGains::from_poles([c.poles[0], c.poles[1], c.poles[2]], c.mu)?;
+                        // theta(0) is set to theta_hat at the release (see `step`).
+                        TSource::Ode(
+                            OdeController::new(gains, c.target_z, c.theta_tilde, 0.0)?
+                                .with_target_v(c.target_v)?,
+                        )
+                    }
+                };
+                (feet, source, c.foot_direction)
+            }
+        };
+        Ok(Some(Self {
+            record: BoardRecord {
+                time: 0.0,
+                position: body.position(),
+                velocity: D::V::ZERO,
+                theta_hat: body.inclination_angle(),
+                pitch_rate: 0.0,
+                ode_theta: None,
+                ratio: 0.5,
+                foot_1: 0.0,
+                foot_2: 0.0,
+                fluid_force: D::V::ZERO,
+                fluid_torque: Default::default(),
+                iterations: 0,
+                released: false,
+            },
+            body,
+            r_hat,
+            feet,
+            source,
+            foot_direction,
+            release_time: b.release_time,
+            tolerance: b.tolerance,
+            max_iterations: b.max_iterations,
+            controller_armed: false,
+        }))
+    }
+
+    /// Takes the body and its last record from `saved`, keeping this board's control (a
+    /// snapshot restored under another `[control]`). The new controller is armed at the next
+    /// released step.
+    pub fn adopt_body_state(&mut self, saved: Board<D>) {
+        self.body = saved.body;
+        self.r_hat = saved.r_hat;
+        self.record = saved.record;
+        self.controller_armed = false;
+    }
+
+    /// The coordinate along the flow (z), the paper's Z.
+    pub fn z(&self) -> f64 {
+        self.body.position().comp(D::N - 1)
+    }
+
+    /// V, the velocity along the flow.
+    pub fn v(&self) -> f64 {
+        self.body.velocity().comp(D::N - 1)
+    }
+
+    pub fn is_released(&self, time: f64) -> bool {
+        time >= self.release_time - 1e-12
+    }
+
+    /// Sets the external T for the next step.
+    pub fn set_external_ratio(&mut self, t: f64) -> Result<()> {
+        self.source.set_external(t)?;
+        Ok(())
+    }
+
+    /// One step of the board at time `time`: fluid forces from `acc` of the rigid points
+    /// (3.22), control, body step (3.23)-(3.24), then new point positions and velocities
+    /// (3.25)-(3.26). `gravity` is b(t).
+    pub fn step(
+        &mut self,
+        particles: &mut Particles<D>,
+        acc: &[D::V],
+        gravity: D::V,
+        time: f64,
+        dt: f64,
+    ) -> Result<()> {
+        // (3.22): f_i = m_i c_V (-sum_j m_j p_j / rho_j^2 grad psi_ij), c_V = h^n / V(E_i) = 1
+        // since V(E_i) = m_i / rho0 = h^n. Summed in point order: the same on any thread count.
+        let mut force = D::V::ZERO;
+        let mut torque = <D::Body as Body>::Torque::default();
+        for i in 0..particles.len() {
+            if particles.kind[i] == Kind::Rigid {
+                let f = acc[i] * particles.mass[i];
+                force += f;
+                torque = torque
+                    + D::Body::moment(self.body.offset(self.r_hat[particles.tag[i] as usize]), f);
+            }
+        }
+        let released = self.is_released(time);
+        self.record.time = time;
+        self.record.fluid_force = force;
+        self.record.fluid_torque = torque;
+        self.record.released = released;
+        if !released {
+            self.record.position = self.body.position();
+            self.record.theta_hat = self.body.inclination_angle();
+            return Ok(());
+        }
+        let theta_hat = self.body.inclination_angle();
+        if !self.controller_armed {
+            if let TSource::Ode(c) = &mut self.source {
+                c.theta = theta_hat;
+            }
+            self.controller_armed = true;
+        }
+        let ratio = self
+            .source
+            .ratio(&self.feet, self.z(), self.v(), theta_hat, dt)?;
+        let direction = match self.foot_direction {
+            FootDirection::Gravity => gravity,
+            FootDirection::Normal => -self.body.offset(Self::up_axis_body()),
+        };
+        let (f1, f2, foot_torque) = if self.feet.weight > 0.0 && direction.length_squared() > 0.0 {
+            self.body.foot_loads(&self.feet, ratio, direction)?
+        } else {
+            (D::V::ZERO, D::V::ZERO, Default::default())
+        };
+        let total = force + gravity * self.body.mass() + f1 + f2; // (3.23), gravity at X
+        let info = self.body.step(
+            total,
+            torque + foot_torque,
+            dt,
+            self.tolerance,
+            self.max_iterations,
+        )?; // (3.24)
+        for i in 0..particles.len() {
+            if particles.kind[i] == Kind::Rigid {
+                let r_hat = self.r_hat[particles.tag[i] as usize];
+                particles.pos[i] = self.body.point_position(r_hat); // (3.25)
+                let u = self.body.point_velocity(r_hat); // (3.26)
+                particles.vel[i] = u;
+                particles.vel_half[i] = u;
+            }
+        }
+        self.record.position = self.body.position();
+        self.record.velocity = self.body.velocity();
+        self.record.theta_hat = self.body.inclination_angle();
+        self.record.pitch_rate = self.body.pitch_rate();
+        self.record.ode_theta = match &self.source {
+            TSource::Ode(c) => Some(c.theta),
+            _ => None,
+        };
+        self.record.ratio = ratio;
+        let (m1, m2) = self.feet.magnitudes(ratio);
+        self.record.foot_1 = m1;
+        self.record.foot_2 = m2;
+        self.record.iterations = info.iterations;
+        if !info.converged {
+            return Err(SimError::BlowUp {
+                step: 0,
+                time,
+                cause: format!("Omelyan's iteration (3.18) did not converge in {} iterations (last change {:e})", self.max_iterations, info.last_change),
+            });
+        }
+        Ok(())
+    }
+
+    /// The body-frame "up" axis (thickness direction): y, component N - 2.
+    fn up_axis_body() -> D::V {
+        let mut v = D::V::ZERO;
+        v.set_comp(D::N - 2, 1.0);
+        v
+    }
+
+    pub const CSV_HEADER_2D: &'static str = "t,y,z,u_y,u_z,theta_hat,omega_x,ode_theta,T,F_c1,F_c2,fluid_f_y,fluid_f_z,fluid_torque_x,iterations";
+    pub const CSV_HEADER_3D: &'static str = "t,x,y,z,u_x,u_y,u_z,theta_hat,omega_x,ode_theta,T,F_c1,F_c2,fluid_f_x,fluid_f_y,fluid_f_z,fluid_torque_x,fluid_torque_y,fluid_torque_z,iterations";
+
+    pub fn csv_header() -> &'static str {
+        if D::N == 2 {
+            Self::CSV_HEADER_2D
+        } else {
+            Self::CSV_HEADER_3D
+        }
+    }
+
+    /// [`Self::csv_header`] of this board's dimension.
+    pub fn csv_header_for(_: &Self) -> &'static str {
+        Self::csv_header()
+    }
+
+    /// The record as a CSV row, `t` given in the caller's clock (e.g. time since release).
+    /// Position, velocity, theta_hat and omega are at the end of the step; T, the foot forces,
+    /// the fluid force and torque are those the step was taken with (its start).
+    pub fn csv_row(&self, t: f64) -> String {
+        let r = &self.record;
+        let mut cols: Vec<String> = vec![format!("{t:.6}")];
+        cols.extend(r.position.to_vec().iter().map(|x| format!("{x:.9e}")));
+        cols.extend(r.velocity.to_vec().iter().map(|x| format!("{x:.9e}")));
+        cols.push(format!("{:.9e}", r.theta_hat));
+        cols.push(format!("{:.9e}", r.pitch_rate));
+        cols.push(r.ode_theta.map(|x| format!("{x:.9e}")).unwrap_or_default());
+        cols.push(format!("{:.9e}", r.ratio));
+        cols.push(format!("{:.9e}", r.foot_1));
+        cols.push(format!("{:.9e}", r.foot_2));
+        cols.extend(r.fluid_force.to_vec().iter().map(|x| format!("{x:.9e}")));
+        cols.extend(
+            D::Body::torque_components(r.fluid_torque)
+                .iter()
+                .map(|x| format!("{x:.9e}")),
+        );
+        cols.push(r.iterations.to_string());
+        cols.join(",")
+    }
+}

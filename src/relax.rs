@@ -1,0 +1,44 @@
+//! Relaxation once, then reuse: the flow is run to the board's release time a single time and
+//! kept as a snapshot; every controlled run restores it.
+
+use crate::dim::Dim;
+use crate::error::Result;
+use crate::scene::SceneConfig;
+use crate::sim::Simulation;
+use std::path::{Path, PathBuf};
+
+/// Where the relaxed snapshot of a scene is cached in `dir`.
+pub fn snapshot_path(dir: &Path, config: &SceneConfig) -> PathBuf {
+    dir.join(format!("{}_relaxed.snap", config.name))
+}
+
+/// A simulation of `config` at its board's release time: restored from the cache in `dir` if a
+/// matching snapshot is there, otherwise relaxed (calling `progress(step, total)`) and cached.
+/// Returns the simulation and whether it came from the cache.
+pub fn relaxed<D: Dim>(
+    config: SceneConfig,
+    dir: &Path,
+    mut progress: impl FnMut(u64, u64),
+) -> Result<(Simulation<D>, bool)> {
+    let path = snapshot_path(dir, &config);
+    if path.exists() {
+        if let Ok(sim) = Simulation::<D>::load_snapshot(config.clone(), &path) {
+            return Ok((sim, true));
+        }
+    }
+    let mut sim = Simulation::<D>::new(config)?;
+    let release = sim
+        .board
+        .as_ref()
+        .map(|b| b.release_time)
+        .unwrap_or(sim.config.time.end);
+    let total = (release / sim.dt()).round() as u64;
+    while sim.step < total {
+        sim.step()?;
+        progress(sim.step, total);
+    }
+    std::fs::create_dir_all(dir)
+        .map_err(|e| crate::error::SimError::io(format!("creating {}", dir.display()), e))?;
+    sim.save_snapshot(&path)?;
+    Ok((sim, false))
+}

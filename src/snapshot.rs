@@ -1,0 +1,147 @@
+//! Snapshots: the full state of a simulation, saved once (e.g. after the paper's relaxation)
+//! and restored for every controlled run. Restoring and stepping gives bitwise the trajectory of
+//! a run that never stopped.
+//!
+//! Format (version 1): the 8 bytes `SURFSNAP`, then a postcard-encoded [`SnapshotFile`]:
+//! format version, crate version, dimension, scene name, the scene as TOML, and the state
+//! (time, step, counters, the leapfrog start flag, every point, the board). A snapshot is
+//! refused if its format version differs, its dimension differs, or the physics of the scene it
+//! was taken from (everything but `time.end`, `output` and `[control]`) differs from the scene
+//! it is restored into. `[control]` may differ, so one relaxed flow serves every controlled run.
+
+use crate::boundary::BoundaryCounters;
+use crate::coupling::Board;
+use crate::dim::Dim;
+use crate::error::{Result, SimError};
+use crate::particles::Particles;
+use crate::scene::SceneConfig;
+use crate::sim::Simulation;
+use serde::{Deserialize, Serialize};
+use std::path::Path;
+
+const MAGIC: &[u8; 8] = b"SURFSNAP";
+pub const FORMAT_VERSION: u32 = 1;
+
+#[derive(Serialize, Deserialize)]
+#[serde(bound = "")]
+struct SnapshotFile<D: Dim> {
+    format_version: u32,
+    crate_version: String,
+    dimension: u32,
+    scene_name: String,
+    scene_toml: String,
+    time: f64,
+    step: u64,
+    counters: BoundaryCounters,
+    started: bool,
+    particles: Particles<D>,
+    board: Option<Board<D>>,
+}
+
+/// The scene with what does not change the state removed.
+fn physics_of(scene: &SceneConfig) -> SceneConfig {
+    let mut s = scene.clone();
+    s.time.end = 0.0;
+    s.output = Default::default();
+    s.control = None;
+    s.description.clear();
+    s
+}
+
+impl<D: Dim> Simulation<D> {
+    /// The state as snapshot bytes.
+    pub fn snapshot_bytes(&self) -> Result<Vec<u8>> {
+        let file = SnapshotFile::<D> {
+            format_version: FORMAT_VERSION,
+            crate_version: env!("CARGO_PKG_VERSION").to_string(),
+            dimension: D::N as u32,
+            scene_name: self.config.name.clone(),
+            scene_toml: self.config.to_toml(),
+            time: self.time,
+            step: self.step,
+            counters: self.counters,
+            started: self.started,
+            particles: self.particles.clone(),
+            board: self.board.clone(),
+        };
+        let mut out = MAGIC.to_vec();
+        out.extend(
+            postcard::to_stdvec(&file)
+                .map_err(|e| SimError::Snapshot(format!("encoding failed: {e}")))?,
+        );
+        Ok(out)
+    }
+
+    pub fn save_snapshot(&self, path: &Path) -> Result<()> {
+        let bytes = self.snapshot_bytes()?;
+        std::fs::write(path, bytes)
+            .map_err(|e| SimError::io(format!("writing snapshot {}", path.display()), e))
+    }
+
+    /// A simulation of `config` in the state of the snapshot. If `config`'s `[control]` equals
+    /// the snapshot's, the controller state is restored too (an exact continuation); otherwise
+    /// the new control starts fresh at the restored time.
+    pub fn from_snapshot_bytes(config: SceneConfig, bytes: &[u8]) -> Result<Self> {
+        if bytes.len() < MAGIC.len() || &bytes[..MAGIC.len()] != MAGIC {
+            return Err(SimError::Snapshot(
+                "not a surf_env snapshot (bad magic bytes)".into(),
+            ));
+        }
+        let version = postcard::take_from_bytes::<u32>(&bytes[MAGIC.len()..])
+            .map(|(v, _)| v)
+            .ok();
+        if version != Some(FORMAT_VERSION) {
+            return Err(SimError::Snapshot(format!(
+                "format version {version:?} is not the supported version {FORMAT_VERSION}; re-create the snapshot"
+            )));
+        }
+        let file: SnapshotFile<D> = postcard::from_bytes(&bytes[MAGIC.len()..]).map_err(|e| {
+            SimError::Snapshot(format!(
+                "the snapshot is damaged or of another dimension: {e}"
+            ))
+        })?;
+        if file.dimension as usize != D::N {
+            return Err(SimError::Snapshot(format!(
+                "the snapshot is {}D, the scene is {}",
+                file.dimension,
+                D::NAME
+            )));
+        }
+        let saved = SceneConfig::from_toml(&file.scene_toml)?;
+        if physics_of(&saved) != physics_of(&config) {
+            return Err(SimError::Snapshot(format!(
+                "taken from scene `{}` whose physics differs from scene `{}` (only time.end, output and [control] may differ)",
+                file.scene_name, config.name
+            )));
+        }
+        let same_control = saved.control == config.control;
+        let mut sim = Simulation::<D>::new(config)?;
+        sim.time = file.time;
+        sim.step = file.step;
+        sim.counters = file.counters;
+        sim.started = file.started;
+        sim.particles = file.particles;
+        match (&mut sim.board, file.board) {
+            (Some(fresh), Some(saved_board)) => {
+                if same_control {
+                    *fresh = saved_board;
+                } else {
+                    fresh.adopt_body_state(saved_board);
+                }
+            }
+            (None, None) => {}
+            _ => {
+                return Err(SimError::Snapshot(
+                    "board presence differs between snapshot and scene".into(),
+                ))
+            }
+        }
+        Ok(sim)
+    }
+
+    pub fn load_snapshot(config: SceneConfig, path: &Path) -> Result<Self> {
+        let bytes = std::fs::read(path)
+            .map_err(|e| SimError::io(format!("reading snapshot {}", path.display()), e))?;
+        Self::from_snapshot_bytes(config, &bytes)
+    }
+}
