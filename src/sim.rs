@@ -29,6 +29,18 @@ pub struct PhaseTimings {
     pub steps: u64,
 }
 
+impl<D: Dim> std::fmt::Debug for Simulation<D> {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("Simulation")
+            .field("scene", &self.config.name)
+            .field("dimension", &D::N)
+            .field("time", &self.time)
+            .field("step", &self.step)
+            .field("points", &self.particles.len())
+            .finish()
+    }
+}
+
 pub struct Simulation<D: Dim> {
     pub config: SceneConfig,
     pub particles: Particles<D>,

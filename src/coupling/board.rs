@@ -159,6 +159,11 @@ impl<D: Dim> Board<D> {
         self.controller_armed = false;
     }
 
+    /// The height of the centre of mass (the y coordinate, component N - 2).
+    pub fn body_position_y(&self) -> f64 {
+        self.body.position().comp(D::N - 2)
+    }
+
     /// The coordinate along the flow (z), the paper's Z.
     pub fn z(&self) -> f64 {
         self.body.position().comp(D::N - 1)

@@ -1,0 +1,196 @@
+//! The board coupled to the flow: snapshots, determinism, control sources, buoyancy.
+
+mod common;
+
+use common::{scene, with_threads};
+use surf_env::dim::Vector;
+use surf_env::episode::{run_controlled, Outcome};
+use surf_env::{Dim, Kind, SimError, Simulation, D2, D3};
+
+/// The 2D board scene released early, so that tests reach the controlled part quickly.
+fn quick_board(extra: &[&str]) -> surf_env::SceneConfig {
+    let mut o = vec!["board.release_time=0.05"];
+    o.extend_from_slice(extra);
+    scene("surf_board_2d", &o)
+}
+
+fn fingerprint<D: Dim>(sim: &Simulation<D>) -> Vec<u64> {
+    let p = &sim.particles;
+    let mut out = vec![sim.time.to_bits(), sim.step];
+    for i in 0..p.len() {
+        for a in 0..D::N {
+            out.push(p.pos[i].comp(a).to_bits());
+            out.push(p.vel_half[i].comp(a).to_bits());
+        }
+        out.push(p.rho[i].to_bits());
+        out.push(p.kind[i] as u64);
+    }
+    if let Some(b) = &sim.board {
+        out.push(b.record.theta_hat.to_bits());
+        out.push(b.z().to_bits());
+        out.push(b.record.ratio.to_bits());
+    }
+    out
+}
+
+fn steps<D: Dim>(sim: &mut Simulation<D>, n: usize) {
+    for _ in 0..n {
+        sim.step().unwrap();
+    }
+}
+
+#[test]
+fn restoring_a_snapshot_continues_bitwise_identically() {
+    for split in [60usize, 150] {
+        // 60: before the release at step 100; 150: after it, with the controller running.
+        let mut straight = Simulation::<D2>::new(quick_board(&[])).unwrap();
+        steps(&mut straight, split);
+        let bytes = straight.snapshot_bytes().unwrap();
+        steps(&mut straight, 200);
+        let mut restored = Simulation::<D2>::from_snapshot_bytes(quick_board(&[]), &bytes).unwrap();
+        steps(&mut restored, 200);
+        assert!(
+            fingerprint(&straight) == fingerprint(&restored),
+            "split at step {split}"
+        );
+        assert!(straight.board.as_ref().unwrap().record.released);
+    }
+}
+
+#[test]
+fn snapshots_from_another_scene_or_dimension_are_refused() {
+    let mut sim = Simulation::<D2>::new(quick_board(&[])).unwrap();
+    steps(&mut sim, 5);
+    let bytes = sim.snapshot_bytes().unwrap();
+    let other = scene("surf_flow_2d", &[]);
+    let err = Simulation::<D2>::from_snapshot_bytes(other, &bytes)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("physics differs"), "{err}");
+    let finer = quick_board(&["fluid.speed_of_sound=25.0"]);
+    assert!(Simulation::<D2>::from_snapshot_bytes(finer, &bytes).is_err());
+    let err = Simulation::<D3>::from_snapshot_bytes(scene("surf_board_3d_coarse", &[]), &bytes)
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("snapshot"), "{err}");
+    let err = Simulation::<D2>::from_snapshot_bytes(quick_board(&[]), b"not a snapshot")
+        .unwrap_err()
+        .to_string();
+    assert!(err.contains("magic"), "{err}");
+    let mut damaged = bytes.clone();
+    damaged.truncate(bytes.len() / 2);
+    assert!(matches!(
+        Simulation::<D2>::from_snapshot_bytes(quick_board(&[]), &damaged),
+        Err(SimError::Snapshot(_))
+    ));
+    // Another [control] and another end time are allowed: one relaxed flow serves every run.
+    let retarget = quick_board(&["control.target_z=-0.5", "time.end=3.0"]);
+    let sim2 = Simulation::<D2>::from_snapshot_bytes(retarget, &bytes).unwrap();
+    assert_eq!(sim2.step, 5);
+}
+
+#[test]
+fn the_board_is_bitwise_identical_on_one_and_two_threads() {
+    let run = || {
+        let mut sim = Simulation::<D2>::new(quick_board(&[])).unwrap();
+        steps(&mut sim, 300);
+        fingerprint(&sim)
+    };
+    assert!(with_threads(1, run) == with_threads(2, run));
+}
+
+#[test]
+fn the_board_is_held_until_release_and_then_moves() {
+    let mut sim = Simulation::<D2>::new(quick_board(&[])).unwrap();
+    let rigid: Vec<usize> = (0..sim.particles.len())
+        .filter(|&i| sim.particles.kind[i] == Kind::Rigid)
+        .collect();
+    assert_eq!(rigid.len(), 3 * 40, "0.06 x 0.8 at spacing 0.02");
+    let z0 = sim.board.as_ref().unwrap().z();
+    steps(&mut sim, 99);
+    assert_eq!(
+        sim.board.as_ref().unwrap().z(),
+        z0,
+        "held during relaxation"
+    );
+    steps(&mut sim, 100);
+    let b = sim.board.as_ref().unwrap();
+    assert!(b.record.released);
+    assert!(b.z() != z0 && b.record.ode_theta.is_some());
+    // (2.11)-(2.12): the feet always carry W together.
+    assert!((b.record.foot_1 + b.record.foot_2 - 50.0).abs() < 1e-9);
+}
+
+#[test]
+fn the_t_source_decides_the_feet() {
+    // External T = 1: all weight on r_c1; no control: equal feet; both differ from each other.
+    let mut ext = Simulation::<D2>::new(quick_board(&[
+        "control.mode=\"external\"",
+        "control.external_t=1.0",
+    ]))
+    .unwrap();
+    let mut none = Simulation::<D2>::new(quick_board(&["control.mode=\"none\""])).unwrap();
+    steps(&mut ext, 200);
+    steps(&mut none, 200);
+    let (be, bn) = (ext.board.as_ref().unwrap(), none.board.as_ref().unwrap());
+    assert_eq!((be.record.foot_1, be.record.foot_2), (50.0, 0.0));
+    assert_eq!((bn.record.foot_1, bn.record.foot_2), (25.0, 25.0));
+    assert!(be.record.theta_hat != bn.record.theta_hat);
+    let b = ext.board.as_mut().unwrap();
+    assert!(b.set_external_ratio(f64::NAN).is_err());
+    b.set_external_ratio(0.3).unwrap();
+    ext.step().unwrap();
+    assert_eq!(ext.board.as_ref().unwrap().record.ratio, 0.3);
+    // Setting T on an ODE-controlled board is refused rather than silently replacing it.
+    let mut ode = Simulation::<D2>::new(quick_board(&[])).unwrap();
+    assert!(ode.board.as_mut().unwrap().set_external_ratio(0.5).is_err());
+}
+
+#[test]
+fn a_controlled_episode_records_z_every_step_for_the_positional_error() {
+    let mut sim = Simulation::<D2>::new(quick_board(&[])).unwrap();
+    steps(&mut sim, 100);
+    let result = run_controlled(&mut sim, 0.1, |_| {}).unwrap();
+    assert_eq!(result.outcome, Outcome::Completed);
+    assert_eq!(result.z.len(), 201, "Z at m = 0..=Upsilon");
+    let e = result.positional_error.unwrap();
+    let direct = result.z.iter().map(|z| (z + 0.2).abs()).sum::<f64>() / 201.0;
+    assert_eq!(e, direct);
+    let header = surf_env::coupling::Board::<D2>::csv_header();
+    assert_eq!(result.rows[0].split(',').count(), header.split(',').count());
+}
+
+#[test]
+fn a_free_board_floats_near_archimedes_draft() {
+    // rho_b / rho0 = 0.1 and thickness 0.1: the draft should be 1 cm = one spacing.
+    let cfg = scene("floating_board_2d", &[]);
+    let surface = cfg.fluid_blocks[0].max[0];
+    let half = 0.5 * cfg.board.as_ref().unwrap().size[0];
+    let dx = cfg.fluid.spacing;
+    let mut sim = Simulation::<D2>::new(cfg).unwrap();
+    let (mut sum, mut n) = (0.0, 0);
+    while sim.time < 3.0 {
+        sim.step().unwrap();
+        if sim.time > 1.2 {
+            sum += sim.board.as_ref().unwrap().body_position_y();
+            n += 1;
+        }
+    }
+    let draft = surface - (sum / n as f64 - half);
+    println!("floating board: draft {draft:.4} m, Archimedes 0.0100 m");
+    assert!(
+        (draft - 0.01).abs() < dx,
+        "draft {draft} is more than one spacing from 0.01"
+    );
+    assert!(draft > 0.0, "the board must sit in the water");
+}
+
+#[test]
+fn the_coarse_3d_board_scene_runs_through_release() {
+    let mut sim =
+        Simulation::<D3>::new(scene("surf_board_3d_coarse", &["board.release_time=0.02"])).unwrap();
+    steps(&mut sim, 80);
+    let b = sim.board.as_ref().unwrap();
+    assert!(b.record.released && b.record.iterations >= 1);
+    assert!(b.record.theta_hat.is_finite());
+}
