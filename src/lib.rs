@@ -28,6 +28,9 @@ pub mod snapshot;
 pub mod stability;
 pub mod validation;
 
+#[cfg(feature = "python")]
+mod python;
+
 pub use any_sim::AnySimulation;
 pub use dim::{Dim, Vector, D2, D3};
 pub use error::{Result, SimError};

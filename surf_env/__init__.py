@@ -1,0 +1,80 @@
+"""surf_env: Gymnasium environments of a surfboard riding an SPH wave (Septiawan 2018), simulated in Rust.
+
+``import surf_env`` registers ``surf_env/Surf2D-v0`` (the 2D y-z slice, the default, fast),
+``surf_env/Surf3D-v0`` (the coarse 3D scene) and ``surf_env/SurfPaper3D-v0`` (the paper's 3D
+scene); each has a ``vector_entry_point``, so ``gymnasium.make_vec(id, num_envs=N)`` returns the
+native ``SurfVectorEnv``. ``gymnasium.make("surf_env:surf_env/Surf2D-v0")`` works without the
+import. See ``surf_env/README.md``.
+"""
+
+from __future__ import annotations
+
+from gymnasium.envs.registration import register, registry
+
+
+def _find_core() -> None:
+    """Imported from a source checkout (e.g. pytest run in the repository root) this package
+    has no compiled module beside it: use the one of the installed copy (`pip install .`)."""
+    import glob
+    import os
+    import sys
+
+    here = os.path.dirname(os.path.abspath(__file__))
+    for entry in sys.path:
+        cand = os.path.join(os.path.abspath(entry or "."), "surf_env")
+        if cand != here and glob.glob(os.path.join(cand, "_core*.so")) + glob.glob(os.path.join(cand, "_core*.pyd")):
+            __path__.append(cand)  # noqa: F821 - the package's own search path
+            return
+    raise ImportError(
+        "surf_env._core (the Rust module) is not built: run `pip install .` (or `maturin develop`) first"
+    )
+
+
+try:
+    from . import _core
+except ImportError:
+    _find_core()
+    from . import _core
+from ._common import OBS_NAMES, action_to_ratio, default_cache_dir, ratio_to_action
+from ._core import BlowUpError, SurfEnvError
+from .env import SurfEnv
+from .vector import SurfVectorEnv
+
+__version__ = _core.__version__
+
+#: Registered id -> built-in scene.
+ENV_SCENES = {
+    "surf_env/Surf2D-v0": "surf_board_2d",
+    "surf_env/Surf3D-v0": "surf_board_3d_coarse",
+    "surf_env/SurfPaper3D-v0": "surf_board_3d",
+}
+
+for _id, _scene in ENV_SCENES.items():
+    if _id not in registry:
+        register(
+            id=_id,
+            entry_point="surf_env.env:SurfEnv",
+            vector_entry_point="surf_env.vector:SurfVectorEnv",
+            kwargs={"scene": _scene},
+        )
+
+
+def make_sb3_vec_env(num_envs: int = 1, **kwargs):
+    """A stable-baselines3 ``VecEnv`` over the native batch (needs the ``train`` extra)."""
+    from .sb3 import SurfSB3VecEnv
+
+    return SurfSB3VecEnv(num_envs, **kwargs)
+
+
+__all__ = [
+    "ENV_SCENES",
+    "OBS_NAMES",
+    "BlowUpError",
+    "SurfEnv",
+    "SurfEnvError",
+    "SurfVectorEnv",
+    "action_to_ratio",
+    "default_cache_dir",
+    "make_sb3_vec_env",
+    "ratio_to_action",
+]

@@ -1,0 +1,257 @@
+"""What SurfEnv and the vector envs share: settings, the action map, the reset draws, the cache."""
+
+from __future__ import annotations
+
+import hashlib
+import math
+import os
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from gymnasium import spaces
+
+from . import _core
+
+#: Names of the observation entries, in order (see README "Observation").
+OBS_NAMES = ("z_error", "velocity", "theta_hat", "pitch_rate", "height")
+
+CONTROLLERS = ("external", "ode", "none")
+
+RESET_OPTIONS = ("target_z", "warmup_steps")
+
+
+def build_tag() -> str:
+    """Identifies this build of the native module, so that a rebuilt simulator never reuses a
+    snapshot relaxed by another build (the scene alone does not say the code is the same)."""
+    st = os.stat(_core.__file__)
+    digest = hashlib.sha1(f"{_core.__version__}:{st.st_size}:{st.st_mtime_ns}".encode()).hexdigest()[:12]
+    return f"v{_core.__version__}-{digest}"
+
+
+def default_cache_dir() -> Path:
+    """Where relaxed snapshots are cached: $SURF_ENV_CACHE_DIR if set (used as is), else
+    $XDG_CACHE_HOME/surf_env/<build tag>, else ~/.cache/surf_env/<build tag>."""
+    env = os.environ.get("SURF_ENV_CACHE_DIR")
+    if env:
+        return Path(env)
+    xdg = os.environ.get("XDG_CACHE_HOME")
+    base = Path(xdg) if xdg else Path.home() / ".cache"
+    return base / "surf_env" / build_tag()
+
+
+def _pair(name: str, value: Any) -> tuple[float, float]:
+    try:
+        lo, hi = (float(v) for v in value)
+    except (TypeError, ValueError):
+        raise ValueError(f"{name} must be a pair (low, high) of numbers, got {value!r}") from None
+    if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi):
+        raise ValueError(f"{name} must be finite with low <= high, got {value!r}")
+    return lo, hi
+
+
+@dataclass(frozen=True)
+class Settings:
+    """The validated constructor arguments of an env (single or vector)."""
+
+    scene: str
+    controller: str
+    control_interval: int
+    episode_time: float | None
+    t_range: tuple[float, float]
+    target_z: float | None
+    target_z_range: tuple[float, float] | None
+    start_jitter_steps: int
+    overrides: tuple[str, ...]
+    cache_dir: Path
+    num_threads: int | None
+    record_trace: bool
+    blowup: str
+
+    @staticmethod
+    def make(
+        scene: str = "surf_board_2d",
+        controller: str = "external",
+        control_interval: int = 20,
+        episode_time: float | None = None,
+        t_range: Sequence[float] = (-1.0, 2.0),
+        target_z: float | None = None,
+        target_z_range: Sequence[float] | None = None,
+        start_jitter_steps: int = 40,
+        overrides: Sequence[str] = (),
+        cache_dir: str | os.PathLike[str] | None = None,
+        num_threads: int | None = None,
+        record_trace: bool = False,
+        blowup: str = "terminate",
+    ) -> Settings:
+        if not isinstance(scene, str) or not scene:
+            raise ValueError(f"scene must be a scene name or a .toml path, got {scene!r}")
+        if controller not in CONTROLLERS:
+            raise ValueError(f"controller must be one of {CONTROLLERS}, got {controller!r}")
+        if isinstance(control_interval, bool) or not isinstance(control_interval, (int, np.integer)):
+            raise ValueError(f"control_interval must be an int (SPH steps per action), got {control_interval!r}")
+        if control_interval < 1:
+            raise ValueError(f"control_interval must be at least 1 SPH step, got {control_interval}")
+        if episode_time is not None:
+            episode_time = float(episode_time)
+            if not (math.isfinite(episode_time) and episode_time > 0):
+                raise ValueError(f"episode_time must be a positive number of seconds, got {episode_time!r}")
+        lo, hi = _pair("t_range", t_range)
+        if not hi > lo:
+            raise ValueError(f"t_range must have low < high, got {t_range!r}")
+        if target_z is not None:
+            target_z = float(target_z)
+            if not math.isfinite(target_z):
+                raise ValueError(f"target_z must be finite, got {target_z!r}")
+        tzr = None if target_z_range is None else _pair("target_z_range", target_z_range)
+        if isinstance(start_jitter_steps, bool) or not isinstance(start_jitter_steps, (int, np.integer)):
+            raise ValueError(f"start_jitter_steps must be an int, got {start_jitter_steps!r}")
+        if start_jitter_steps < 0:
+            raise ValueError(f"start_jitter_steps must be >= 0, got {start_jitter_steps}")
+        if isinstance(overrides, str):
+            overrides = (overrides,)
+        overrides = tuple(str(o) for o in overrides)
+        if num_threads is not None and (not isinstance(num_threads, (int, np.integer)) or num_threads < 1):
+            raise ValueError(f"num_threads must be a positive int or None, got {num_threads!r}")
+        if blowup not in ("terminate", "raise"):
+            raise ValueError(f"blowup must be 'terminate' or 'raise', got {blowup!r}")
+        return Settings(
+            scene=scene,
+            controller=controller,
+            control_interval=int(control_interval),
+            episode_time=episode_time,
+            t_range=(lo, hi),
+            target_z=target_z,
+            target_z_range=tzr,
+            start_jitter_steps=int(start_jitter_steps),
+            overrides=overrides,
+            cache_dir=Path(cache_dir) if cache_dir is not None else default_cache_dir(),
+            num_threads=None if num_threads is None else int(num_threads),
+            record_trace=bool(record_trace),
+            blowup=blowup,
+        )
+
+    def core_args(self) -> tuple[Any, ...]:
+        return (
+            self.scene,
+            list(self.overrides),
+            self.controller,
+            self.control_interval,
+            self.episode_time,
+            str(self.cache_dir),
+            self.record_trace,
+            self.num_threads,
+        )
+
+
+class SceneFacts:
+    """Scene parameters read from the Rust side (never hard-coded)."""
+
+    def __init__(self, info: Mapping[str, Any], settings: Settings):
+        self.info = dict(info)
+        self.name: str = info["name"]
+        self.dimension: int = int(info["dimension"])
+        self.dt: float = float(info["dt"])
+        self.obs_scale = np.asarray(info["obs_scale"], dtype=np.float64)
+        n = self.dimension
+        self.z_min = float(info["domain_min"][n - 1])
+        self.z_max = float(info["domain_max"][n - 1])
+        self.y_min = float(info["domain_min"][n - 2])
+        self.y_max = float(info["domain_max"][n - 2])
+        self.scene_target_z = float(info["target_z"])
+        self.max_steps = int(info["max_steps"])
+        self.episode_time = self.max_steps * self.dt
+        if settings.target_z_range is not None:
+            lo, hi = settings.target_z_range
+        else:
+            # Default: the scene's Z~ +- 0.1 m, kept inside the domain.
+            lo, hi = self.scene_target_z - 0.1, self.scene_target_z + 0.1
+        if not (self.z_min <= lo <= hi <= self.z_max):
+            raise ValueError(
+                f"target_z_range ({lo}, {hi}) must lie inside the domain's flow axis "
+                f"[{self.z_min}, {self.z_max}]"
+            )
+        self.target_z_range = (lo, hi)
+        if settings.target_z is not None and not (self.z_min <= settings.target_z <= self.z_max):
+            raise ValueError(
+                f"target_z = {settings.target_z} lies outside the domain's flow axis [{self.z_min}, {self.z_max}]"
+            )
+
+
+def action_space() -> spaces.Box:
+    return spaces.Box(low=-1.0, high=1.0, shape=(1,), dtype=np.float32)
+
+
+def observation_space() -> spaces.Box:
+    return spaces.Box(low=-np.inf, high=np.inf, shape=(_core.OBS_DIM,), dtype=np.float32)
+
+
+def action_to_ratio(action: Any, t_range: tuple[float, float], batch: int | None = None) -> np.ndarray:
+    """Checks an action (shape (1,) or (N, 1)) and maps a in [-1, 1] linearly to
+    T = T_lo + (a + 1) / 2 (T_hi - T_lo); values outside [-1, 1] are clipped first."""
+    try:
+        a = np.asarray(action, dtype=np.float64)
+    except (TypeError, ValueError):
+        raise ValueError(f"action must be numeric, got {action!r}") from None
+    expect = (1,) if batch is None else (batch, 1)
+    if batch is not None and a.shape == (batch,):
+        a = a.reshape(batch, 1)
+    if batch is None and a.shape == ():
+        a = a.reshape(1)
+    if a.shape != expect:
+        raise ValueError(f"action must have shape {expect}, got shape {a.shape}")
+    if not np.all(np.isfinite(a)):
+        raise ValueError(f"action must be finite, got {a.tolist()}")
+    a = np.clip(a, -1.0, 1.0)
+    lo, hi = t_range
+    t = lo + (a + 1.0) * 0.5 * (hi - lo)
+    return t.reshape(-1)
+
+
+def ratio_to_action(t: float | np.ndarray, t_range: tuple[float, float]) -> np.ndarray:
+    """The inverse map T -> a (not clipped)."""
+    lo, hi = t_range
+    return 2.0 * (np.asarray(t, dtype=np.float64) - lo) / (hi - lo) - 1.0
+
+
+def draw_reset(
+    rng: np.random.Generator, settings: Settings, facts: SceneFacts, options: Mapping[str, Any] | None
+) -> tuple[float, int]:
+    """The seed-driven start of an episode: Z~ ~ U(target_z_range) unless fixed, and a warm-up of
+    U{0..start_jitter_steps} SPH steps at T = 0.5 after the release (the start position and
+    state perturbation). Both are always drawn, so options do not shift the random stream."""
+    lo, hi = facts.target_z_range
+    drawn_target = float(rng.uniform(lo, hi))
+    drawn_warmup = int(rng.integers(0, settings.start_jitter_steps + 1))
+    target = settings.target_z if settings.target_z is not None else drawn_target
+    warmup = drawn_warmup
+    if options:
+        if not isinstance(options, Mapping):
+            raise ValueError(f"options must be a dict, got {type(options).__name__}")
+        unknown = sorted(set(options) - set(RESET_OPTIONS))
+        if unknown:
+            raise ValueError(f"unknown reset option(s) {unknown}; known options are {list(RESET_OPTIONS)}")
+        if "target_z" in options:
+            try:
+                target = float(options["target_z"])
+            except (TypeError, ValueError):
+                raise ValueError(f"option target_z must be a number, got {options['target_z']!r}") from None
+            if not (math.isfinite(target) and facts.z_min <= target <= facts.z_max):
+                raise ValueError(
+                    f"option target_z = {options['target_z']!r} must be finite and inside the domain's "
+                    f"flow axis [{facts.z_min}, {facts.z_max}]"
+                )
+        if "warmup_steps" in options:
+            w = options["warmup_steps"]
+            if isinstance(w, bool) or not isinstance(w, (int, np.integer)) or w < 0:
+                raise ValueError(f"option warmup_steps must be an int >= 0, got {w!r}")
+            warmup = int(w)
+    return target, warmup
+
+
+def obs_from_bytes(buf: bytes, n: int | None = None) -> np.ndarray:
+    """A fresh, writable float32 array from the Rust observation bytes."""
+    a = np.frombuffer(buf, dtype="<f4").astype(np.float32, copy=True)
+    return a if n is None else a.reshape(n, _core.OBS_DIM)

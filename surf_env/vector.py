@@ -1,0 +1,199 @@
+"""SurfVectorEnv: N boards owned by Rust and stepped in one call (rayon), as a gymnasium VectorEnv."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium.utils import seeding
+from gymnasium.vector import AutoresetMode, VectorEnv
+from gymnasium.vector.utils import batch_space
+
+from . import _core
+from ._common import (
+    OBS_NAMES,
+    SceneFacts,
+    Settings,
+    action_space,
+    action_to_ratio,
+    draw_reset,
+    obs_from_bytes,
+    observation_space,
+)
+from .render import render_frame
+
+
+class _Batch:
+    """The native batch and the per-env random generators, shared by the gymnasium and SB3 fronts."""
+
+    def __init__(self, num_envs: int, settings: Settings):
+        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
+            raise ValueError(f"num_envs must be a positive int, got {num_envs!r}")
+        self.n = int(num_envs)
+        self.settings = settings
+        self.core = _core.VecEnv(self.n, *settings.core_args())
+        self.facts = SceneFacts(self.core.info(), settings)
+        self.rngs: list[np.random.Generator] = [seeding.np_random(None)[0] for _ in range(self.n)]
+        self.options: list[dict[str, Any] | None] = [None] * self.n
+
+    def seed(self, seed: int | Sequence[int | None] | None) -> None:
+        """Env i gets seed + i (an int), seeds[i] (a list), or fresh entropy (None)."""
+        if seed is None:
+            seeds: list[int | None] = [None] * self.n
+        elif isinstance(seed, (int, np.integer)) and not isinstance(seed, bool):
+            seeds = [int(seed) + i for i in range(self.n)]
+        else:
+            seeds = list(seed)
+            if len(seeds) != self.n:
+                raise ValueError(f"expected {self.n} seeds, got {len(seeds)}")
+        for i, s in enumerate(seeds):
+            self.rngs[i] = seeding.np_random(s)[0]
+
+    def draw(self, i: int, options: dict[str, Any] | None) -> tuple[float, int]:
+        return draw_reset(self.rngs[i], self.settings, self.facts, options)
+
+    def call(self, ratios: np.ndarray, resets: list[tuple[float, int] | None]):
+        (obs, rew, term, trunc, t, z, T, subs, reasons, messages, traces) = self.core.step(
+            [float(r) for r in ratios], resets
+        )
+        return (
+            obs_from_bytes(obs, self.n),
+            np.asarray(rew, dtype=np.float64),
+            np.asarray(term, dtype=np.bool_),
+            np.asarray(trunc, dtype=np.bool_),
+            dict(
+                t=np.asarray(t, np.float64),
+                Z=np.asarray(z, np.float64),
+                T=np.asarray(T, np.float64),
+                substeps=np.asarray(subs, np.int64),
+                reason=np.asarray(reasons, dtype=object),
+                message=np.asarray(messages, dtype=object),
+                traces=traces,
+            ),
+        )
+
+    def target_z(self) -> np.ndarray:
+        return np.array([self.core.target_z(i) for i in range(self.n)], np.float64)
+
+
+class SurfVectorEnv(VectorEnv):
+    """N independent ``SurfEnv`` episodes held in Rust, stepped in one call in parallel.
+
+    Same constructor arguments as ``SurfEnv`` plus ``num_envs``. Env i of
+    ``reset(seed=s)`` is seeded with ``s + i``, so it follows exactly the trajectory of a
+    ``SurfEnv`` reset with ``seed=s + i`` and given the same actions (bitwise).
+
+    Autoreset: ``AutoresetMode.NEXT_STEP`` (gymnasium 1.x's default). The step at which env i's
+    episode ends returns its final observation with terminated/truncated set; on the next
+    ``step`` env i is reset instead of stepped (its action is ignored), returning the first
+    observation of the new episode with reward 0 and both flags False
+    (``infos["reason"][i] == "reset"``).
+
+    ``infos`` holds arrays (with gymnasium's ``_key`` masks): ``t``, ``Z``, ``T`` (mean T of the
+    interval, NaN on an autoreset step), ``target_z``, ``substeps``, ``reason``, ``message``, and
+    ``Z_trace`` (an object array of per-substep Z) with ``record_trace=True``.
+    """
+
+    metadata = {"render_modes": ["rgb_array"], "autoreset_mode": AutoresetMode.NEXT_STEP, "render_fps": 25}
+
+    def __init__(self, num_envs: int = 1, render_mode: str | None = None, **kwargs: Any):
+        self._batch: _Batch | None = None
+        self.closed = False
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
+        kwargs.pop("max_episode_steps", None)  # set by gymnasium.make_vec only for specs that define it
+        self.settings = Settings.make(**kwargs)
+        self._batch = _Batch(num_envs, self.settings)
+        self.num_envs = self._batch.n
+        self.render_mode = render_mode
+        self.facts = self._batch.facts
+        self.single_action_space = action_space()
+        self.single_observation_space = observation_space()
+        self.action_space = batch_space(self.single_action_space, self.num_envs)
+        self.observation_space = batch_space(self.single_observation_space, self.num_envs)
+        self.obs_scale = self.facts.obs_scale.copy()
+        self.obs_names = OBS_NAMES
+        self.metadata = dict(self.metadata)
+        self._started = False
+        self._autoreset = np.zeros(self.num_envs, dtype=np.bool_)
+
+    def reset(self, *, seed: int | Sequence[int | None] | None = None, options: dict[str, Any] | None = None):
+        self._check_open()
+        if seed is not None:
+            self._batch.seed(seed)
+        elif not self._started:
+            self._batch.seed(None)
+        draws = [self._batch.draw(i, options) for i in range(self.num_envs)]
+        obs, _, _, _, info = self._batch.call(np.zeros(self.num_envs), list(draws))
+        self._started = True
+        self._autoreset[:] = False
+        infos = self._infos(info, reset=True)
+        infos["warmup_steps"] = np.array([w for _, w in draws], np.int64)
+        infos["_warmup_steps"] = np.ones(self.num_envs, np.bool_)
+        return obs, infos
+
+    def step(self, actions: Any):
+        self._check_open()
+        if not self._started:
+            raise gym.error.ResetNeeded("call reset() before step()")
+        ratios = action_to_ratio(actions, self.settings.t_range, batch=self.num_envs)
+        resets: list[tuple[float, int] | None] = [
+            self._batch.draw(i, None) if self._autoreset[i] else None for i in range(self.num_envs)
+        ]
+        obs, rew, term, trunc, info = self._batch.call(ratios, resets)
+        self._autoreset = term | trunc
+        blown = info["reason"] == "blow_up"
+        if self.settings.blowup == "raise" and blown.any():
+            i = int(np.flatnonzero(blown)[0])
+            raise _core.BlowUpError(f"env {i}: {info['message'][i]}")
+        return obs, rew, term, trunc, self._infos(info)
+
+    def _infos(self, info: dict[str, Any], reset: bool = False) -> dict[str, Any]:
+        out: dict[str, Any] = {}
+        ones = np.ones(self.num_envs, np.bool_)
+        keys = ["t", "Z", "target_z"] if reset else ["t", "Z", "T", "target_z", "substeps", "reason", "message"]
+        info = dict(info)
+        info["target_z"] = self._batch.target_z()
+        for k in keys:
+            out[k] = info[k]
+            out["_" + k] = ones.copy()
+        if not reset and info["traces"] is not None:
+            tr = np.empty(self.num_envs, dtype=object)
+            for i, t in enumerate(info["traces"]):
+                tr[i] = np.asarray(t, np.float64)
+            out["Z_trace"] = tr
+            out["_Z_trace"] = ones.copy()
+        return out
+
+    def render(self):
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode")
+            return None
+        self._check_open()
+        return tuple(self.render_env(i) for i in range(self.num_envs))
+
+    def render_env(self, i: int) -> np.ndarray:
+        """The side-view frame of env i."""
+        self._check_open()
+        pts = self._batch.core.points(int(i))
+        t = self._batch.core.time(int(i))
+        return render_frame(pts, self.facts, t, self.settings)
+
+    def set_record_trace(self, on: bool) -> None:
+        self._check_open()
+        self._batch.core.record_trace = bool(on)
+
+    def close_extras(self, **kwargs: Any) -> None:
+        self._batch = None
+
+    def close(self, **kwargs: Any) -> None:
+        if self.closed:
+            return
+        self.close_extras(**kwargs)
+        self.closed = True
+
+    def _check_open(self) -> None:
+        if self.closed or self._batch is None:
+            raise gym.error.ClosedEnvironmentError("the vector environment is closed")
