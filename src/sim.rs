@@ -6,7 +6,6 @@ use crate::coupling::Board;
 use crate::diagnostics::Diagnostics;
 use crate::dim::{Dim, Vector};
 use crate::error::{Result, SimError};
-use crate::fluid::artificial_viscosity::ArtificialViscosity;
 use crate::fluid::{continuity, momentum, Tait};
 use crate::kernel::CubicSpline;
 use crate::leapfrog::{self, DensityUpdate};
@@ -54,7 +53,6 @@ pub struct Simulation<D: Dim> {
     pub(crate) started: bool,
     kernel: CubicSpline<D>,
     eos: Tait,
-    viscosity: Option<ArtificialViscosity>,
     gravity: D::V,
     periodic: Periodic,
     free: FreeBoundary<D>,
@@ -194,23 +192,13 @@ impl<D: Dim> Simulation<D> {
         Ok(Self {
             kernel: CubicSpline::new(f.h),
             eos: Tait::new(rho0, f.speed_of_sound, f.gamma),
-            viscosity: (config.numerics.artificial_viscosity > 0.0).then_some(
-                ArtificialViscosity {
-                    alpha: config.numerics.artificial_viscosity,
-                    speed_of_sound: f.speed_of_sound,
-                    h: f.h,
-                },
-            ),
             gravity: vector::<D>(&config.time.gravity),
             periodic,
             free,
             inflows,
             grid_axes,
             grid: CellGrid::default(),
-            lists: NeighbourLists {
-                keep_separation: config.numerics.artificial_viscosity > 0.0,
-                ..Default::default()
-            },
+            lists: NeighbourLists::default(),
             order: Vec::new(),
             permute: PermuteScratch::default(),
             acc: Vec::new(),
@@ -317,10 +305,6 @@ impl<D: Dim> Simulation<D> {
             b,
             &mut self.acc,
         );
-        if let Some(visc) = &self.viscosity {
-            // u(t) for fluid is the (3.15) extrapolation; rigid and ghost points carry theirs.
-            visc.add_accelerations(&self.lists, &p.kind, &p.vel, &p.rho, &p.mass, &mut self.acc);
-        }
         self.timings.forces += t0.elapsed();
     }
 

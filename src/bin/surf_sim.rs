@@ -50,6 +50,32 @@ enum Command {
     },
     /// List the built-in scenes.
     Scenes,
+    /// The paper's experiment: relax the flow once (cached), then run the controlled board for
+    /// each target Z~ and print the average positional error (4.1) per target and its mean (4.2).
+    Baseline {
+        /// A scene with a [board] and a [control] section.
+        #[arg(default_value = "surf_board_2d")]
+        scene: String,
+        /// Control mode: ode (the paper's controller), none (equal feet).
+        #[arg(long, default_value = "ode")]
+        mode: String,
+        /// Targets Z~ (comma-separated); default the paper's set.
+        #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
+        targets: Vec<f64>,
+        /// Seconds of control after the release (the paper: 10).
+        #[arg(long, default_value_t = 10.0)]
+        duration: f64,
+        #[arg(long = "set", value_name = "KEY=VALUE")]
+        set: Vec<String>,
+        /// Output folder for board_<Z~>.csv and results.csv / results.md.
+        #[arg(long, default_value = "out/baseline")]
+        out: PathBuf,
+        /// Folder of the relaxed-flow snapshots.
+        #[arg(long, default_value = "out/cache")]
+        cache: PathBuf,
+        #[arg(long)]
+        quiet: bool,
+    },
     /// Time steps of a scene at several thread counts: point-steps per second and the time of
     /// each phase (neighbour search, density, forces, integration, boundaries).
     Bench {
@@ -120,6 +146,16 @@ fn run(command: Command) -> Result<(), SimError> {
             }
             Ok(())
         }
+        Command::Baseline {
+            scene,
+            mode,
+            targets,
+            duration,
+            set,
+            out,
+            cache,
+            quiet,
+        } => baseline(&scene, &mode, targets, duration, &set, &out, &cache, quiet),
         Command::Bench {
             scene,
             steps,
@@ -497,5 +533,187 @@ fn bench(
             );
         }
     }
+    Ok(())
+}
+
+#[allow(clippy::too_many_arguments)]
+fn baseline(
+    scene: &str,
+    mode: &str,
+    targets: Vec<f64>,
+    duration: f64,
+    set: &[String],
+    out: &std::path::Path,
+    cache: &std::path::Path,
+    quiet: bool,
+) -> Result<(), SimError> {
+    if !["ode", "none"].contains(&mode) {
+        return Err(SimError::argument(
+            "--mode",
+            format!("must be `ode` or `none`, got `{mode}`"),
+        ));
+    }
+    if !(duration.is_finite() && duration > 0.0) {
+        return Err(SimError::argument(
+            "--duration",
+            format!("must be > 0, got {duration}"),
+        ));
+    }
+    let targets = if targets.is_empty() {
+        surf_env::metrics::PAPER_TARGETS.to_vec()
+    } else {
+        targets
+    };
+    if let Some(t) = targets.iter().find(|t| !t.is_finite()) {
+        return Err(SimError::argument(
+            "--targets",
+            format!("must be finite, got {t}"),
+        ));
+    }
+    let mut overrides = set.to_vec();
+    overrides.push(format!("control.mode=\"{mode}\""));
+    let config = SceneConfig::load_with(scene, &overrides)?;
+    if config.board.is_none() || config.control.is_none() {
+        return Err(SimError::argument(
+            "scene",
+            format!("`{scene}` needs a [board] and a [control] section (try surf_board_2d)"),
+        ));
+    }
+    std::fs::create_dir_all(out)
+        .map_err(|e| SimError::io(format!("creating {}", out.display()), e))?;
+    match config.dimension {
+        2 => baseline_dim::<surf_env::D2>(config, mode, &targets, duration, out, cache, quiet),
+        _ => baseline_dim::<surf_env::D3>(config, mode, &targets, duration, out, cache, quiet),
+    }
+}
+
+fn baseline_dim<D: surf_env::Dim>(
+    config: SceneConfig,
+    mode: &str,
+    targets: &[f64],
+    duration: f64,
+    out: &std::path::Path,
+    cache: &std::path::Path,
+    quiet: bool,
+) -> Result<(), SimError> {
+    use indicatif::MultiProgress;
+    use rayon::prelude::*;
+    use surf_env::episode::{run_controlled, Outcome};
+    use surf_env::Simulation;
+
+    let style = ProgressStyle::with_template(
+        "{prefix:>12} [{elapsed_precise}] {bar:36} {pos}/{len} steps  eta {eta}",
+    )
+    .expect("valid template");
+    let multi = if quiet {
+        MultiProgress::with_draw_target(indicatif::ProgressDrawTarget::hidden())
+    } else {
+        MultiProgress::new()
+    };
+    let relax_bar = multi.add(
+        ProgressBar::new(0)
+            .with_style(style.clone())
+            .with_prefix("relaxation"),
+    );
+    let started = std::time::Instant::now();
+    let (relaxed, cached) = surf_env::relax::relaxed::<D>(config.clone(), cache, |step, total| {
+        relax_bar.set_length(total);
+        relax_bar.set_position(step);
+    })?;
+    relax_bar.finish_and_clear();
+    let relax_wall = started.elapsed().as_secs_f64();
+    let snapshot = relaxed.snapshot_bytes()?;
+    drop(relaxed);
+    let steps = (duration / config.time.dt).round() as u64;
+    let results: Vec<Result<_, SimError>> = targets
+        .par_iter()
+        .map(|&target| {
+            let mut cfg = config.clone();
+            if let Some(c) = cfg.control.as_mut() {
+                c.target_z = target;
+            }
+            let mut sim = Simulation::<D>::from_snapshot_bytes(cfg, &snapshot)?;
+            let bar = multi.add(
+                ProgressBar::new(steps)
+                    .with_style(style.clone())
+                    .with_prefix(format!("Z~ = {target:+.2}")),
+            );
+            let result = run_controlled(&mut sim, duration, |_| bar.inc(1))?;
+            bar.finish_and_clear();
+            Ok((target, result))
+        })
+        .collect();
+    let header = surf_env::coupling::Board::<D>::csv_header();
+    let mut table = String::new();
+    let mut csv =
+        String::from("scene,mode,target_z,positional_error,outcome,end_time,steps,wall_seconds\n");
+    table += &format!(
+        "{} ({}D), mode {mode}, {duration} s of control after a {} s relaxation ({}{:.1} s wall)\n\n",
+        config.name,
+        D::N,
+        config.board.as_ref().map(|b| b.release_time).unwrap_or(0.0),
+        if cached { "cached snapshot, " } else { "" },
+        relax_wall
+    );
+    table +=
+        "| Z~ | eps_Z (4.1) | outcome | controlled time (s) | wall (s) |\n|---|---|---|---|---|\n";
+    let mut errors = Vec::new();
+    let mut complete = true;
+    for r in results {
+        let (target, res) = r?;
+        let end_time = (res.z.len() - 1) as f64 * config.time.dt;
+        let outcome = match &res.outcome {
+            Outcome::Completed => "completed".to_string(),
+            Outcome::LeftDomain { time } => format!("board left the domain at {time:.3} s"),
+            Outcome::Capsized { time } => format!("capsized at {time:.3} s"),
+            Outcome::BlowUp { step, time, cause } => {
+                format!(
+                    "blow-up at step {step} (t = {time:.3} s): {}",
+                    cause.split(" has ").last().unwrap_or(cause)
+                )
+            }
+        };
+        complete &= res.outcome == Outcome::Completed;
+        let e = res.positional_error.unwrap_or(f64::NAN);
+        errors.push(e);
+        table += &format!(
+            "| {target:+.2} | {e:.3e}{} | {outcome} | {end_time:.3} | {:.1} |\n",
+            if res.outcome == Outcome::Completed {
+                ""
+            } else {
+                " *"
+            },
+            res.wall_seconds
+        );
+        csv += &format!(
+            "{},{mode},{target},{e},\"{outcome}\",{end_time},{},{}\n",
+            config.name,
+            res.z.len() - 1,
+            res.wall_seconds
+        );
+        let path = out.join(format!("board_{target:+.2}.csv"));
+        let mut text = String::from(header);
+        text.push('\n');
+        for row in &res.rows {
+            text += row;
+            text.push('\n');
+        }
+        std::fs::write(&path, text)
+            .map_err(|e| SimError::io(format!("writing {}", path.display()), e))?;
+    }
+    let mean = surf_env::metrics::mean_over_targets(&errors).unwrap_or(f64::NAN);
+    table += &format!(
+        "\nmean over Z~ (4.2): {mean:.3e}{}   (paper, 3D, mu = 5, theta~ = -0.07: 4.62e-2)\n",
+        if complete { "" } else { " *" }
+    );
+    if !complete {
+        table += "* over the part of the run before it ended early: not comparable with the paper's 10 s runs\n";
+    }
+    print!("{table}");
+    std::fs::write(out.join("results.md"), &table)
+        .map_err(|e| SimError::io("writing results.md", e))?;
+    std::fs::write(out.join("results.csv"), csv)
+        .map_err(|e| SimError::io("writing results.csv", e))?;
+    println!("wrote {}", out.display());
     Ok(())
 }

@@ -15,9 +15,6 @@ pub struct NeighbourChunk<V> {
     pub index: Vec<u32>,
     /// grad psi_h(r_i - r_j) of each listed pair.
     pub grad: Vec<V>,
-    /// r_i - r_j of each pair (minimum image), kept only if the lists were built with
-    /// `keep_separation` (dissipation terms need it; the paper's equations do not).
-    pub sep: Vec<V>,
 }
 
 impl<V: Copy> NeighbourChunk<V> {
@@ -35,16 +32,6 @@ impl<V: Copy> NeighbourChunk<V> {
         let (a, b) = (self.offsets[k] as usize, self.offsets[k + 1] as usize);
         (&self.index[a..b], &self.grad[a..b])
     }
-
-    /// Separations r_i - r_j of local point `k`'s pairs (empty unless kept).
-    #[inline(always)]
-    pub fn separations(&self, k: usize) -> &[V] {
-        if self.sep.is_empty() {
-            return &[];
-        }
-        let (a, b) = (self.offsets[k] as usize, self.offsets[k + 1] as usize);
-        &self.sep[a..b]
-    }
 }
 
 /// Fixed-size chunks of consecutive points; each chunk is built and read by one task, so every
@@ -53,8 +40,6 @@ impl<V: Copy> NeighbourChunk<V> {
 pub struct NeighbourLists<V> {
     pub chunk_size: usize,
     pub chunks: Vec<NeighbourChunk<V>>,
-    /// Keep r_i - r_j of every pair (see [`NeighbourChunk::sep`]).
-    pub keep_separation: bool,
 }
 
 impl<V: Copy + Default> Default for NeighbourLists<V> {
@@ -62,7 +47,6 @@ impl<V: Copy + Default> Default for NeighbourLists<V> {
         Self {
             chunk_size: 512,
             chunks: Vec::new(),
-            keep_separation: false,
         }
     }
 }
@@ -96,7 +80,6 @@ impl<V: crate::dim::Vector> NeighbourLists<V> {
         self.chunks.resize_with(nchunks, NeighbourChunk::default);
         let chunk_size = self.chunk_size;
         let support2 = kernel.support() * kernel.support();
-        let keep = self.keep_separation;
         self.chunks
             .par_iter_mut()
             .enumerate()
@@ -133,9 +116,6 @@ impl<V: crate::dim::Vector> NeighbourLists<V> {
                                         if d2 < support2 && j != i && ki.sees(kind[j]) {
                                             chunk.index.push(j as u32);
                                             chunk.grad.push(kernel.gradient(r, d2));
-                                            if keep {
-                                                chunk.sep.push(r);
-                                            }
                                         }
                                     }
                                 }
@@ -147,9 +127,6 @@ impl<V: crate::dim::Vector> NeighbourLists<V> {
                                         if d2 < support2 && j != i && ki.sees(kind[j]) {
                                             chunk.index.push(j as u32);
                                             chunk.grad.push(kernel.gradient(r, d2));
-                                            if keep {
-                                                chunk.sep.push(r);
-                                            }
                                         }
                                     }
                                 }

@@ -244,10 +244,6 @@ pub struct NumericsConfig {
     /// stable) or "explicit" (u(t) of (3.15), unstable without dissipation).
     #[serde(default)]
     pub density_update: crate::leapfrog::DensityUpdate,
-    /// Monaghan's artificial viscosity alpha. Not in the paper (inviscid): 0 = off, the paper's
-    /// scheme. A scene that sets it departs from the paper and must say why.
-    #[serde(default)]
-    pub artificial_viscosity: f64,
 }
 
 fn default_max_density_error() -> f64 {
@@ -263,7 +259,6 @@ impl Default for NumericsConfig {
             max_density_error: default_max_density_error(),
             reorder: true,
             density_update: Default::default(),
-            artificial_viscosity: 0.0,
         }
     }
 }
@@ -621,16 +616,6 @@ impl SceneConfig {
 
         let nm = &self.numerics;
         check_positive("numerics.max_density_error", nm.max_density_error)?;
-        if !(nm.artificial_viscosity.is_finite() && (0.0..=1.0).contains(&nm.artificial_viscosity))
-        {
-            return Err(SimError::scene(
-                "numerics.artificial_viscosity",
-                format!(
-                    "must lie in [0, 1] (0: off, the paper's inviscid scheme), got {}",
-                    nm.artificial_viscosity
-                ),
-            ));
-        }
         check_positive("output.every", self.output.every)?;
 
         if let Some(b) = &self.board {
