@@ -22,7 +22,9 @@ def _find_core() -> None:
     here = os.path.dirname(os.path.abspath(__file__))
     for entry in sys.path:
         cand = os.path.join(os.path.abspath(entry or "."), "surf_env")
-        if cand != here and glob.glob(os.path.join(cand, "_core*.so")) + glob.glob(os.path.join(cand, "_core*.pyd")):
+        if cand != here and glob.glob(os.path.join(cand, "_core*.so")) + glob.glob(
+            os.path.join(cand, "_core*.pyd")
+        ):
             __path__.append(cand)  # noqa: F821 - the package's own search path
             return
     raise ImportError(
@@ -35,10 +37,10 @@ try:
 except ImportError:
     _find_core()
     from . import _core
-from ._common import OBS_NAMES, action_to_ratio, default_cache_dir, ratio_to_action
-from ._core import BlowUpError, SurfEnvError
-from .env import SurfEnv
-from .vector import SurfVectorEnv
+from ._common import OBS_NAMES, action_to_ratio, default_cache_dir, ratio_to_action  # noqa: E402
+from ._core import BlowUpError, SurfEnvError  # noqa: E402
+from .env import SurfEnv  # noqa: E402
+from .vector import SurfVectorEnv  # noqa: E402
 
 __version__ = _core.__version__
 

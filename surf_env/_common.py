@@ -91,7 +91,9 @@ class Settings:
         if controller not in CONTROLLERS:
             raise ValueError(f"controller must be one of {CONTROLLERS}, got {controller!r}")
         if isinstance(control_interval, bool) or not isinstance(control_interval, (int, np.integer)):
-            raise ValueError(f"control_interval must be an int (SPH steps per action), got {control_interval!r}")
+            raise ValueError(
+                f"control_interval must be an int (SPH steps per action), got {control_interval!r}"
+            )
         if control_interval < 1:
             raise ValueError(f"control_interval must be at least 1 SPH step, got {control_interval}")
         if episode_time is not None:
@@ -176,7 +178,8 @@ class SceneFacts:
         self.target_z_range = (lo, hi)
         if settings.target_z is not None and not (self.z_min <= settings.target_z <= self.z_max):
             raise ValueError(
-                f"target_z = {settings.target_z} lies outside the domain's flow axis [{self.z_min}, {self.z_max}]"
+                f"target_z = {settings.target_z} lies outside the domain's flow axis "
+                f"[{self.z_min}, {self.z_max}]"
             )
 
 

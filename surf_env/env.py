@@ -27,9 +27,9 @@ class SurfEnv(gym.Env):
     Action: a float32 array of shape (1,) in [-1, 1], mapped linearly to the foot-force ratio T
     of (2.13), ``T = T_lo + (a + 1) / 2 (T_hi - T_lo)`` with ``t_range = (T_lo, T_hi)``
     (default (-1, 2): a = 0 gives T = 0.5, equal feet, and a = -1, +1 give T = -1, 2; the
-    paper's controller, run in this env, stays well within it). One action holds for ``control_interval`` SPH steps. T is the
-    share of the surfer's weight on the nose foot (the -z, upstream end): T > 0.5 pushes the
-    nose down.
+    paper's controller, run in this env, stays well within it). One action holds for
+    ``control_interval`` SPH steps. T is the share of the surfer's weight on the nose foot
+    (the -z, upstream end): T > 0.5 pushes the nose down.
 
     Observation: float32 array of 5 entries, each divided by a scale read from the scene
     (``env.obs_scale``, ``env.obs_names``):
@@ -64,7 +64,9 @@ class SurfEnv(gym.Env):
         self._core: Any = None
         self._closed = False
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
+            raise ValueError(
+                f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}"
+            )
         self.render_mode = render_mode
         self.settings = Settings.make(**kwargs)
         self._core = _core.Env(*self.settings.core_args())
@@ -85,8 +87,12 @@ class SurfEnv(gym.Env):
         target, warmup = draw_reset(self.np_random, self.settings, self.facts, options)
         obs = obs_from_bytes(self._core.reset(target, warmup))
         self._needs_reset = False
-        info = {"t": float(self._core.time), "Z": float(obs[0] * self.obs_scale[0] + target),
-                "target_z": target, "warmup_steps": warmup}
+        info = {
+            "t": float(self._core.time),
+            "Z": float(obs[0] * self.obs_scale[0] + target),
+            "target_z": target,
+            "warmup_steps": warmup,
+        }
         self._last_info = info
         return obs, info
 
@@ -112,7 +118,9 @@ class SurfEnv(gym.Env):
 
     def render(self):
         if self.render_mode is None:
-            gym.logger.warn("render() called without a render_mode; make the env with render_mode='rgb_array'")
+            gym.logger.warn(
+                "render() called without a render_mode; make the env with render_mode='rgb_array'"
+            )
             return None
         self._check_open()
         pts = self._core.points()

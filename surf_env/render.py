@@ -59,7 +59,9 @@ def _fill_polygon(img: np.ndarray, xs: np.ndarray, ys: np.ndarray, colour: np.nd
     img[y0 : y1 + 1, x0 : x1 + 1][inside] = colour
 
 
-def _line(img: np.ndarray, xa: float, ya: float, xb: float, yb: float, colour: np.ndarray, width: int = 2) -> None:
+def _line(
+    img: np.ndarray, xa: float, ya: float, xb: float, yb: float, colour: np.ndarray, width: int = 2
+) -> None:
     h, w, _ = img.shape
     n = int(max(abs(xb - xa), abs(yb - ya))) + 2
     t = np.linspace(0.0, 1.0, n)
@@ -145,7 +147,9 @@ def write_png(path: str | Path, image: np.ndarray) -> None:
     raw = b"".join(b"\x00" + image[row].tobytes() for row in range(h))
 
     def chunk(tag: bytes, data: bytes) -> bytes:
-        return struct.pack(">I", len(data)) + tag + data + struct.pack(">I", zlib.crc32(tag + data) & 0xFFFFFFFF)
+        return (
+            struct.pack(">I", len(data)) + tag + data + struct.pack(">I", zlib.crc32(tag + data) & 0xFFFFFFFF)
+        )
 
     png = b"\x89PNG\r\n\x1a\n" + chunk(b"IHDR", struct.pack(">IIBBBBB", w, h, 8, 2, 0, 0, 0))
     png += chunk(b"IDAT", zlib.compress(raw, 6)) + chunk(b"IEND", b"")

@@ -12,9 +12,8 @@ from collections.abc import Iterable, Sequence
 from typing import Any
 
 import numpy as np
-from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices
-
 from gymnasium.utils import seeding
+from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices
 
 from ._common import Settings, action_space, action_to_ratio, observation_space
 from .render import render_frame
@@ -114,8 +113,11 @@ class SurfSB3VecEnv(VecEnv):
             new_obs, _, _, _, rinfo = b.call(np.zeros(self.num_envs), resets)
             for i in np.flatnonzero(dones):
                 obs[i] = new_obs[i]
-                self.reset_infos[i] = {"t": float(rinfo["t"][i]), "Z": float(rinfo["Z"][i]),
-                                       "warmup_steps": resets[i][1]}
+                self.reset_infos[i] = {
+                    "t": float(rinfo["t"][i]),
+                    "Z": float(rinfo["Z"][i]),
+                    "warmup_steps": resets[i][1],
+                }
         return obs, rew.astype(np.float32), dones, infos
 
     def close(self) -> None:
@@ -129,8 +131,12 @@ class SurfSB3VecEnv(VecEnv):
         for i in self._indices(indices):
             setattr(self._subs[i], attr_name, value)
 
-    def env_method(self, method_name: str, *method_args: Any, indices: VecEnvIndices = None, **method_kwargs: Any):
-        return [getattr(self._subs[i], method_name)(*method_args, **method_kwargs) for i in self._indices(indices)]
+    def env_method(
+        self, method_name: str, *method_args: Any, indices: VecEnvIndices = None, **method_kwargs: Any
+    ):
+        return [
+            getattr(self._subs[i], method_name)(*method_args, **method_kwargs) for i in self._indices(indices)
+        ]
 
     def env_is_wrapped(self, wrapper_class: type, indices: VecEnvIndices = None) -> list[bool]:
         return [False for _ in self._indices(indices)]

@@ -102,7 +102,9 @@ class SurfVectorEnv(VectorEnv):
         self._batch: _Batch | None = None
         self.closed = False
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
+            raise ValueError(
+                f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}"
+            )
         kwargs.pop("max_episode_steps", None)  # set by gymnasium.make_vec only for specs that define it
         self.settings = Settings.make(**kwargs)
         self._batch = _Batch(num_envs, self.settings)
@@ -153,7 +155,9 @@ class SurfVectorEnv(VectorEnv):
     def _infos(self, info: dict[str, Any], reset: bool = False) -> dict[str, Any]:
         out: dict[str, Any] = {}
         ones = np.ones(self.num_envs, np.bool_)
-        keys = ["t", "Z", "target_z"] if reset else ["t", "Z", "T", "target_z", "substeps", "reason", "message"]
+        keys = (
+            ["t", "Z", "target_z"] if reset else ["t", "Z", "T", "target_z", "substeps", "reason", "message"]
+        )
         info = dict(info)
         info["target_z"] = self._batch.target_z()
         for k in keys:

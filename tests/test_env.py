@@ -17,7 +17,9 @@ import pytest
 import surf_env
 from surf_env import SurfEnv
 
-SLOW = pytest.mark.skipif(not os.environ.get("SURF_ENV_SLOW"), reason="relaxes a 3D scene: set SURF_ENV_SLOW=1")
+SLOW = pytest.mark.skipif(
+    not os.environ.get("SURF_ENV_SLOW"), reason="relaxes a 3D scene: set SURF_ENV_SLOW=1"
+)
 # Short episodes: well inside the time the 2D flow runs before it blows up.
 SHORT = dict(episode_time=0.05, control_interval=10, start_jitter_steps=10)
 
@@ -60,7 +62,9 @@ def test_ids_are_registered_with_vector_entry_points():
 
 
 def test_make_with_module_prefix_without_import():
-    code = "import gymnasium as g, sys; e = g.make('surf_env:surf_env/Surf2D-v0'); print(type(e.unwrapped).__name__)"
+    code = (
+        "import gymnasium as g; e = g.make('surf_env:surf_env/Surf2D-v0'); print(type(e.unwrapped).__name__)"
+    )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert out.stdout.strip() == "SurfEnv"
 
@@ -274,8 +278,14 @@ def test_flow_blow_up_is_terminated_or_raised(cache):
     assert term or trunc
     if info["reason"] == "blow_up":
         assert info["message"].startswith("numerical blow-up at step")
-        raiser = make(cache, controller="ode", episode_time=10.0, control_interval=50, start_jitter_steps=0,
-                      blowup="raise")
+        raiser = make(
+            cache,
+            controller="ode",
+            episode_time=10.0,
+            control_interval=50,
+            start_jitter_steps=0,
+            blowup="raise",
+        )
         raiser.reset(seed=0)
         with pytest.raises(surf_env.BlowUpError, match="numerical blow-up at step"):
             for _ in range(400):
@@ -309,7 +319,11 @@ def test_render_rgb_array_shows_water_board_and_target(cache):
     env.step(np.zeros(1, np.float32))
     frame = env.render()
     f = env.facts
-    assert frame.dtype == np.uint8 and frame.shape == (round((f.y_max - f.y_min) * 500), round((f.z_max - f.z_min) * 500), 3)
+    assert frame.dtype == np.uint8 and frame.shape == (
+        round((f.y_max - f.y_min) * 500),
+        round((f.z_max - f.z_min) * 500),
+        3,
+    )
     r, g, b = (frame[..., k].astype(int) for k in range(3))
     water = (b > 150) & (r < 120)
     board = (r > 200) & (g > 110) & (g < 170) & (b < 60)
@@ -327,8 +341,12 @@ def test_record_video_wrapper(cache, tmp_path):
     pytest.importorskip("moviepy")
     from gymnasium.wrappers import RecordVideo
 
-    env = RecordVideo(make(cache, render_mode="rgb_array"), str(tmp_path), episode_trigger=lambda e: True,
-                      disable_logger=True)
+    env = RecordVideo(
+        make(cache, render_mode="rgb_array"),
+        str(tmp_path),
+        episode_trigger=lambda e: True,
+        disable_logger=True,
+    )
     env.reset(seed=0)
     done = False
     while not done:
