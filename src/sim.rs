@@ -361,10 +361,13 @@ impl<D: Dim> Simulation<D> {
         let t4 = Instant::now();
         self.step += 1;
         self.time = self.step as f64 * dt;
+        let lists = &self.lists;
         let check = stability::find_problem(
             &self.particles,
             self.eos.rho0,
             self.config.numerics.max_density_error,
+            self.config.numerics.density_check_min_neighbours,
+            &|i| lists.count(i),
             dt,
             self.kernel.h(),
             &self.free,

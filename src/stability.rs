@@ -6,10 +6,18 @@ use crate::particles::{Kind, Particles};
 use rayon::prelude::*;
 
 /// The first problem found, as (point index, cause); None if the state is sound.
+///
+/// The density bound applies to points with at least `min_neighbours` neighbours
+/// (`neighbours(i)`): an isolated droplet of spray has a continuity density with no meaning
+/// (two droplets colliding at several m/s reach any error), and it is still checked for
+/// non-finite values and for outrunning the kernel, which is where a real divergence shows.
+#[allow(clippy::too_many_arguments)]
 pub fn find_problem<D: Dim>(
     p: &Particles<D>,
     rho0: f64,
     max_density_error: f64,
+    min_neighbours: usize,
+    neighbours: &(dyn Fn(usize) -> usize + Sync),
     dt: f64,
     h: f64,
     domain: &FreeBoundary<D>,
@@ -25,10 +33,13 @@ pub fn find_problem<D: Dim>(
                 return Some((i, format!("fluid point {i} has a non-finite position, velocity or density")));
             }
             let err = (rho / rho0 - 1.0).abs();
-            if err > max_density_error {
+            if err > max_density_error && neighbours(i) >= min_neighbours {
                 return Some((
                     i,
-                    format!("fluid point {i} at {x:?} has |rho/rho0 - 1| = {err:.3} > numerics.max_density_error = {max_density_error}"),
+                    format!(
+                        "fluid point {i} at {x:?} has |rho/rho0 - 1| = {err:.3} > numerics.max_density_error = {max_density_error} ({} neighbours)",
+                        neighbours(i)
+                    ),
                 ));
             }
             let travel = u.length() * dt;

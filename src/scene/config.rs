@@ -237,6 +237,10 @@ pub struct NumericsConfig {
     /// A fluid point with |rho / rho0 - 1| above this stops the run as a blow-up.
     #[serde(default = "default_max_density_error")]
     pub max_density_error: f64,
+    /// Points with fewer neighbours (spray, isolated droplets) are exempt from the density
+    /// bound; they are still checked for non-finite values and for outrunning the kernel.
+    #[serde(default = "default_min_neighbours")]
+    pub density_check_min_neighbours: usize,
     /// Reorder the point arrays by grid cell every step for memory locality.
     #[serde(default = "default_true")]
     pub reorder: bool,
@@ -249,6 +253,9 @@ pub struct NumericsConfig {
 fn default_max_density_error() -> f64 {
     0.25
 }
+fn default_min_neighbours() -> usize {
+    4
+}
 fn default_true() -> bool {
     true
 }
@@ -257,6 +264,7 @@ impl Default for NumericsConfig {
     fn default() -> Self {
         Self {
             max_density_error: default_max_density_error(),
+            density_check_min_neighbours: default_min_neighbours(),
             reorder: true,
             density_update: Default::default(),
         }
