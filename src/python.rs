@@ -748,10 +748,24 @@ fn points_of<'py>(
 }
 
 /// N environments stepped in one call (`surf_env.SurfVectorEnv` wraps it).
+///
+/// With at least as many envs as threads, the envs are split into one contiguous group per
+/// thread and each group is stepped on its own one-thread rayon pool (the SPH step's inner
+/// parallel loops then run inline: no work stealing over ~1000-point loops). With fewer envs
+/// than threads, the envs are stepped with `par_iter_mut` on one shared pool and each step's
+/// own loops share the threads. A simulation's result does not depend on either choice.
 #[pyclass(module = "surf_env._core")]
 struct VecEnv {
     envs: Vec<EnvCore>,
     pool: Option<Arc<rayon::ThreadPool>>,
+    groups: Vec<rayon::ThreadPool>,
+}
+
+fn one_env(e: &mut EnvCore, ratio: f64, reset: &Option<(f64, u32)>) -> Result<BatchItem, SimError> {
+    match reset {
+        Some((tz, w)) => e.reset(*tz, *w).map(BatchItem::Reset),
+        None => e.step(ratio).map(BatchItem::Step),
+    }
 }
 
 /// Per-env result of a batched call.
@@ -805,9 +819,26 @@ impl VecEnv {
             );
         }
         envs.insert(0, first);
+        let threads = num_threads
+            .or_else(|| std::thread::available_parallelism().ok().map(|n| n.get()))
+            .unwrap_or(1);
+        let mut groups = Vec::new();
+        if threads > 1 {
+            for _ in 0..threads {
+                groups.push(
+                    rayon::ThreadPoolBuilder::new()
+                        .num_threads(1)
+                        .build()
+                        .map_err(|e| {
+                            SurfEnvError::new_err(format!("building a thread pool: {e}"))
+                        })?,
+                );
+            }
+        }
         Ok(Self {
             envs,
             pool: pool(num_threads)?,
+            groups,
         })
     }
 
@@ -866,22 +897,57 @@ impl VecEnv {
             )));
         }
         let envs = &mut self.envs;
-        let items = guarded(py, self.pool.as_deref(), || {
+        let groups = &self.groups;
+        let pool = self.pool.as_deref();
+        let items = guarded(py, None, || {
             if resets.iter().any(|r| r.is_some()) {
                 let b = envs[0].ensure_relaxed()?;
                 for e in envs.iter_mut() {
                     e.relaxed = Some(b.clone());
                 }
             }
-            let results: Vec<Result<BatchItem, SimError>> = envs
-                .par_iter_mut()
-                .zip(ratios.par_iter())
-                .zip(resets.par_iter())
-                .map(|((e, &r), reset)| match reset {
-                    Some((tz, w)) => e.reset(*tz, *w).map(BatchItem::Reset),
-                    None => e.step(r).map(BatchItem::Step),
-                })
-                .collect();
+            let results: Vec<Result<BatchItem, SimError>> =
+                if groups.len() > 1 && envs.len() >= groups.len() {
+                    let per = envs.len().div_ceil(groups.len());
+                    std::thread::scope(|scope| {
+                        let handles: Vec<_> = envs
+                            .chunks_mut(per)
+                            .zip(ratios.chunks(per))
+                            .zip(resets.chunks(per))
+                            .zip(groups.iter())
+                            .map(|(((es, rs), zs), g)| {
+                                scope.spawn(move || {
+                                    g.install(|| {
+                                        es.iter_mut()
+                                            .zip(rs)
+                                            .zip(zs)
+                                            .map(|((e, &r), z)| one_env(e, r, z))
+                                            .collect::<Vec<_>>()
+                                    })
+                                })
+                            })
+                            .collect();
+                        handles
+                            .into_iter()
+                            .flat_map(|h| match h.join() {
+                                Ok(v) => v,
+                                Err(p) => std::panic::resume_unwind(p),
+                            })
+                            .collect()
+                    })
+                } else {
+                    let mut run = || {
+                        envs.par_iter_mut()
+                            .zip(ratios.par_iter())
+                            .zip(resets.par_iter())
+                            .map(|((e, &r), z)| one_env(e, r, z))
+                            .collect()
+                    };
+                    match pool {
+                        Some(p) => p.install(run),
+                        None => run(),
+                    }
+                };
             let mut out = Vec::with_capacity(results.len());
             for (i, r) in results.into_iter().enumerate() {
                 match r {

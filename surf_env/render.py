@@ -4,7 +4,8 @@ The view is the y-z plane: z (the flow, left to right) horizontal, y (up) vertic
 projected along x. Colours: water from dark blue (still) through cyan to white (fast, 1.5 x the
 inflow speed); walls grey; inflow/outflow ghost points faint; the board orange with a dark
 outline; the target Z~ a green vertical dashed line; the board's Z a short red tick on the top
-edge; a thin bar along the top shows the episode time elapsed.
+edge; a thin bar along the bottom edge shows the episode time elapsed. The view spans the
+domain plus three spacings below it (the bottom wall).
 """
 
 from __future__ import annotations
@@ -77,7 +78,8 @@ def _line(
 def render_frame(points: Any, facts: Any, time: float | None, settings: Any) -> np.ndarray:
     """An RGB uint8 frame (H, W, 3) of the current state (blank domain if there is none)."""
     ppm = PIXELS_PER_METRE
-    zmin, zmax, ymin, ymax = facts.z_min, facts.z_max, facts.y_min, facts.y_max
+    zmin, zmax, ymax = facts.z_min, facts.z_max, facts.y_max
+    ymin = facts.y_min - 3.0 * facts.info["h"]  # room for the bottom wall's points
     width = int(round((zmax - zmin) * ppm))
     height = int(round((ymax - ymin) * ppm))
     img = np.empty((height, width, 3), np.uint8)

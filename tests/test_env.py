@@ -319,11 +319,9 @@ def test_render_rgb_array_shows_water_board_and_target(cache):
     env.step(np.zeros(1, np.float32))
     frame = env.render()
     f = env.facts
-    assert frame.dtype == np.uint8 and frame.shape == (
-        round((f.y_max - f.y_min) * 500),
-        round((f.z_max - f.z_min) * 500),
-        3,
-    )
+    assert frame.dtype == np.uint8 and frame.ndim == 3 and frame.shape[2] == 3
+    assert frame.shape[1] == round((f.z_max - f.z_min) * 500)
+    assert frame.shape[0] == round((f.y_max - f.y_min + 3 * f.info["h"]) * 500)
     r, g, b = (frame[..., k].astype(int) for k in range(3))
     water = (b > 150) & (r < 120)
     board = (r > 200) & (g > 110) & (g < 170) & (b < 60)
@@ -341,9 +339,10 @@ def test_record_video_wrapper(cache, tmp_path):
     pytest.importorskip("moviepy")
     from gymnasium.wrappers import RecordVideo
 
+    videos = tmp_path / "videos"
     env = RecordVideo(
         make(cache, render_mode="rgb_array"),
-        str(tmp_path),
+        str(videos),
         episode_trigger=lambda e: True,
         disable_logger=True,
     )
@@ -353,4 +352,5 @@ def test_record_video_wrapper(cache, tmp_path):
         _, _, term, trunc, _ = env.step(np.zeros(1, np.float32))
         done = term or trunc
     env.close()
-    assert any(p.suffix == ".mp4" for p in tmp_path.iterdir())
+    mp4 = [p for p in videos.iterdir() if p.suffix == ".mp4"]
+    assert mp4 and mp4[0].stat().st_size > 1000
