@@ -63,3 +63,14 @@ def test_show_prints_a_scene_that_check_accepts(tmp_path):
     path = tmp_path / "scene.toml"
     path.write_text(text)
     assert "36000" in surf_sim("check", str(path)).stdout
+
+
+def test_ode_model_reproduces_figure8_trend(tmp_path):
+    # Figure 8: the larger the controller's mu, the farther the stable position from Z~ = -0.5.
+    res = surf_sim("ode-model", "--out", str(tmp_path))
+    rows = [line.split() for line in res.stdout.splitlines()[2:8]]
+    stationary = [float(r[3]) for r in rows]
+    assert all(abs(z + 0.5) < abs(z2 + 0.5) for z, z2 in zip(stationary, stationary[1:]))
+    assert len(list(tmp_path.glob("mu_*.csv"))) == 6
+    res = surf_sim("ode-model", "--start", "1,2", check=False)
+    assert res.returncode == 1 and "--start" in res.stderr
