@@ -183,6 +183,7 @@ impl<D: Dim> Simulation<D> {
             open,
             periodic: periodic_flags,
             h: f.h,
+            removal_distance: config.numerics.ghost_removal_distance * f.h,
         };
         let periodic = Periodic {
             axes: periodic_axes,

@@ -206,7 +206,13 @@ fn reordering_for_locality_does_not_change_the_physics() {
 
 #[test]
 fn inflow_and_free_boundary_account_for_every_point() {
-    let mut sim = Simulation::<D2>::new(scene("surf_flow_2d", &[])).unwrap();
+    check_bookkeeping(&[]);
+    // Removing leaving points at once (no ghosts) keeps the books as well.
+    check_bookkeeping(&["numerics.ghost_removal_distance=0.0"]);
+}
+
+fn check_bookkeeping(overrides: &[&str]) {
+    let mut sim = Simulation::<D2>::new(scene("surf_flow_2d", overrides)).unwrap();
     let start = sim.diagnostics();
     for _ in 0..800 {
         sim.step().unwrap();

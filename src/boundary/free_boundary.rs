@@ -13,7 +13,10 @@ pub struct FreeBoundary<D: Dim> {
     /// open[axis][0] for the min face, open[axis][1] for the max face.
     pub open: [[bool; 2]; 3],
     pub periodic: [bool; 3],
+    /// Kernel parameter h: a point more than h beyond a closed face is a leak.
     pub h: f64,
+    /// A ghost farther than this outside is removed (the paper: h).
+    pub removal_distance: f64,
 }
 
 impl<D: Dim> FreeBoundary<D> {
@@ -60,7 +63,13 @@ impl<D: Dim> FreeBoundary<D> {
             match p.kind[i] {
                 Kind::Fluid => {
                     let (dist, open) = self.outside(p.pos[i]);
-                    if dist > 0.0 && open {
+                    if dist > self.removal_distance && open {
+                        // Already beyond the removal distance (0 = remove at once).
+                        remove[i] = true;
+                        any_removed = true;
+                        counters.fluid_to_ghost += 1;
+                        counters.removed += 1;
+                    } else if dist > 0.0 && open {
                         p.kind[i] = Kind::OutflowGhost;
                         p.rho[i] = rho0;
                         // Frozen at u(t): the ghost's one velocity from now on.
@@ -74,7 +83,7 @@ impl<D: Dim> FreeBoundary<D> {
                         p.kind[i] = Kind::Fluid;
                         p.vel_half[i] = p.vel[i];
                         counters.ghost_to_fluid += 1;
-                    } else if dist > self.h {
+                    } else if dist > self.removal_distance {
                         remove[i] = true;
                         any_removed = true;
                         counters.removed += 1;

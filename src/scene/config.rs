@@ -237,6 +237,10 @@ pub struct NumericsConfig {
     /// A fluid point with |rho / rho0 - 1| above this stops the run as a blow-up.
     #[serde(default = "default_max_density_error")]
     pub max_density_error: f64,
+    /// A free-boundary ghost is removed once farther than this outside the domain, in units of
+    /// h. The paper: 1 (farther than h). 0 removes a leaving point at once.
+    #[serde(default = "default_ghost_removal")]
+    pub ghost_removal_distance: f64,
     /// Points with fewer neighbours (spray, isolated droplets) are exempt from the density
     /// bound; they are still checked for non-finite values and for outrunning the kernel.
     #[serde(default = "default_min_neighbours")]
@@ -253,6 +257,9 @@ pub struct NumericsConfig {
 fn default_max_density_error() -> f64 {
     0.25
 }
+fn default_ghost_removal() -> f64 {
+    1.0
+}
 fn default_min_neighbours() -> usize {
     4
 }
@@ -265,6 +272,7 @@ impl Default for NumericsConfig {
         Self {
             max_density_error: default_max_density_error(),
             density_check_min_neighbours: default_min_neighbours(),
+            ghost_removal_distance: default_ghost_removal(),
             reorder: true,
             density_update: Default::default(),
         }
@@ -624,6 +632,15 @@ impl SceneConfig {
 
         let nm = &self.numerics;
         check_positive("numerics.max_density_error", nm.max_density_error)?;
+        if !(nm.ghost_removal_distance.is_finite() && nm.ghost_removal_distance >= 0.0) {
+            return Err(SimError::scene(
+                "numerics.ghost_removal_distance",
+                format!(
+                    "must be finite and >= 0 (in units of h), got {}",
+                    nm.ghost_removal_distance
+                ),
+            ));
+        }
         check_positive("output.every", self.output.every)?;
 
         if let Some(b) = &self.board {
