@@ -1,6 +1,10 @@
 """Env steps per second: SurfEnv, the native SurfVectorEnv (N = 1, 2, 8, 32) and gymnasium's
 AsyncVectorEnv over the same N SurfEnvs, on 1 and 2 cores, in one run.
 
+All configurations are built first and then timed round-robin for `--rounds` rounds; the table
+shows each configuration's best round, so that load from other processes on the machine (which
+hits all configurations alike) does not decide the comparison. `--json` keeps every round.
+
     python3 benchmarks/bench_env.py                 # all figures, Markdown table on stdout
     python3 benchmarks/bench_env.py --seconds 1     # quicker
     python3 benchmarks/bench_env.py --json out/bench_env.json
@@ -30,58 +34,69 @@ import surf_env
 from surf_env import SurfEnv, SurfVectorEnv
 
 
-def measure(step, n_envs: int, seconds: float) -> float:
-    for _ in range(2):
-        step()
+def timed(step, n_envs: int, seconds: float) -> float:
+    """Env steps per second of `step` (one call steps `n_envs` envs) over at least `seconds`."""
     calls, t0 = 0, time.perf_counter()
     while True:
         step()
         calls += 1
         el = time.perf_counter() - t0
-        if el >= seconds and calls >= 3:
+        if el >= seconds and calls >= 2:
             return calls * n_envs / el
 
 
-def bench_single(kw, seconds):
-    env = SurfEnv(num_threads=kw["_threads"], **kw["env"])
-    env.reset(seed=0)
-    a = np.zeros(1, np.float32)
+class Single:
+    def __init__(self, kw, cores):
+        self.n = 1
+        self.env = SurfEnv(num_threads=cores, **kw)
+        self.env.reset(seed=0)
+        self.a = np.zeros(1, np.float32)
 
-    def step():
-        _, _, term, trunc, _ = env.step(a)
+    def step(self):
+        _, _, term, trunc, _ = self.env.step(self.a)
         if term or trunc:
-            env.reset()
+            self.env.reset()
 
-    r = measure(step, 1, seconds)
-    env.close()
-    return r
+    def close(self):
+        self.env.close()
 
 
-def bench_native(kw, n, seconds):
-    venv = SurfVectorEnv(n, num_threads=kw["_threads"], **kw["env"])
-    venv.reset(seed=0)
-    a = np.zeros((n, 1), np.float32)
-    r = measure(lambda: venv.step(a), n, seconds)
-    venv.close()
-    return r
+class Native:
+    def __init__(self, kw, cores, n):
+        self.n = n
+        self.env = SurfVectorEnv(n, num_threads=cores, **kw)
+        self.env.reset(seed=0)
+        self.a = np.zeros((n, 1), np.float32)
+
+    def step(self):
+        self.env.step(self.a)
+
+    def close(self):
+        self.env.close()
 
 
 def _make_worker_env(env_kwargs):
     return lambda: SurfEnv(num_threads=1, **env_kwargs)
 
 
-def bench_async(kw, n, seconds):
-    venv = gym.vector.AsyncVectorEnv([_make_worker_env(kw["env"]) for _ in range(n)])
-    venv.reset(seed=0)
-    a = np.zeros((n, 1), np.float32)
-    r = measure(lambda: venv.step(a), n, seconds)
-    venv.close()
-    return r
+class Async:
+    def __init__(self, kw, cores, n):
+        self.n = n
+        self.env = gym.vector.AsyncVectorEnv([_make_worker_env(kw) for _ in range(n)])
+        self.env.reset(seed=0)
+        self.a = np.zeros((n, 1), np.float32)
+
+    def step(self):
+        self.env.step(self.a)
+
+    def close(self):
+        self.env.close()
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--seconds", type=float, default=3.0, help="timed seconds per figure")
+    ap.add_argument("--seconds", type=float, default=3.0, help="timed seconds per figure, over all rounds")
+    ap.add_argument("--rounds", type=int, default=5)
     ap.add_argument("--sizes", default="1,2,8,32")
     ap.add_argument("--cores", default="1,2")
     ap.add_argument("--intervals", default="20,1", help="SPH steps per env step, one table each")
@@ -103,28 +118,32 @@ def main() -> None:
         probe.reset(seed=0)
         points = len(probe._core.points()[1])
         probe.close()
-        rows = []
+        # Every configuration is built first (under its core affinity, which its threads and
+        # worker processes inherit), then all are timed round-robin, `rounds` times: load from
+        # other processes then hits every configuration alike; the best round is reported.
+        configs = {}
         for cores in cores_list:
             if cores > len(available):
                 print(f"skipping {cores} cores: only {len(available)} available", file=sys.stderr)
                 continue
             os.sched_setaffinity(0, set(available[:cores]))
-            kw = {"env": env_kwargs, "_threads": cores}
-            rows.append(("SurfEnv", 1, cores, bench_single(kw, args.seconds)))
-            print(f"interval {interval}, {cores} core(s): SurfEnv {rows[-1][3]:.1f}", file=sys.stderr)
+            configs[("SurfEnv", 1, cores)] = Single(env_kwargs, cores)
             for n in sizes:
-                rows.append(("SurfVectorEnv", n, cores, bench_native(kw, n, args.seconds)))
-                print(
-                    f"interval {interval}, {cores} core(s): SurfVectorEnv({n}) {rows[-1][3]:.1f}",
-                    file=sys.stderr,
-                )
+                configs[("SurfVectorEnv", n, cores)] = Native(env_kwargs, cores, n)
             if not args.no_async:
                 for n in sizes:
-                    rows.append(("AsyncVectorEnv", n, cores, bench_async(kw, n, args.seconds)))
-                    print(
-                        f"interval {interval}, {cores} core(s): AsyncVectorEnv({n}) {rows[-1][3]:.1f}",
-                        file=sys.stderr,
-                    )
+                    configs[("AsyncVectorEnv", n, cores)] = Async(env_kwargs, cores, n)
+        for c in configs.values():  # warm-up
+            c.step()
+        samples = {key: [] for key in configs}
+        for r in range(args.rounds):
+            for key, c in configs.items():
+                os.sched_setaffinity(0, set(available[: key[2]]))
+                samples[key].append(timed(c.step, c.n, args.seconds / args.rounds))
+            print(f"interval {interval}: round {r + 1}/{args.rounds} done", file=sys.stderr)
+        for c in configs.values():
+            c.close()
+        rows = [(k, n, cores, max(v)) for (k, n, cores), v in samples.items()]
         os.sched_setaffinity(0, set(available))
         all_rows += [
             dict(env=k, num_envs=n, cores=c, control_interval=interval, env_steps_per_s=r)
@@ -134,7 +153,7 @@ def main() -> None:
         print(
             f"\n{interval} SPH step(s) per env step; surf_env {surf_env.__version__}, scene surf_board_2d "
             f"({points} points), {platform.machine()}, {len(available)} cores available, "
-            f"load average before the table {os.getloadavg()[0]:.2f}\n"
+            f"load average {os.getloadavg()[0]:.2f}; best of {args.rounds} interleaved rounds\n"
         )
         head = "| env | N | " + " | ".join(f"{c} core{'s' if c > 1 else ''}" for c in cores_list)
         print(head + " | 2 vs 1 core | native / async |")

@@ -86,13 +86,17 @@ def test_sb3_check_env_2d(cache):
     env.close()
 
 
-@SLOW
-@pytest.mark.slow
-@pytest.mark.parametrize("env_id", ["surf_env/Surf3D-v0", "surf_env/SurfPaper3D-v0"])
-def test_checkers_3d(env_id):
+@pytest.mark.parametrize(
+    "env_id",
+    [
+        "surf_env/Surf3D-v0",  # the coarse 3D scene relaxes in ~15 s
+        pytest.param("surf_env/SurfPaper3D-v0", marks=[SLOW, pytest.mark.slow]),  # minutes
+    ],
+)
+def test_checkers_3d(env_id, cache):
     from gymnasium.utils.env_checker import check_env
 
-    env = gym.make(env_id, episode_time=0.02, control_interval=5, start_jitter_steps=2)
+    env = gym.make(env_id, cache_dir=cache, episode_time=0.02, control_interval=5, start_jitter_steps=2)
     check_env(env.unwrapped)
     try:
         from stable_baselines3.common.env_checker import check_env as sb3_check
@@ -101,6 +105,16 @@ def test_checkers_3d(env_id):
     else:
         sb3_check(env.unwrapped)
     env.close()
+
+
+def test_render_3d_side_view(cache):
+    env = SurfEnv(scene="surf_board_3d_coarse", render_mode="rgb_array", cache_dir=cache, **SHORT)
+    env.reset(seed=0)
+    env.step(np.zeros(1, np.float32))
+    frame = env.render()
+    r, g, b = (frame[..., k].astype(int) for k in range(3))
+    assert ((b > 150) & (r < 120)).mean() > 0.1  # water
+    assert ((r > 200) & (g > 110) & (g < 170) & (b < 60)).sum() > 300  # board
 
 
 def test_same_seed_same_actions_bitwise(cache):
