@@ -55,7 +55,15 @@ pub fn kick<D: Dim>(p: &mut Particles<D>, acc: &[D::V], dt: f64) {
 ///
 /// Fluid: r(t+tau) = r(t) + u(t+tau/2) tau (3.14), u(t+tau) = u(t+tau/2) + du/dt(t) tau/2
 /// (3.15), rho(t+tau) = rho(t) + tau drho/dt. Ghosts: r += u tau with u fixed.
-pub fn drift<D: Dim>(p: &mut Particles<D>, acc: &[D::V], drho: &[f64], dt: f64) {
+/// With `dynamic_boundaries` walls and body points integrate their density too, kept >= rho0
+/// (a boundary pulls no fluid): the dynamic boundary condition of Crespo et al. (2007).
+pub fn drift<D: Dim>(
+    p: &mut Particles<D>,
+    acc: &[D::V],
+    drho: &[f64],
+    dt: f64,
+    dynamic_boundaries: Option<f64>,
+) {
     let half = 0.5 * dt;
     (
         p.pos.par_chunks_mut(CHUNK),
@@ -79,7 +87,11 @@ pub fn drift<D: Dim>(p: &mut Particles<D>, acc: &[D::V], drho: &[f64], dt: f64) 
                     Kind::InflowGhost | Kind::OutflowGhost => {
                         pos[k] += vel[k] * dt;
                     }
-                    Kind::Wall | Kind::Rigid => {}
+                    Kind::Wall | Kind::Rigid => {
+                        if let Some(rho0) = dynamic_boundaries {
+                            rho[k] = (rho[k] + drho[k] * dt).max(rho0);
+                        }
+                    }
                 }
             }
         });

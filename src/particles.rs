@@ -38,19 +38,35 @@ impl Kind {
         }
     }
 
-    /// Points whose interactions are summed: fluid (everything) and rigid (fluid only).
+    /// Points whose interactions are summed: fluid (everything), rigid (fluid only) and, with
+    /// dynamic boundaries, walls (fluid only, for their density).
     #[inline(always)]
-    pub fn needs_neighbours(self) -> bool {
-        matches!(self, Kind::Fluid | Kind::Rigid)
+    pub fn needs_neighbours(self, dynamic_walls: bool) -> bool {
+        match self {
+            Kind::Fluid | Kind::Rigid => true,
+            Kind::Wall => dynamic_walls,
+            _ => false,
+        }
     }
 
     /// Whether a point of kind `self` sums the interaction with a neighbour of kind `other`.
-    /// Fluid sees every kind; rigid points see only fluid, as (3.22) sums over fluid only.
+    /// Fluid sees every kind; rigid points (and dynamic walls) see only fluid, as (3.22) sums
+    /// over fluid only.
     #[inline(always)]
     pub fn sees(self, other: Kind) -> bool {
         match self {
             Kind::Fluid => true,
-            Kind::Rigid => other == Kind::Fluid,
+            Kind::Rigid | Kind::Wall => other == Kind::Fluid,
+            _ => false,
+        }
+    }
+
+    /// Whether the density of this kind evolves by (3.9).
+    #[inline(always)]
+    pub fn has_density_rate(self, dynamic_boundaries: bool) -> bool {
+        match self {
+            Kind::Fluid => true,
+            Kind::Wall | Kind::Rigid => dynamic_boundaries,
             _ => false,
         }
     }

@@ -12,7 +12,7 @@ use crate::leapfrog::{self, DensityUpdate};
 use crate::neighbours::{CellGrid, GridAxis, NeighbourLists};
 use crate::particles::{Kind, Particles, PermuteScratch};
 use crate::rigid::Body;
-use crate::scene::{lattice_points, Face, SceneConfig};
+use crate::scene::{lattice_points, BoundaryDensity, Face, SceneConfig};
 use crate::stability;
 use std::collections::HashSet;
 use std::time::{Duration, Instant};
@@ -229,6 +229,11 @@ impl<D: Dim> Simulation<D> {
         &self.eos
     }
 
+    /// Whether walls and board points integrate their density (`numerics.boundary_density`).
+    pub fn dynamic_boundaries(&self) -> bool {
+        self.config.numerics.boundary_density == BoundaryDensity::Dynamic
+    }
+
     /// Body force b(t): gravity, raised smoothly over `time.gravity_ramp` if set.
     pub fn body_force(&self, t: f64) -> D::V {
         let ramp = self.config.time.gravity_ramp;
@@ -258,6 +263,7 @@ impl<D: Dim> Simulation<D> {
     /// Sorts points into cells (reordering the arrays if the scene asks) and builds the lists.
     fn update_neighbours(&mut self) -> Result<()> {
         let support = self.kernel.support();
+        let dynamic = self.dynamic_boundaries();
         self.grid.sort::<D>(
             &self.particles.pos,
             &self.grid_axes,
@@ -272,6 +278,7 @@ impl<D: Dim> Simulation<D> {
                 &self.particles.pos,
                 &self.particles.kind,
                 &self.kernel,
+                dynamic,
             );
         } else {
             self.lists.build(
@@ -280,6 +287,7 @@ impl<D: Dim> Simulation<D> {
                 &self.particles.pos,
                 &self.particles.kind,
                 &self.kernel,
+                dynamic,
             );
         }
         Ok(())
@@ -315,7 +323,16 @@ impl<D: Dim> Simulation<D> {
         let p = &self.particles;
         self.drho.resize(p.len(), 0.0);
         let vel = if use_half_step { &p.vel_half } else { &p.vel };
-        continuity::density_rates(&self.lists, &p.kind, vel, &p.rho, &p.mass, &mut self.drho);
+        let dynamic = self.dynamic_boundaries();
+        continuity::density_rates(
+            &self.lists,
+            &p.kind,
+            vel,
+            &p.rho,
+            &p.mass,
+            dynamic,
+            &mut self.drho,
+        );
         self.timings.density += t0.elapsed();
     }
 
@@ -356,7 +373,8 @@ impl<D: Dim> Simulation<D> {
             self.compute_density_rates(true);
         }
         let t3 = Instant::now();
-        leapfrog::drift(&mut self.particles, &self.acc, &self.drho, dt);
+        let dynamic = self.dynamic_boundaries().then_some(self.eos.rho0);
+        leapfrog::drift(&mut self.particles, &self.acc, &self.drho, dt, dynamic);
         self.timings.integrate += t3.elapsed();
 
         let t4 = Instant::now();

@@ -96,3 +96,31 @@ fn dam_break_3d_front_follows_martin_moyce() {
     let samples = dam_break::surge_front(&mut sim, 0.1, 9.81, 0, 1, 0.0, 0.0).unwrap();
     check_front("dam_break_3d", &samples, 0.15);
 }
+
+/// The paper's zero-pressure walls overload the first fluid layers; dynamic boundaries (not in
+/// the paper, `numerics.boundary_density = "dynamic"`) let the wall push back.
+#[test]
+fn dynamic_boundaries_remove_the_near_wall_overpressure() {
+    let near_wall_worst = |overrides: &[&str]| {
+        let cfg = scene("hydrostatic_2d", overrides);
+        let (surface, h) = (cfg.fluid_blocks[0].max[1], cfg.fluid.h);
+        let mut sim = Simulation::<D2>::new(cfg).unwrap();
+        let bins = hydrostatic::averaged_profile(&mut sim, 1, surface, 9.81, 0.6, 1.0).unwrap();
+        bins.iter()
+            .filter(|b| b.depth > surface - 4.0 * h && b.depth < surface)
+            .map(|b| b.relative_error())
+            .fold(0.0, f64::max)
+    };
+    let reference = near_wall_worst(&[]);
+    let dynamic = near_wall_worst(&["numerics.boundary_density=\"dynamic\""]);
+    println!(
+        "worst near-wall error: reference walls {:.1}%, dynamic walls {:.1}%",
+        100.0 * reference,
+        100.0 * dynamic
+    );
+    assert!(
+        reference > 0.5,
+        "the paper's walls overload the first layer: {reference}"
+    );
+    assert!(dynamic < 0.1, "dynamic walls: {dynamic}");
+}

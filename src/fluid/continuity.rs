@@ -6,13 +6,15 @@ use crate::particles::Kind;
 use rayon::prelude::*;
 
 /// d rho_i / dt = rho_i sum_j (m_j / rho_j) (u_i - u_j) . grad psi_h(r_i - r_j)   (3.9)
-/// for fluid points; zero for every other kind (their density is held at rho0).
+/// for fluid points, and with `dynamic_boundaries` for walls and body points too (their sums
+/// run over fluid neighbours); zero for every other kind (density held at rho0).
 pub fn density_rates<V: Vector>(
     lists: &NeighbourLists<V>,
     kind: &[Kind],
     vel: &[V],
     rho: &[f64],
     mass: &[f64],
+    dynamic_boundaries: bool,
     out: &mut [f64],
 ) {
     out.par_chunks_mut(lists.chunk_size)
@@ -20,7 +22,7 @@ pub fn density_rates<V: Vector>(
         .for_each(|(out, chunk)| {
             for (k, slot) in out.iter_mut().enumerate() {
                 let i = chunk.start + k;
-                if kind[i] != Kind::Fluid {
+                if !kind[i].has_density_rate(dynamic_boundaries) {
                     *slot = 0.0;
                     continue;
                 }

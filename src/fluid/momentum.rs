@@ -24,7 +24,7 @@ pub fn accelerations<V: Vector>(
             for (k, slot) in out.iter_mut().enumerate() {
                 let i = chunk.start + k;
                 let ki = kind[i];
-                if !ki.needs_neighbours() {
+                if !matches!(ki, Kind::Fluid | Kind::Rigid) {
                     *slot = V::ZERO;
                     continue;
                 }

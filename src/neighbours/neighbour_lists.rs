@@ -74,6 +74,7 @@ impl<V: crate::dim::Vector> NeighbourLists<V> {
         pos: &[V],
         kind: &[Kind],
         kernel: &CubicSpline<D>,
+        dynamic_walls: bool,
     ) {
         let n = pos.len();
         let nchunks = n.div_ceil(self.chunk_size);
@@ -95,7 +96,7 @@ impl<V: crate::dim::Vector> NeighbourLists<V> {
                 let mut current_cell = usize::MAX;
                 for i in start..end {
                     let ki = kind[i];
-                    if ki.needs_neighbours() {
+                    if ki.needs_neighbours(dynamic_walls) {
                         let pi = pos[i];
                         let cc = grid.cell_coords::<D>(pi);
                         let lin = grid.linear(cc);

@@ -66,6 +66,17 @@ fn default_rigid_iterations() -> u32 {
     50
 }
 
+/// How wall and board points get their density.
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum BoundaryDensity {
+    /// The paper: rho0, so zero pressure.
+    #[default]
+    Reference,
+    /// Integrated by (3.9), at least rho0.
+    Dynamic,
+}
+
 /// Where the foot ratio T of (2.13) comes from.
 #[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
@@ -237,6 +248,11 @@ pub struct NumericsConfig {
     /// A fluid point with |rho / rho0 - 1| above this stops the run as a blow-up.
     #[serde(default = "default_max_density_error")]
     pub max_density_error: f64,
+    /// Density of wall and board points: "reference" (the paper: held at rho0, zero pressure)
+    /// or "dynamic" (integrated by (3.9) from their fluid neighbours, kept >= rho0, so that they
+    /// push back: the dynamic boundary condition of Crespo et al. 2007, DualSPHysics' default).
+    #[serde(default)]
+    pub boundary_density: BoundaryDensity,
     /// A free-boundary ghost is removed once farther than this outside the domain, in units of
     /// h. The paper: 1 (farther than h). 0 removes a leaving point at once.
     #[serde(default = "default_ghost_removal")]
@@ -273,6 +289,7 @@ impl Default for NumericsConfig {
             max_density_error: default_max_density_error(),
             density_check_min_neighbours: default_min_neighbours(),
             ghost_removal_distance: default_ghost_removal(),
+            boundary_density: BoundaryDensity::Reference,
             reorder: true,
             density_update: Default::default(),
         }

@@ -6,8 +6,8 @@ mod lattice;
 
 pub use builtin::{builtin_names, builtin_scene_toml, BUILTIN_SCENES};
 pub use config::{
-    axis_names, BoardConfig, BoxConfig, ControlConfig, ControlMode, DomainConfig, Face,
-    FluidBlockConfig, FluidConfig, FootDirection, InflowConfig, NumericsConfig, OutputConfig,
+    axis_names, BoardConfig, BoundaryDensity, BoxConfig, ControlConfig, ControlMode, DomainConfig,
+    Face, FluidBlockConfig, FluidConfig, FootDirection, InflowConfig, NumericsConfig, OutputConfig,
     Plane, SceneConfig, TimeConfig,
 };
 pub use lattice::lattice_points;
