@@ -113,9 +113,11 @@ impl<D: Dim> Particles<D> {
 
     /// Reorders every array so that new index `k` holds old point `order[k]`.
     pub fn permute(&mut self, order: &[u32], scratch: &mut PermuteScratch<D>) {
-        fn apply<T: Copy>(v: &mut Vec<T>, order: &[u32], tmp: &mut Vec<T>) {
+        // A gather: each slot reads one source, so the parallel copy is deterministic.
+        fn apply<T: Copy + Send + Sync>(v: &mut Vec<T>, order: &[u32], tmp: &mut Vec<T>) {
+            use rayon::prelude::*;
             tmp.clear();
-            tmp.extend(order.iter().map(|&o| v[o as usize]));
+            tmp.par_extend(order.par_iter().map(|&o| v[o as usize]));
             std::mem::swap(v, tmp);
         }
         apply(&mut self.pos, order, &mut scratch.vecs);

@@ -149,7 +149,11 @@ impl CellGrid {
     /// The cells adjacent to `c` (including `c`), each with the shift to add to `x_i - x_j`
     /// for a point `j` in it: across a periodic seam the shift is -L or +L, elsewhere zero. Adding
     /// it to the difference (rather than to a position) keeps r_ij = -r_ji exact.
-    pub fn adjacent_cells<D: Dim>(&self, c: [usize; 3], out: &mut Vec<(usize, D::V)>) {
+    /// Consecutive cells with the same shift are merged into one run `(first, end, shift)`
+    /// (cells `first..end`): along the fastest axis the three neighbours are adjacent in
+    /// memory, so a point scans 9 (3D) or 3 (2D) contiguous ranges, in the same order as cell
+    /// by cell.
+    pub fn adjacent_cells<D: Dim>(&self, c: [usize; 3], out: &mut Vec<(usize, usize, D::V)>) {
         out.clear();
         let reach = |axis: usize| -> i64 { i64::from(axis < D::N) };
         let (r0, r1, r2) = (reach(0), reach(1), reach(2));
@@ -181,7 +185,11 @@ impl CellGrid {
                         }
                     }
                     if inside {
-                        out.push((self.linear(cc), shift));
+                        let lin = self.linear(cc);
+                        match out.last_mut() {
+                            Some((_, end, s)) if *end == lin && *s == shift => *end = lin + 1,
+                            _ => out.push((lin, lin + 1, shift)),
+                        }
                     }
                 }
             }

@@ -104,10 +104,10 @@ impl<V: crate::dim::Vector> NeighbourLists<V> {
                             grid.adjacent_cells::<D>(cc, &mut cells);
                             current_cell = lin;
                         }
-                        for &(cell, shift) in &cells {
+                        for &(first, end, shift) in &cells {
                             let (a, b) = (
-                                grid.cell_start[cell] as usize,
-                                grid.cell_start[cell + 1] as usize,
+                                grid.cell_start[first] as usize,
+                                grid.cell_start[end] as usize,
                             );
                             match order {
                                 None => {
