@@ -33,19 +33,35 @@ import numpy as np
 import surf_env
 from surf_env import SurfEnv, SurfVectorEnv
 
+_TICK = os.sysconf("SC_CLK_TCK")
 
-def timed(step, n_envs: int, seconds: float) -> float:
-    """Env steps per second of `step` (one call steps `n_envs` envs) over at least `seconds`."""
-    calls, t0 = 0, time.perf_counter()
+
+def cpu_seconds(pids) -> float:
+    """CPU time (user + system) of this process and of `pids`, from /proc."""
+    total = 0.0
+    for pid in [os.getpid(), *pids]:
+        with open(f"/proc/{pid}/stat") as f:
+            fields = f.read().rsplit(")", 1)[1].split()
+        total += (int(fields[11]) + int(fields[12])) / _TICK
+    return total
+
+
+def timed(step, n_envs: int, seconds: float, pids=()) -> tuple[float, float]:
+    """(env steps per wall second, env steps per CPU second) of `step`, which steps `n_envs`
+    envs per call, over at least `seconds`."""
+    calls, c0, t0 = 0, cpu_seconds(pids), time.perf_counter()
     while True:
         step()
         calls += 1
         el = time.perf_counter() - t0
         if el >= seconds and calls >= 2:
-            return calls * n_envs / el
+            cpu = cpu_seconds(pids) - c0
+            return calls * n_envs / el, calls * n_envs / max(cpu, 1e-9)
 
 
 class Single:
+    pids = ()
+
     def __init__(self, kw, cores):
         self.n = 1
         self.env = SurfEnv(num_threads=cores, **kw)
@@ -62,6 +78,8 @@ class Single:
 
 
 class Native:
+    pids = ()
+
     def __init__(self, kw, cores, n):
         self.n = n
         self.env = SurfVectorEnv(n, num_threads=cores, **kw)
@@ -83,6 +101,7 @@ class Async:
     def __init__(self, kw, cores, n):
         self.n = n
         self.env = gym.vector.AsyncVectorEnv([_make_worker_env(kw) for _ in range(n)])
+        self.pids = [p.pid for p in self.env.processes]
         self.env.reset(seed=0)
         self.a = np.zeros((n, 1), np.float32)
 
@@ -139,11 +158,13 @@ def main() -> None:
         for r in range(args.rounds):
             for key, c in configs.items():
                 os.sched_setaffinity(0, set(available[: key[2]]))
-                samples[key].append(timed(c.step, c.n, args.seconds / args.rounds))
+                samples[key].append(timed(c.step, c.n, args.seconds / args.rounds, c.pids))
             print(f"interval {interval}: round {r + 1}/{args.rounds} done", file=sys.stderr)
         for c in configs.values():
             c.close()
-        rows = [(k, n, cores, max(v)) for (k, n, cores), v in samples.items()]
+        rows = [(k, n, cores, max(w for w, _ in v)) for (k, n, cores), v in samples.items()]
+        # CPU efficiency: the median over rounds (CPU time is not inflated by other load).
+        eff = {key: float(np.median([c for _, c in v])) for key, v in samples.items()}
         os.sched_setaffinity(0, set(available))
         all_rows += [
             dict(env=k, num_envs=n, cores=c, control_interval=interval, env_steps_per_s=r)
@@ -156,8 +177,8 @@ def main() -> None:
             f"load average {os.getloadavg()[0]:.2f}; best of {args.rounds} interleaved rounds\n"
         )
         head = "| env | N | " + " | ".join(f"{c} core{'s' if c > 1 else ''}" for c in cores_list)
-        print(head + " | 2 vs 1 core | native / async |")
-        print("|---|---|" + "---|" * len(cores_list) + "---|---|")
+        print(head + " | 2 vs 1 core | native / async | per CPU-s (" + f"{cores_list[-1]} cores) |")
+        print("|---|---|" + "---|" * len(cores_list) + "---|---|---|")
         keys = [("SurfEnv", 1)] + [("SurfVectorEnv", n) for n in sizes]
         if not args.no_async:
             keys += [("AsyncVectorEnv", n) for n in sizes]
@@ -168,7 +189,8 @@ def main() -> None:
             ratio = "-"
             if k == "SurfVectorEnv" and ("AsyncVectorEnv", n, cores_list[-1]) in by:
                 ratio = f"{by[(k, n, cores_list[-1])] / by[('AsyncVectorEnv', n, cores_list[-1])]:.2f}x"
-            print(f"| {k} | {n} | {cells} | {su} | {ratio} |")
+            e = eff.get((k, n, cores_list[-1]))
+            print(f"| {k} | {n} | {cells} | {su} | {ratio} | {'-' if e is None else f'{e:.1f}'} |")
     if args.json:
         args.json.parent.mkdir(parents=True, exist_ok=True)
         args.json.write_text(json.dumps(all_rows, indent=1))

@@ -747,18 +747,14 @@ fn points_of<'py>(
     ))
 }
 
-/// N environments stepped in one call (`surf_env.SurfVectorEnv` wraps it).
-///
-/// With at least as many envs as threads, the envs are split into one contiguous group per
-/// thread and each group is stepped on its own one-thread rayon pool (the SPH step's inner
-/// parallel loops then run inline: no work stealing over ~1000-point loops). With fewer envs
-/// than threads, the envs are stepped with `par_iter_mut` on one shared pool and each step's
-/// own loops share the threads. A simulation's result does not depend on either choice.
+/// N environments stepped in one call (`surf_env.SurfVectorEnv` wraps it): `par_iter_mut` over
+/// the envs on one rayon pool, each SPH step's own parallel loops nested in the same pool (an
+/// idle thread steals them). Measured against one one-thread pool per group of envs, this was
+/// as fast or faster (1.4x at N = 2, 1 SPH step per action). Results do not depend on it.
 #[pyclass(module = "surf_env._core")]
 struct VecEnv {
     envs: Vec<EnvCore>,
     pool: Option<Arc<rayon::ThreadPool>>,
-    groups: Vec<rayon::ThreadPool>,
 }
 
 fn one_env(e: &mut EnvCore, ratio: f64, reset: &Option<(f64, u32)>) -> Result<BatchItem, SimError> {
@@ -819,26 +815,9 @@ impl VecEnv {
             );
         }
         envs.insert(0, first);
-        let threads = num_threads
-            .or_else(|| std::thread::available_parallelism().ok().map(|n| n.get()))
-            .unwrap_or(1);
-        let mut groups = Vec::new();
-        if threads > 1 {
-            for _ in 0..threads {
-                groups.push(
-                    rayon::ThreadPoolBuilder::new()
-                        .num_threads(1)
-                        .build()
-                        .map_err(|e| {
-                            SurfEnvError::new_err(format!("building a thread pool: {e}"))
-                        })?,
-                );
-            }
-        }
         Ok(Self {
             envs,
             pool: pool(num_threads)?,
-            groups,
         })
     }
 
@@ -871,7 +850,7 @@ impl VecEnv {
 
     /// One batched call. `ratios[i]` is env i's T; `resets[i]` = (target_z, warmup_steps)
     /// resets env i instead of stepping it. Returns (obs bytes (N x 5 float32), rewards,
-    /// terminated, truncated, t, Z, T, substeps, reasons, messages, traces or None).
+    /// terminated, truncated, t, Z, T, substeps, reasons, messages, traces or None, Z~).
     #[allow(clippy::type_complexity)]
     fn step<'py>(
         &mut self,
@@ -897,57 +876,19 @@ impl VecEnv {
             )));
         }
         let envs = &mut self.envs;
-        let groups = &self.groups;
-        let pool = self.pool.as_deref();
-        let items = guarded(py, None, || {
+        let items = guarded(py, self.pool.as_deref(), || {
             if resets.iter().any(|r| r.is_some()) {
                 let b = envs[0].ensure_relaxed()?;
                 for e in envs.iter_mut() {
                     e.relaxed = Some(b.clone());
                 }
             }
-            let results: Vec<Result<BatchItem, SimError>> =
-                if groups.len() > 1 && envs.len() >= groups.len() {
-                    let per = envs.len().div_ceil(groups.len());
-                    std::thread::scope(|scope| {
-                        let handles: Vec<_> = envs
-                            .chunks_mut(per)
-                            .zip(ratios.chunks(per))
-                            .zip(resets.chunks(per))
-                            .zip(groups.iter())
-                            .map(|(((es, rs), zs), g)| {
-                                scope.spawn(move || {
-                                    g.install(|| {
-                                        es.iter_mut()
-                                            .zip(rs)
-                                            .zip(zs)
-                                            .map(|((e, &r), z)| one_env(e, r, z))
-                                            .collect::<Vec<_>>()
-                                    })
-                                })
-                            })
-                            .collect();
-                        handles
-                            .into_iter()
-                            .flat_map(|h| match h.join() {
-                                Ok(v) => v,
-                                Err(p) => std::panic::resume_unwind(p),
-                            })
-                            .collect()
-                    })
-                } else {
-                    let mut run = || {
-                        envs.par_iter_mut()
-                            .zip(ratios.par_iter())
-                            .zip(resets.par_iter())
-                            .map(|((e, &r), z)| one_env(e, r, z))
-                            .collect()
-                    };
-                    match pool {
-                        Some(p) => p.install(run),
-                        None => run(),
-                    }
-                };
+            let results: Vec<_> = envs
+                .par_iter_mut()
+                .zip(ratios.par_iter())
+                .zip(resets.par_iter())
+                .map(|((e, &r), z)| one_env(e, r, z))
+                .collect();
             let mut out = Vec::with_capacity(results.len());
             for (i, r) in results.into_iter().enumerate() {
                 match r {
@@ -975,6 +916,7 @@ impl VecEnv {
         let mut reasons = Vec::with_capacity(n);
         let mut messages = Vec::with_capacity(n);
         let mut traces = Vec::with_capacity(n);
+        let targets: Vec<f64> = self.envs.iter().map(|e| e.target_z).collect();
         for (i, item) in items.into_iter().enumerate() {
             match item {
                 BatchItem::Reset(o) => {
@@ -1018,6 +960,7 @@ impl VecEnv {
             reasons,
             messages,
             record.then_some(traces),
+            targets,
         );
         tuple.into_pyobject(py)
     }

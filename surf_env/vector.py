@@ -55,22 +55,23 @@ class _Batch:
         return draw_reset(self.rngs[i], self.settings, self.facts, options)
 
     def call(self, ratios: np.ndarray, resets: list[tuple[float, int] | None]):
-        (obs, rew, term, trunc, t, z, T, subs, reasons, messages, traces) = self.core.step(
-            [float(r) for r in ratios], resets
+        (obs, rew, term, trunc, t, z, T, subs, reasons, messages, traces, targets) = self.core.step(
+            ratios.tolist(), resets
         )
         return (
             obs_from_bytes(obs, self.n),
-            np.asarray(rew, dtype=np.float64),
-            np.asarray(term, dtype=np.bool_),
-            np.asarray(trunc, dtype=np.bool_),
+            np.array(rew, dtype=np.float64),
+            np.array(term, dtype=np.bool_),
+            np.array(trunc, dtype=np.bool_),
             dict(
-                t=np.asarray(t, np.float64),
-                Z=np.asarray(z, np.float64),
-                T=np.asarray(T, np.float64),
-                substeps=np.asarray(subs, np.int64),
-                reason=np.asarray(reasons, dtype=object),
-                message=np.asarray(messages, dtype=object),
+                t=np.array(t, np.float64),
+                Z=np.array(z, np.float64),
+                T=np.array(T, np.float64),
+                substeps=np.array(subs, np.int64),
+                reason=np.array(reasons, dtype=object),
+                message=np.array(messages, dtype=object),
                 traces=traces,
+                target_z=np.array(targets, np.float64),
             ),
         )
 
@@ -158,8 +159,6 @@ class SurfVectorEnv(VectorEnv):
         keys = (
             ["t", "Z", "target_z"] if reset else ["t", "Z", "T", "target_z", "substeps", "reason", "message"]
         )
-        info = dict(info)
-        info["target_z"] = self._batch.target_z()
         for k in keys:
             out[k] = info[k]
             out["_" + k] = ones.copy()
