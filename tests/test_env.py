@@ -9,6 +9,7 @@ from __future__ import annotations
 import os
 import subprocess
 import sys
+import time
 
 import gymnasium as gym
 import numpy as np
@@ -368,3 +369,25 @@ def test_record_video_wrapper(cache, tmp_path):
     env.close()
     mp4 = [p for p in videos.iterdir() if p.suffix == ".mp4"]
     assert mp4 and mp4[0].stat().st_size > 1000
+
+
+def test_gil_is_released_while_rust_steps(cache):
+    import threading
+
+    env = make(cache, control_interval=200, episode_time=0.1)
+    env.reset(seed=0, options={"warmup_steps": 0})
+    t0 = time.perf_counter()
+    env.step(np.zeros(1, np.float32))
+    step_time = time.perf_counter() - t0
+    env.reset(seed=0, options={"warmup_steps": 0})
+    worker = threading.Thread(target=lambda: env.step(np.zeros(1, np.float32)))
+    gaps, last = [], time.perf_counter()
+    worker.start()
+    while worker.is_alive():
+        now = time.perf_counter()
+        gaps.append(now - last)
+        last = now
+    worker.join()
+    # Python kept running in this thread during the Rust step (with the GIL held the loop would
+    # stall for the whole step).
+    assert len(gaps) > 100 and max(gaps) < 0.5 * step_time, (max(gaps), step_time)
