@@ -34,7 +34,7 @@ def main(argv=None):
     args = ap.parse_args(argv)
     n = len(args.frames)
     fig, axes = plt.subplots(n, 1, figsize=(9, 2.6 * n), squeeze=False)
-    for k, (ax, path) in enumerate(zip(axes[:, 0], args.frames)):
+    for k, (ax, path) in enumerate(zip(axes[:, 0], args.frames, strict=False)):
         d = read_vtu(path)
         p, kind = d["points"], d["kind"].astype(int)
         speed = np.linalg.norm(d["velocity"], axis=1)
@@ -42,7 +42,13 @@ def main(argv=None):
         z, y = p[:, 2], p[:, 1]
         fluid = kind == 0
         sc = ax.scatter(z[fluid], y[fluid], c=speed[fluid], s=3, cmap="viridis", vmin=0, vmax=4)
-        for kd, colour, label in [(1, "navy", "wall"), (2, "deepskyblue", "inflow ghost"), (3, "lightgrey", "outflow ghost"), (4, "red", "board")]:
+        others = [
+            (1, "navy", "wall"),
+            (2, "deepskyblue", "inflow ghost"),
+            (3, "lightgrey", "outflow ghost"),
+            (4, "red", "board"),
+        ]
+        for kd, colour, label in others:
             m = kind == kd
             if m.any():
                 ax.scatter(z[m], y[m], s=3, c=colour, label=label)

@@ -22,7 +22,10 @@ def main(argv=None):
     ap.add_argument("folder")
     ap.add_argument("-o", "--output", default=None)
     args = ap.parse_args(argv)
-    files = sorted(glob.glob(os.path.join(args.folder, "mu_*.csv")), key=lambda p: float(os.path.basename(p)[3:-4]))
+    def mu_of(path):
+        return float(os.path.basename(path)[3:-4])
+
+    files = sorted(glob.glob(os.path.join(args.folder, "mu_*.csv")), key=mu_of)
     if not files:
         sys.exit(f"no mu_*.csv in {args.folder}")
     fig, axes = plt.subplots(3, 1, figsize=(8, 8), sharex=True)
@@ -30,9 +33,9 @@ def main(argv=None):
         mu = float(os.path.basename(path)[3:-4])
         rows = list(csv.DictReader(open(path)))
         t = [float(r["t"]) for r in rows]
-        for ax, key in zip(axes, ["z", "v", "theta"]):
+        for ax, key in zip(axes, ["z", "v", "theta"], strict=False):
             ax.plot(t, [float(r[key]) for r in rows], label=f"mu = {mu:g}")
-    for ax, label in zip(axes, ["Z (m)", "V (m/s)", "theta (rad)"]):
+    for ax, label in zip(axes, ["Z (m)", "V (m/s)", "theta (rad)"], strict=False):
         ax.set_ylabel(label)
         ax.grid(alpha=0.3)
     axes[0].axhline(-0.5, color="k", ls=":", lw=0.8)

@@ -19,7 +19,10 @@ def surf_sim(*args, check=True):
 
 def test_run_writes_diagnostics_and_frames(tmp_path):
     out = tmp_path / "run"
-    res = surf_sim("run", "surf_flow_2d", "--end", "0.05", "--every", "0.01", "--frames", "1", "--out", str(out), "--quiet")
+    res = surf_sim(
+        "run", "surf_flow_2d", "--end", "0.05", "--every", "0.01", "--frames", "1",
+        "--out", str(out), "--quiet",
+    )
     assert "surf_flow_2d: t = 0.0500 s in 100 steps" in res.stdout
     rows = list(csv.DictReader(open(out / "diagnostics.csv")))
     assert len(rows) == 6  # t = 0 and every 0.01 s
@@ -70,7 +73,7 @@ def test_ode_model_reproduces_figure8_trend(tmp_path):
     res = surf_sim("ode-model", "--out", str(tmp_path))
     rows = [line.split() for line in res.stdout.splitlines()[2:8]]
     stationary = [float(r[3]) for r in rows]
-    assert all(abs(z + 0.5) < abs(z2 + 0.5) for z, z2 in zip(stationary, stationary[1:]))
+    assert all(abs(z + 0.5) < abs(z2 + 0.5) for z, z2 in zip(stationary, stationary[1:], strict=False))
     assert len(list(tmp_path.glob("mu_*.csv"))) == 6
     res = surf_sim("ode-model", "--start", "1,2", check=False)
     assert res.returncode == 1 and "--start" in res.stderr
