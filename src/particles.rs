@@ -117,7 +117,7 @@ impl<D: Dim> Particles<D> {
         fn apply<T: Copy + Send + Sync>(v: &mut Vec<T>, order: &[u32], tmp: &mut Vec<T>) {
             use rayon::prelude::*;
             tmp.clear();
-            tmp.par_extend(order.par_iter().map(|&o| v[o as usize]));
+            tmp.par_extend(order.par_iter().with_min_len(4096).map(|&o| v[o as usize]));
             std::mem::swap(v, tmp);
         }
         apply(&mut self.pos, order, &mut scratch.vecs);

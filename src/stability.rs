@@ -24,6 +24,7 @@ pub fn find_problem<D: Dim>(
 ) -> Option<(usize, String)> {
     (0..p.len())
         .into_par_iter()
+        .with_min_len(4096)
         .filter_map(|i| {
             if p.kind[i] != Kind::Fluid {
                 return None;

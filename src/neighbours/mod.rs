@@ -5,4 +5,4 @@ mod cell_grid;
 mod neighbour_lists;
 
 pub use cell_grid::{CellGrid, GridAxis};
-pub use neighbour_lists::{NeighbourChunk, NeighbourLists};
+pub use neighbour_lists::{NeighbourChunk, NeighbourLists, MIN_CHUNKS_PER_TASK};

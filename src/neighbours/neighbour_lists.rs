@@ -7,6 +7,10 @@ use crate::kernel::CubicSpline;
 use crate::particles::Kind;
 use rayon::prelude::*;
 
+/// Chunks per parallel task at least: below a few thousand points splitting costs more than it
+/// saves (the 2D scenes have about a thousand).
+pub const MIN_CHUNKS_PER_TASK: usize = 4;
+
 /// Neighbours of the points `start .. start + offsets.len() - 1`, in CSR form.
 #[derive(Clone, Debug, Default)]
 pub struct NeighbourChunk<V> {
@@ -83,6 +87,7 @@ impl<V: crate::dim::Vector> NeighbourLists<V> {
         let support2 = kernel.support() * kernel.support();
         self.chunks
             .par_iter_mut()
+            .with_min_len(MIN_CHUNKS_PER_TASK)
             .enumerate()
             .for_each(|(c, chunk)| {
                 let start = c * chunk_size;
