@@ -32,7 +32,8 @@ pub fn relaxed<D: Dim>(
         .as_ref()
         .map(|b| b.release_time)
         .unwrap_or(sim.config.time.end);
-    let total = (release / sim.dt()).round() as u64;
+    // The first step at or after the release time (dt need not divide it).
+    let total = ((release / sim.dt()) - 1e-9).ceil().max(0.0) as u64;
     while sim.step < total {
         sim.step()?;
         progress(sim.step, total);

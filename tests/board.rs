@@ -194,3 +194,17 @@ fn the_coarse_3d_board_scene_runs_through_release() {
     assert!(b.record.released && b.record.iterations >= 1);
     assert!(b.record.theta_hat.is_finite());
 }
+
+#[test]
+fn relaxation_reaches_the_release_when_dt_does_not_divide_it() {
+    // 0.05 / 1.8e-4 = 277.8 steps: the relaxed state must be the first step past the release.
+    let dir = std::env::temp_dir().join(format!("surf_env_relax_test_{}", std::process::id()));
+    let cfg = quick_board(&["time.dt=1.8e-4"]);
+    let (sim, cached) = surf_env::relax::relaxed::<D2>(cfg.clone(), &dir, |_, _| {}).unwrap();
+    assert!(!cached);
+    assert_eq!(sim.step, 278);
+    assert!(sim.board.as_ref().unwrap().is_released(sim.time));
+    let (again, cached) = surf_env::relax::relaxed::<D2>(cfg, &dir, |_, _| {}).unwrap();
+    assert!(cached && again.step == 278);
+    std::fs::remove_dir_all(&dir).ok();
+}
