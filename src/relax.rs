@@ -21,19 +21,21 @@ pub fn relaxed<D: Dim>(
     mut progress: impl FnMut(u64, u64),
 ) -> Result<(Simulation<D>, bool)> {
     let path = snapshot_path(dir, &config);
-    if path.exists() {
-        if let Ok(sim) = Simulation::<D>::load_snapshot(config.clone(), &path) {
-            return Ok((sim, true));
-        }
-    }
-    let mut sim = Simulation::<D>::new(config)?;
-    let release = sim
+    let release = config
         .board
         .as_ref()
         .map(|b| b.release_time)
-        .unwrap_or(sim.config.time.end);
+        .unwrap_or(config.time.end);
     // The first step at or after the release time (dt need not divide it).
-    let total = ((release / sim.dt()) - 1e-9).ceil().max(0.0) as u64;
+    let total = ((release / config.time.dt) - 1e-9).ceil().max(0.0) as u64;
+    if path.exists() {
+        if let Ok(sim) = Simulation::<D>::load_snapshot(config.clone(), &path) {
+            if sim.step == total {
+                return Ok((sim, true));
+            }
+        }
+    }
+    let mut sim = Simulation::<D>::new(config)?;
     while sim.step < total {
         sim.step()?;
         progress(sim.step, total);
