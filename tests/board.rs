@@ -208,3 +208,19 @@ fn relaxation_reaches_the_release_when_dt_does_not_divide_it() {
     assert!(cached && again.step == 278);
     std::fs::remove_dir_all(&dir).ok();
 }
+
+#[test]
+fn the_stabilised_2d_scene_outlives_the_papers_numerics() {
+    // The paper's numerics blow up 0.13 s after the release in 2D; the stabilised variant runs
+    // on (measured: 1.9-6.8 s past the release, until the board leaves the domain).
+    let mut sim =
+        Simulation::<D2>::new(scene("surf_board_2d_stable", &["control.mode=\"none\""])).unwrap();
+    sim.run_until(2.5, |_| Ok(())).unwrap();
+    assert!(sim.board.as_ref().unwrap().record.released);
+    let paper = Simulation::<D2>::new(scene("surf_board_2d", &["control.mode=\"none\""])).unwrap();
+    let mut paper = paper;
+    assert!(matches!(
+        paper.run_until(2.5, |_| Ok(())),
+        Err(SimError::BlowUp { .. })
+    ));
+}

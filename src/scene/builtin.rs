@@ -10,6 +10,7 @@ pub const BUILTIN_SCENES: &[(&str, &str)] = &[
     ("surf_flow_2d", include_str!("../../scenes/surf_flow_2d.toml")),
     ("surf_flow_3d", include_str!("../../scenes/surf_flow_3d.toml")),
     ("surf_board_2d", include_str!("../../scenes/surf_board_2d.toml")),
+    ("surf_board_2d_stable", include_str!("../../scenes/surf_board_2d_stable.toml")),
     ("surf_board_3d", include_str!("../../scenes/surf_board_3d.toml")),
     ("surf_board_3d_coarse", include_str!("../../scenes/surf_board_3d_coarse.toml")),
     ("floating_board_2d", include_str!("../../scenes/floating_board_2d.toml")),
