@@ -6,7 +6,7 @@ use glam::{DMat2, DVec2};
 use serde::{Deserialize, Serialize};
 
 use super::body3::StepInfo;
-use super::error::{finite, invalid, positive, RigidError};
+use super::error::{check_rotation, finite, invalid, positive, RigidError};
 use super::inertia::LatticeInertia2;
 
 /// A rigid body in the y-z slice (mass and J per unit width), stepped once per SPH step.
@@ -75,15 +75,10 @@ impl RigidBody2 {
         }
         let err = (rotation.transpose() * rotation - DMat2::IDENTITY)
             .abs()
-            .to_cols_array();
-        let err = err.iter().fold(0.0_f64, |m, e| m.max(*e));
-        if err > 1e-9 || rotation.determinant() <= 0.0 {
-            return Err(invalid(
-                "rotation",
-                "orthonormal to 1e-9 with det +1",
-                format!("max|R^T R - I| = {err:e}, det = {}", rotation.determinant()),
-            ));
-        }
+            .to_cols_array()
+            .iter()
+            .fold(0.0_f64, |m, e| m.max(*e));
+        check_rotation(err, rotation.determinant())?;
         Ok(Self {
             mass,
             inertia,

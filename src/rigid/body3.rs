@@ -5,7 +5,7 @@
 use glam::{DMat3, DVec3};
 use serde::{Deserialize, Serialize};
 
-use super::error::{invalid, positive, RigidError};
+use super::error::{check_rotation, invalid, positive, RigidError};
 use super::inertia::LatticeInertia3;
 
 /// What one [`RigidBody3::step`] did.
@@ -116,15 +116,10 @@ impl RigidBody3 {
         }
         let err = (rotation.transpose() * rotation - DMat3::IDENTITY)
             .abs()
-            .to_cols_array();
-        let err = err.iter().fold(0.0_f64, |m, e| m.max(*e));
-        if err > 1e-9 || rotation.determinant() <= 0.0 {
-            return Err(invalid(
-                "rotation",
-                "orthonormal to 1e-9 with det +1",
-                format!("max|R^T R - I| = {err:e}, det = {}", rotation.determinant()),
-            ));
-        }
+            .to_cols_array()
+            .iter()
+            .fold(0.0_f64, |m, e| m.max(*e));
+        check_rotation(err, rotation.determinant())?;
         Ok(Self {
             mass,
             inertia,

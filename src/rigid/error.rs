@@ -37,3 +37,16 @@ pub(crate) fn finite(name: &'static str, x: f64) -> Result<f64, RigidError> {
         Err(invalid(name, "finite", x))
     }
 }
+
+/// Checks that a rotation matrix, given as its entries' max |R^T R - I| and its determinant, is
+/// a proper rotation to 1e-9.
+pub(crate) fn check_rotation(max_error: f64, determinant: f64) -> Result<(), RigidError> {
+    if !(max_error <= 1e-9 && determinant > 0.0) {
+        return Err(invalid(
+            "rotation",
+            "orthonormal to 1e-9 with det +1",
+            format!("max|R^T R - I| = {max_error:e}, det = {determinant}"),
+        ));
+    }
+    Ok(())
+}
