@@ -65,10 +65,7 @@ impl AnySimulation {
 
     /// The board's CSV header and its last row (time since the release), if there is a board.
     pub fn board_row(&self) -> Option<(&'static str, String)> {
-        dispatch!(self, s => s.board.as_ref().map(|b| {
-            let header = crate::coupling::Board::<_>::csv_header_for(b);
-            (header, b.csv_row(s.time - b.release_time))
-        }))
+        dispatch!(self, s => s.board.as_ref().map(|b| (b.header(), b.csv_row(s.time - b.release_time))))
     }
 
     pub fn board_outside(&self) -> bool {

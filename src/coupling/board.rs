@@ -294,8 +294,8 @@ impl<D: Dim> Board<D> {
         }
     }
 
-    /// [`Self::csv_header`] of this board's dimension.
-    pub fn csv_header_for(_: &Self) -> &'static str {
+    /// [`Self::csv_header`], for a caller that has a board but not its dimension's type.
+    pub fn header(&self) -> &'static str {
         Self::csv_header()
     }
 

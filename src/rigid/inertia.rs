@@ -42,12 +42,23 @@ pub struct LatticeInertia2 {
     pub long_axis: DVec2,
 }
 
-fn check_common(n: usize, h: f64, rho_b: f64) -> Result<(), RigidError> {
-    if n == 0 {
+fn check_common<V: crate::dim::Vector + std::fmt::Display>(
+    points: &[V],
+    h: f64,
+    rho_b: f64,
+) -> Result<(), RigidError> {
+    if points.is_empty() {
         return Err(invalid("point list", "non-empty", "0 points"));
     }
     positive("point spacing", h)?;
     positive("body density rho_b", rho_b)?;
+    if let Some((i, p)) = points.iter().enumerate().find(|(_, p)| !p.is_finite()) {
+        return Err(invalid(
+            "point position",
+            "finite",
+            format!("{p} at index {i}"),
+        ));
+    }
     Ok(())
 }
 
@@ -64,16 +75,7 @@ pub fn lattice_inertia3(
     h: f64,
     rho_b: f64,
 ) -> Result<LatticeInertia3, RigidError> {
-    check_common(points.len(), h, rho_b)?;
-    for (i, p) in points.iter().enumerate() {
-        if !p.is_finite() {
-            return Err(invalid(
-                "point position",
-                "finite",
-                format!("{p} at index {i}"),
-            ));
-        }
-    }
+    check_common(points, h, rho_b)?;
     let n = points.len();
     let dx = h * h * h;
     let mass = rho_b * n as f64 * dx;
@@ -173,16 +175,7 @@ pub fn lattice_inertia2(
     h: f64,
     rho_b: f64,
 ) -> Result<LatticeInertia2, RigidError> {
-    check_common(points.len(), h, rho_b)?;
-    for (i, p) in points.iter().enumerate() {
-        if !p.is_finite() {
-            return Err(invalid(
-                "point position",
-                "finite",
-                format!("{p} at index {i}"),
-            ));
-        }
-    }
+    check_common(points, h, rho_b)?;
     let n = points.len();
     let dx = h * h;
     let mass = rho_b * n as f64 * dx;
