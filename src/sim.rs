@@ -6,6 +6,7 @@ use crate::coupling::Board;
 use crate::diagnostics::Diagnostics;
 use crate::dim::{Dim, Vector};
 use crate::error::{Result, SimError};
+use crate::fluid::artificial_viscosity::ArtificialViscosity;
 use crate::fluid::{continuity, momentum, Tait};
 use crate::kernel::CubicSpline;
 use crate::leapfrog::{self, DensityUpdate};
@@ -53,6 +54,8 @@ pub struct Simulation<D: Dim> {
     pub(crate) started: bool,
     kernel: CubicSpline<D>,
     eos: Tait,
+    /// Not the paper's (inviscid) scheme: only if a scene sets `numerics.artificial_viscosity`.
+    viscosity: Option<ArtificialViscosity>,
     gravity: D::V,
     periodic: Periodic,
     free: FreeBoundary<D>,
@@ -193,6 +196,13 @@ impl<D: Dim> Simulation<D> {
         Ok(Self {
             kernel: CubicSpline::new(f.h),
             eos: Tait::new(rho0, f.speed_of_sound, f.gamma),
+            viscosity: (config.numerics.artificial_viscosity > 0.0).then_some(
+                ArtificialViscosity {
+                    alpha: config.numerics.artificial_viscosity,
+                    speed_of_sound: f.speed_of_sound,
+                    h: f.h,
+                },
+            ),
             gravity: vector::<D>(&config.time.gravity),
             periodic,
             free,
@@ -314,6 +324,21 @@ impl<D: Dim> Simulation<D> {
             b,
             &mut self.acc,
         );
+        if let Some(visc) = &self.viscosity {
+            let periodic: Vec<(usize, f64)> =
+                self.periodic.axes.iter().map(|&(a, _, l)| (a, l)).collect();
+            // u(t): the (3.15) extrapolation for fluid; walls, ghosts and the board carry theirs.
+            visc.add_accelerations(
+                &self.lists,
+                &p.kind,
+                &p.pos,
+                &p.vel,
+                &p.rho,
+                &p.mass,
+                &periodic,
+                &mut self.acc,
+            );
+        }
         self.timings.forces += t0.elapsed();
     }
 

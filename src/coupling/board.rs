@@ -7,7 +7,7 @@ use crate::dim::{Dim, Vector};
 use crate::error::{Result, SimError};
 use crate::particles::{Kind, Particles};
 use crate::rigid::Body;
-use crate::scene::{lattice_points, ControlMode, FootDirection, SceneConfig};
+use crate::scene::{lattice_points, BoardHold, ControlMode, FootDirection, SceneConfig};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
@@ -47,6 +47,7 @@ pub struct Board<D: Dim> {
     pub source: TSource,
     pub foot_direction: FootDirection,
     pub release_time: f64,
+    pub hold: BoardHold,
     pub tolerance: f64,
     pub max_iterations: u32,
     pub record: BoardRecord<D>,
@@ -143,6 +144,7 @@ impl<D: Dim> Board<D> {
             source,
             foot_direction,
             release_time: b.release_time,
+            hold: b.hold,
             tolerance: b.tolerance,
             max_iterations: b.max_iterations,
             controller_armed: false,
@@ -213,7 +215,11 @@ impl<D: Dim> Board<D> {
         self.record.fluid_torque = torque;
         self.record.released = released;
         if !released {
+            if self.hold == BoardHold::Heave {
+                self.heave(particles, force, gravity, time, dt)?;
+            }
             self.record.position = self.body.position();
+            self.record.velocity = self.body.velocity();
             self.record.theta_hat = self.body.inclination_angle();
             return Ok(());
         }
@@ -244,15 +250,7 @@ impl<D: Dim> Board<D> {
             self.tolerance,
             self.max_iterations,
         )?; // (3.24)
-        for i in 0..particles.len() {
-            if particles.kind[i] == Kind::Rigid {
-                let r_hat = self.r_hat[particles.tag[i] as usize];
-                particles.pos[i] = self.body.point_position(r_hat); // (3.25)
-                let u = self.body.point_velocity(r_hat); // (3.26)
-                particles.vel[i] = u;
-                particles.vel_half[i] = u;
-            }
-        }
+        self.place_points(particles);
         self.record.position = self.body.position();
         self.record.velocity = self.body.velocity();
         self.record.theta_hat = self.body.inclination_angle();
@@ -274,6 +272,57 @@ impl<D: Dim> Board<D> {
             });
         }
         Ok(())
+    }
+
+    /// The relaxation's board (`hold = "heave"`): the fluid's force, the board's weight and
+    /// the surfer on equal feet, projected on the up axis y; no torque, so z and the attitude
+    /// stay as they were.
+    fn heave(
+        &mut self,
+        particles: &mut Particles<D>,
+        fluid_force: D::V,
+        gravity: D::V,
+        time: f64,
+        dt: f64,
+    ) -> Result<()> {
+        let (f1, f2) = if self.feet.weight > 0.0 && gravity.length_squared() > 0.0 {
+            let (f1, f2, _) = self.body.foot_loads(&self.feet, 0.5, gravity)?;
+            (f1, f2)
+        } else {
+            (D::V::ZERO, D::V::ZERO)
+        };
+        let total = fluid_force + gravity * self.body.mass() + f1 + f2;
+        let mut vertical = D::V::ZERO;
+        vertical.set_comp(D::N - 2, total.comp(D::N - 2));
+        let info = self.body.step(
+            vertical,
+            Default::default(),
+            dt,
+            self.tolerance,
+            self.max_iterations,
+        )?;
+        if !info.converged {
+            return Err(SimError::BlowUp {
+                step: 0,
+                time,
+                cause: "Omelyan's iteration (3.18) did not converge while the board heaved".into(),
+            });
+        }
+        self.place_points(particles);
+        Ok(())
+    }
+
+    /// Rigid points at the body's pose: positions (3.25) and velocities (3.26).
+    fn place_points(&self, particles: &mut Particles<D>) {
+        for i in 0..particles.len() {
+            if particles.kind[i] == Kind::Rigid {
+                let r_hat = self.r_hat[particles.tag[i] as usize];
+                particles.pos[i] = self.body.point_position(r_hat); // (3.25)
+                let u = self.body.point_velocity(r_hat); // (3.26)
+                particles.vel[i] = u;
+                particles.vel_half[i] = u;
+            }
+        }
     }
 
     /// The body-frame "up" axis (thickness direction): y, component N - 2.

@@ -51,12 +51,28 @@ pub struct BoardConfig {
     /// relaxation. Control starts when it is released.
     #[serde(default)]
     pub release_time: f64,
+    /// What the board does before `release_time` (the paper leaves it open).
+    #[serde(default)]
+    pub hold: BoardHold,
     /// Omelyan's iteration (3.18): stop when the change is below this (rad/s).
     #[serde(default = "default_rigid_tolerance")]
     pub tolerance: f64,
     /// Omelyan's iteration (3.18): at most this many iterations per step.
     #[serde(default = "default_rigid_iterations")]
     pub max_iterations: u32,
+}
+
+/// The board during the relaxation, before its release.
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum BoardHold {
+    /// Held still at its initial position and attitude.
+    #[default]
+    Fixed,
+    /// Free to move along the up axis (y) only, under the fluid's force, its weight and the
+    /// surfer standing on equal feet; z and the attitude are held. The flow that builds under
+    /// a fixed board pushes on it; at the release that push launches the board.
+    Heave,
 }
 
 fn default_rigid_tolerance() -> f64 {
@@ -268,6 +284,10 @@ pub struct NumericsConfig {
     /// stable) or "explicit" (u(t) of (3.15), unstable without dissipation).
     #[serde(default)]
     pub density_update: crate::leapfrog::DensityUpdate,
+    /// Monaghan's artificial viscosity alpha. Not in the paper (inviscid): 0 = off, the paper's
+    /// scheme. A scene that sets it departs from the paper and says why.
+    #[serde(default)]
+    pub artificial_viscosity: f64,
 }
 
 fn default_max_density_error() -> f64 {
@@ -292,6 +312,7 @@ impl Default for NumericsConfig {
             boundary_density: BoundaryDensity::Reference,
             reorder: true,
             density_update: Default::default(),
+            artificial_viscosity: 0.0,
         }
     }
 }
@@ -649,6 +670,16 @@ impl SceneConfig {
 
         let nm = &self.numerics;
         check_positive("numerics.max_density_error", nm.max_density_error)?;
+        if !(nm.artificial_viscosity.is_finite() && (0.0..=1.0).contains(&nm.artificial_viscosity))
+        {
+            return Err(SimError::scene(
+                "numerics.artificial_viscosity",
+                format!(
+                    "must lie in [0, 1] (0: off, the paper's inviscid scheme), got {}",
+                    nm.artificial_viscosity
+                ),
+            ));
+        }
         if !(nm.ghost_removal_distance.is_finite() && nm.ghost_removal_distance >= 0.0) {
             return Err(SimError::scene(
                 "numerics.ghost_removal_distance",

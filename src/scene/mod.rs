@@ -6,9 +6,9 @@ mod lattice;
 
 pub use builtin::{builtin_names, builtin_scene_toml, BUILTIN_SCENES};
 pub use config::{
-    axis_names, BoardConfig, BoundaryDensity, BoxConfig, ControlConfig, ControlMode, DomainConfig,
-    Face, FluidBlockConfig, FluidConfig, FootDirection, InflowConfig, NumericsConfig, OutputConfig,
-    Plane, SceneConfig, TimeConfig,
+    axis_names, BoardConfig, BoardHold, BoundaryDensity, BoxConfig, ControlConfig, ControlMode,
+    DomainConfig, Face, FluidBlockConfig, FluidConfig, FootDirection, InflowConfig, NumericsConfig,
+    OutputConfig, Plane, SceneConfig, TimeConfig,
 };
 pub use lattice::lattice_points;
 
