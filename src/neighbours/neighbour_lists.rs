@@ -68,9 +68,29 @@ impl<V> NeighbourLists<V> {
     }
 }
 
+/// `SEEN[k]` has bit `l` set when a point of kind `k` sums its interaction with kind `l`
+/// ([`Kind::sees`]), so the candidate test below needs no branch on the kinds.
+fn seen_masks() -> [u8; 5] {
+    let mut masks = [0u8; 5];
+    for k in Kind::ALL {
+        for l in Kind::ALL {
+            if k.sees(l) {
+                masks[k as usize] |= 1 << (l as u8);
+            }
+        }
+    }
+    masks
+}
+
 impl<V: crate::dim::Vector> NeighbourLists<V> {
     /// Builds lists for every point whose kind needs them. `order` maps the grid's sorted slots
     /// to point indices (see [`CellGrid::sort`]); `None` when the arrays are already sorted.
+    ///
+    /// Each candidate's index and r_ij are written unconditionally to a scratch row that grows
+    /// by one only if the pair is kept (inside the support, not the point itself, a kind it
+    /// sees): a data-dependent branch here would be mispredicted for about a third of the
+    /// candidates. The kernel gradients are then evaluated over the kept pairs. Lists, their
+    /// order and every value are those of a test-and-push loop.
     pub fn build<D: Dim<V = V>>(
         &mut self,
         grid: &CellGrid,
@@ -85,62 +105,82 @@ impl<V: crate::dim::Vector> NeighbourLists<V> {
         self.chunks.resize_with(nchunks, NeighbourChunk::default);
         let chunk_size = self.chunk_size;
         let support2 = kernel.support() * kernel.support();
-        self.chunks
-            .par_iter_mut()
-            .with_min_len(MIN_CHUNKS_PER_TASK)
-            .enumerate()
-            .for_each(|(c, chunk)| {
-                let start = c * chunk_size;
-                let end = (start + chunk_size).min(n);
-                chunk.start = start;
-                chunk.offsets.clear();
-                chunk.index.clear();
-                chunk.grad.clear();
-                chunk.offsets.push(0);
-                let mut cells = Vec::with_capacity(27);
-                let mut current_cell = usize::MAX;
-                for i in start..end {
-                    let ki = kind[i];
-                    if ki.needs_neighbours(dynamic_walls) {
-                        let pi = pos[i];
-                        let cc = grid.cell_coords::<D>(pi);
-                        let lin = grid.linear(cc);
-                        if lin != current_cell {
-                            grid.adjacent_cells::<D>(cc, &mut cells);
-                            current_cell = lin;
-                        }
-                        for &(first, end, shift) in &cells {
-                            let (a, b) = (
-                                grid.cell_start[first] as usize,
-                                grid.cell_start[end] as usize,
-                            );
-                            match order {
-                                None => {
-                                    for (j, &pj) in (a..b).zip(&pos[a..b]) {
-                                        let r = (pi - pj) + shift;
-                                        let d2 = r.length_squared();
-                                        if d2 < support2 && j != i && ki.sees(kind[j]) {
-                                            chunk.index.push(j as u32);
-                                            chunk.grad.push(kernel.gradient(r, d2));
-                                        }
-                                    }
+        let masks = seen_masks();
+        let build_chunk = |(c, chunk): (usize, &mut NeighbourChunk<V>)| {
+            let start = c * chunk_size;
+            let end = (start + chunk_size).min(n);
+            chunk.start = start;
+            chunk.offsets.clear();
+            chunk.index.clear();
+            chunk.grad.clear();
+            chunk.offsets.push(0);
+            let mut cells = Vec::with_capacity(27);
+            let mut current_cell = usize::MAX;
+            // One point's candidates: index and r_ij, the kept ones first.
+            let mut cand_j: Vec<u32> = Vec::new();
+            let mut cand_r: Vec<V> = Vec::new();
+            for i in start..end {
+                let ki = kind[i];
+                if ki.needs_neighbours(dynamic_walls) {
+                    let pi = pos[i];
+                    let cc = grid.cell_coords::<D>(pi);
+                    let lin = grid.linear(cc);
+                    if lin != current_cell {
+                        grid.adjacent_cells::<D>(cc, &mut cells);
+                        current_cell = lin;
+                    }
+                    let candidates: usize = cells
+                        .iter()
+                        .map(|&(first, end, _)| {
+                            (grid.cell_start[end] - grid.cell_start[first]) as usize
+                        })
+                        .sum();
+                    if cand_j.len() < candidates {
+                        cand_j.resize(candidates, 0);
+                        cand_r.resize(candidates, V::ZERO);
+                    }
+                    let seen = masks[ki as usize];
+                    let mut len = 0;
+                    for &(first, end, shift) in &cells {
+                        let (a, b) = (
+                            grid.cell_start[first] as usize,
+                            grid.cell_start[end] as usize,
+                        );
+                        let mut keep = |j: usize, pj: V| {
+                            let r = (pi - pj) + shift;
+                            let inside = r.length_squared() < support2;
+                            let sees = (seen >> (kind[j] as u8)) & 1 != 0;
+                            cand_j[len] = j as u32;
+                            cand_r[len] = r;
+                            len += usize::from(inside & (j != i) & sees);
+                        };
+                        match order {
+                            None => {
+                                for (j, &pj) in (a..b).zip(&pos[a..b]) {
+                                    keep(j, pj);
                                 }
-                                Some(order) => {
-                                    for &j in &order[a..b] {
-                                        let j = j as usize;
-                                        let r = (pi - pos[j]) + shift;
-                                        let d2 = r.length_squared();
-                                        if d2 < support2 && j != i && ki.sees(kind[j]) {
-                                            chunk.index.push(j as u32);
-                                            chunk.grad.push(kernel.gradient(r, d2));
-                                        }
-                                    }
+                            }
+                            Some(order) => {
+                                for &j in &order[a..b] {
+                                    keep(j as usize, pos[j as usize]);
                                 }
                             }
                         }
                     }
-                    chunk.offsets.push(chunk.index.len() as u32);
+                    chunk.index.extend_from_slice(&cand_j[..len]);
+                    chunk.grad.extend(
+                        cand_r[..len]
+                            .iter()
+                            .map(|&r| kernel.gradient(r, r.length_squared())),
+                    );
                 }
-            });
+                chunk.offsets.push(chunk.index.len() as u32);
+            }
+        };
+        self.chunks
+            .par_iter_mut()
+            .with_min_len(MIN_CHUNKS_PER_TASK)
+            .enumerate()
+            .for_each(build_chunk);
     }
 }
