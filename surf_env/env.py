@@ -18,7 +18,10 @@ from ._common import (
     obs_from_bytes,
     observation_space,
 )
-from .render import render_frame
+from .render import HumanWindow, render_frame
+
+#: Keys of ``info["board"]``, the board's raw float64 state after the step (see ``SurfEnv``).
+BOARD_KEYS = ("t", "Z", "V", "theta_hat", "omega", "Y")
 
 
 class SurfEnv(gym.Env):
@@ -56,9 +59,23 @@ class SurfEnv(gym.Env):
 
     ``controller="ode"`` runs the paper's ODE controller (2.7)+(2.13) at every SPH step
     (actions are then ignored): the reference policy at the paper's own control rate.
+
+    ``info["board"]`` (reset and step): the board's unscaled float64 state at the end of the
+    step, for policies that need more than the float32 observation (the ODE policy of
+    ``baselines``): ``t`` (simulation time, s), ``Z``, ``Y`` (centre of mass along the flow and
+    up, m), ``V`` (dZ/dt, m/s), ``theta_hat`` (rad), ``omega`` (pitch rate, rad/s), and
+    ``exact``. With ``exact`` True every entry is the Rust value (the native module provides
+    ``Env.board_state()``). Otherwise (today's native module) t is the Rust value, Z too after a
+    step (exactly with ``record_trace=True``, else to one rounding), theta_hat, Y and Z at reset
+    are computed from the board's float64 outline (round-off, ~1e-16), and V, omega are the
+    float32 observation unscaled (relative error ~6e-8).
+
+    ``render_mode="human"`` shows the ``rgb_array`` frame in a matplotlib window, updated at
+    every reset, step and render call (headless backends such as ``MPLBACKEND=Agg`` draw it
+    off-screen).
     """
 
-    metadata = {"render_modes": ["rgb_array"], "render_fps": 25}
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 25}
 
     def __init__(self, render_mode: str | None = None, **kwargs: Any):
         self._core: Any = None
@@ -79,6 +96,7 @@ class SurfEnv(gym.Env):
         self.metadata["render_fps"] = max(1, round(1.0 / (self.settings.control_interval * self.facts.dt)))
         self._needs_reset = True
         self._last_info: dict[str, Any] = {}
+        self._window: HumanWindow | None = None
 
     # -- gymnasium API -------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
@@ -87,13 +105,18 @@ class SurfEnv(gym.Env):
         target, warmup = draw_reset(self.np_random, self.settings, self.facts, options)
         obs = obs_from_bytes(self._core.reset(target, warmup))
         self._needs_reset = False
+        # Z from the float32 observation would lose digits: the board's float64 state has it.
+        board = self._board_state(obs, None, float(self._core.time), None)
         info = {
-            "t": float(self._core.time),
-            "Z": float(obs[0] * self.obs_scale[0] + target),
+            "t": board["t"],
+            "Z": board["Z"],
             "target_z": target,
             "warmup_steps": warmup,
+            "board": board,
         }
         self._last_info = info
+        if self.render_mode == "human":
+            self.render()
         return obs, info
 
     def step(self, action: Any):
@@ -110,10 +133,15 @@ class SurfEnv(gym.Env):
             del info["reason"]
         if not info["message"]:
             del info["message"]
+        if info.get("reason") != "blow_up":  # a blown-up step leaves no state to read
+            trace_z = info["Z_trace"][-1] if trace else None
+            info["board"] = self._board_state(obs, info["Z"], info["t"], trace_z)
         self._needs_reset = bool(terminated or truncated)
         self._last_info = info
         if info.get("reason") == "blow_up" and self.settings.blowup == "raise":
             raise _core.BlowUpError(info["message"])
+        if self.render_mode == "human" and "board" in info:
+            self.render()
         return obs, float(reward), bool(terminated), bool(truncated), info
 
     def render(self):
@@ -124,11 +152,47 @@ class SurfEnv(gym.Env):
             return None
         self._check_open()
         pts = self._core.points()
-        return render_frame(pts, self.facts, self._core.time, self.settings)
+        frame = render_frame(pts, self.facts, self._core.time, self.settings)
+        if self.render_mode == "human":
+            if self._window is None:
+                self._window = HumanWindow(f"surf_env: {self.facts.name}", self.metadata["render_fps"])
+            self._window.show(frame)
+            return None
+        return frame
 
     def close(self):
+        if self._window is not None:
+            self._window.close()
+            self._window = None
         self._closed = True
         self._core = None
+
+    def _board_state(
+        self, obs: np.ndarray, z: float | None, t: float, trace_z: float | None
+    ) -> dict[str, Any]:
+        """``info["board"]``: the Rust float64 state if the native module exposes it, else
+        the closest float64 reconstruction from what it returns (see the class docstring)."""
+        exact = getattr(self._core, "board_state", None)
+        if exact is not None:
+            state = dict(zip(BOARD_KEYS, (float(x) for x in exact()), strict=True))
+            state["exact"] = True
+            return state
+        outline = np.asarray(self._core.points()[2], dtype=np.float64).reshape(4, 2)  # (y, z) corners
+        # Corners 0 -> 1 and 3 -> 2 run along the long axis, oriented to +z (render_frame's order).
+        axis = (outline[1] - outline[0]) + (outline[2] - outline[3])
+        if trace_z is not None:
+            z = float(trace_z)
+        elif z is None:
+            z = float(outline[:, 1].mean())
+        return {
+            "t": float(t),
+            "Z": float(z),
+            "V": float(obs[1]) * float(self.obs_scale[1]),
+            "theta_hat": float(np.arctan2(axis[0], axis[1])),
+            "omega": float(obs[3]) * float(self.obs_scale[3]),
+            "Y": float(outline[:, 0].mean()),
+            "exact": False,
+        }
 
     # -- extras ----------------------------------------------------------------------------
     @property

@@ -169,3 +169,46 @@ def frame_strip(frames: list[np.ndarray], columns: int = 2, gap: int = 6) -> np.
         r, c = divmod(k, columns)
         out[r * (h + gap) : r * (h + gap) + h, c * (w + gap) : c * (w + gap) + w] = f
     return out
+
+
+#: Matplotlib backends that draw off-screen only: a "human" window on them is drawn, not shown.
+_HEADLESS_BACKENDS = {"agg", "cairo", "pdf", "pgf", "ps", "svg", "template"}
+
+
+class HumanWindow:
+    """The ``render_mode="human"`` display: one matplotlib window whose image is replaced by
+    each new frame. Matplotlib is imported only here (no new dependency of the package); on a
+    headless backend (``MPLBACKEND=Agg``) the frame is drawn off-screen and nothing waits."""
+
+    def __init__(self, title: str, fps: float):
+        try:
+            import matplotlib.pyplot as plt
+        except ImportError:
+            raise ImportError("render_mode='human' needs matplotlib (pip install matplotlib)") from None
+        self._plt = plt
+        self._pause = 1.0 / max(float(fps), 1.0)
+        self._headless = plt.get_backend().lower() in _HEADLESS_BACKENDS
+        self.figure = plt.figure(title)
+        self._axes = self.figure.add_axes((0, 0, 1, 1))
+        self._axes.set_axis_off()
+        self._image = None
+
+    def show(self, frame: np.ndarray) -> None:
+        if self._image is None:
+            h, w, _ = frame.shape
+            self.figure.set_size_inches(w / 100.0, h / 100.0)
+            self._image = self._axes.imshow(frame, interpolation="nearest")
+        else:
+            self._image.set_data(frame)
+        if self._headless:
+            self.figure.canvas.draw()
+        else:
+            self._plt.pause(self._pause)  # lets the GUI event loop draw the window
+
+    @property
+    def image(self) -> np.ndarray | None:
+        """The frame on display (None before the first)."""
+        return None if self._image is None else np.asarray(self._image.get_array())
+
+    def close(self) -> None:
+        self._plt.close(self.figure)

@@ -139,7 +139,10 @@ def test_reset_draws_and_options(cache):
         seen.add((round(info["target_z"], 9), info["warmup_steps"]))
     assert len(seen) == 6
     obs, info = env.reset(seed=0, options={"target_z": -0.25, "warmup_steps": 0})
-    assert info["target_z"] == -0.25 and info["warmup_steps"] == 0 and info["t"] == pytest.approx(1.5)
+    assert info["target_z"] == -0.25 and info["warmup_steps"] == 0
+    # the first SPH step at or after the release (dt = 1.8e-4 does not divide 1.5 s)
+    release, dt = env.facts.info["release_time"], env.facts.dt
+    assert release - 1e-12 <= info["t"] < release + dt
     scale = env.unwrapped.obs_scale if hasattr(env, "unwrapped") else env.obs_scale
     # at the release the board is at the scene's centre and at rest
     assert obs[0] * scale[0] == pytest.approx(env.facts.info["board_centre"][-1] + 0.25, abs=1e-6)
@@ -147,7 +150,8 @@ def test_reset_draws_and_options(cache):
 
 
 def test_reward_is_minus_mean_abs_error_and_truncation(cache):
-    env = make(cache, record_trace=True, episode_time=0.05, control_interval=20)
+    dt = make(cache).facts.dt
+    env = make(cache, record_trace=True, episode_time=5 * 20 * dt, control_interval=20)  # 5 full intervals
     obs, info0 = env.reset(seed=3)
     target = info0["target_z"]
     rewards, traces, n = [], [], 0
@@ -165,8 +169,8 @@ def test_reward_is_minus_mean_abs_error_and_truncation(cache):
             break
     assert trunc and not term and info["reason"] == "time_limit"
     z = np.concatenate(traces)
-    assert len(z) == 100 and n == 5  # 0.05 s / 5e-4 = 100 SPH steps, 20 per action
-    assert info["t"] == pytest.approx(info0["t"] + 0.05)
+    assert len(z) == 100 and n == 5
+    assert info["t"] == pytest.approx(info0["t"] + 100 * dt)
     # the return is the positional error (4.1) over the episode, times -(number of intervals)
     assert sum(rewards) == pytest.approx(-n * np.mean(np.abs(z - target)), rel=1e-12)
     with pytest.raises(gym.error.ResetNeeded):
@@ -282,9 +286,10 @@ def test_blow_up_terminates_with_reason(cache):
 
 
 def test_flow_blow_up_is_terminated_or_raised(cache):
-    """The 2D flow currently blows up (density bound) some time after the release: run the ODE
+    """The paper-exact 2D flow blows up (density bound) some time after the release: run the ODE
     controller until the episode ends and check how it ends."""
-    env = make(cache, controller="ode", episode_time=10.0, control_interval=50, start_jitter_steps=0)
+    paper = dict(scene="surf_board_2d")
+    env = make(cache, controller="ode", episode_time=10.0, control_interval=50, start_jitter_steps=0, **paper)
     env.reset(seed=0)
     for _ in range(400):
         obs, r, term, trunc, info = env.step(np.zeros(1, np.float32))
@@ -300,6 +305,7 @@ def test_flow_blow_up_is_terminated_or_raised(cache):
             control_interval=50,
             start_jitter_steps=0,
             blowup="raise",
+            **paper,
         )
         raiser.reset(seed=0)
         with pytest.raises(surf_env.BlowUpError, match="numerical blow-up at step"):

@@ -13,7 +13,8 @@ from stable_baselines3.common.vec_env import VecEnv  # noqa: E402
 
 from surf_env import SurfEnv, make_sb3_vec_env  # noqa: E402
 
-SHORT = dict(episode_time=0.015, control_interval=10, start_jitter_steps=10)
+# 3 actions of 10 SPH steps on the paper-exact 2D slice (dt = 5e-4), then the time limit.
+SHORT = dict(scene="surf_board_2d", episode_time=0.015, control_interval=10, start_jitter_steps=10)
 
 
 @pytest.fixture(scope="module")

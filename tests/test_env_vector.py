@@ -10,8 +10,15 @@ from gymnasium.vector import AutoresetMode
 import surf_env
 from surf_env import SurfEnv, SurfVectorEnv
 
-# 3 actions of 10 SPH steps per episode, then a time-limit truncation.
-SHORT = dict(episode_time=0.015, control_interval=10, start_jitter_steps=10, target_z_range=(-0.3, -0.1))
+# 3 actions of 10 SPH steps per episode, then a time-limit truncation: the paper-exact 2D slice,
+# whose dt = 5e-4 makes 0.015 s 30 steps (the default scene's 1.8e-4 would make 83).
+SHORT = dict(
+    scene="surf_board_2d",
+    episode_time=0.015,
+    control_interval=10,
+    start_jitter_steps=10,
+    target_z_range=(-0.3, -0.1),
+)
 
 
 @pytest.fixture(scope="module")
