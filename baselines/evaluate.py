@@ -1,0 +1,191 @@
+"""Evaluates a policy by the paper's positional error: (4.1) per target Z~, (4.2) over them.
+
+    python -m baselines.evaluate --policy ode     # the paper's controller (mu 5, theta~ -0.07)
+    python -m baselines.evaluate --policy none    # no control (T = 0.5)
+    python -m baselines.evaluate --policy out/baselines/train/ppo/model.zip
+
+One episode per target and seed (fixed seeds: seed + 1000 k for episode k), Z from the
+per-SPH-step trace. Writes to --out/<label>/: ``episodes.csv`` (one row per episode),
+``summary.json`` (read by ``baselines.report``), ``results.md`` and ``z_of_t.png`` (Z(t) per
+target, like the paper's Figure 7).
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import time
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from tqdm import tqdm
+
+import surf_env
+
+from .episodes import Episode, run_episode
+from .metrics import PAPER_TARGETS, mean_over_targets
+from .plots import plot_z_of_t
+from .policies import PolicySpec, policy_spec
+
+DEFAULT_SCENE = "surf_board_2d_stable"
+
+
+def evaluate(
+    spec: PolicySpec,
+    scene: str = DEFAULT_SCENE,
+    targets: Sequence[float] = PAPER_TARGETS,
+    seed: int = 0,
+    episodes: int = 1,
+    warmup_steps: int = 0,
+    episode_time: float | None = None,
+    control_interval: int | None = None,
+    cache_dir: str | None = None,
+    threads: int | None = None,
+    progress: bool = True,
+) -> tuple[list[Episode], dict[str, Any]]:
+    """Runs the episodes and returns them with the summary (per-target (4.1), (4.2))."""
+    if episodes < 1:
+        raise ValueError(f"episodes must be >= 1, got {episodes}")
+    if not targets:
+        raise ValueError("targets must name at least one Z~")
+    interval = control_interval or spec.control_interval
+    env = surf_env.SurfEnv(
+        scene=scene,
+        controller=spec.controller,
+        control_interval=interval,
+        episode_time=episode_time,
+        start_jitter_steps=0,
+        record_trace=True,
+        overrides=spec.overrides,
+        cache_dir=cache_dir,
+        num_threads=threads,
+    )
+    policy = spec.build(env)
+    total = len(targets) * episodes * env.facts.max_steps if episode_time is None else None
+    if total is None:
+        total = len(targets) * episodes * int(round(episode_time / env.facts.dt))
+    runs: list[Episode] = []
+    started = time.perf_counter()
+    with tqdm(total=total, unit="SPH step", desc=spec.label, disable=not progress, mininterval=1.0) as bar:
+        for k in range(episodes):
+            for i, tz in enumerate(targets):
+                before = bar.n
+                e = run_episode(env, policy, tz, seed + 1000 * k + i, warmup_steps, bar.update)
+                runs.append(e)
+                # an episode ending early skips the rest of its budget
+                bar.update(env.facts.max_steps - (bar.n - before) if episode_time is None else 0)
+                bar.set_postfix(last=f"Z~={tz:g}: {e.error:.3g} ({e.reason})")
+    wall = time.perf_counter() - started
+    env.close()
+    per_target = {f"{tz:g}": float(np.mean([e.error for e in runs if e.target_z == tz])) for tz in targets}
+    summary = {
+        "label": spec.label,
+        "scene": scene,
+        "controller": spec.controller,
+        "control_interval": interval,
+        "policy_meta": spec.meta,
+        "seed": seed,
+        "episodes_per_target": episodes,
+        "warmup_steps": warmup_steps,
+        "per_target": per_target,
+        "eps_bar": mean_over_targets(per_target.values()),
+        "mean_duration_s": float(np.mean([e.duration for e in runs])),
+        "reasons": sorted({e.reason for e in runs}),
+        "wall_seconds": round(wall, 1),
+    }
+    return runs, summary
+
+
+def write_outputs(runs: list[Episode], summary: dict[str, Any], out: Path) -> None:
+    out.mkdir(parents=True, exist_ok=True)
+    with open(out / "episodes.csv", "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(
+            ["target_z", "seed", "error_4_1", "duration_s", "sph_steps", "actions", "reason", "wall_s"]
+        )
+        for e in runs:
+            w.writerow(
+                [
+                    e.target_z,
+                    e.seed,
+                    f"{e.error:.6e}",
+                    f"{e.duration:.4f}",
+                    len(e.z) - 1,
+                    e.actions,
+                    e.reason,
+                    f"{e.wall_seconds:.2f}",
+                ]
+            )
+    (out / "summary.json").write_text(json.dumps(summary, indent=2) + "\n")
+    cols = list(summary["per_target"])
+    lines = [
+        f"# {summary['label']} on {summary['scene']}",
+        "",
+        "| Z~ | " + " | ".join(cols) + " | mean (4.2) |",
+        "|---|" + "---|" * (len(cols) + 1),
+        "| (4.1) | "
+        + " | ".join(f"{summary['per_target'][c]:.3e}" for c in cols)
+        + f" | {summary['eps_bar']:.3e} |",
+        "",
+        f"Control interval {summary['control_interval']} SPH steps, seed {summary['seed']}, "
+        f"{summary['episodes_per_target']} episode(s) per target, "
+        f"mean run {summary['mean_duration_s']:.2f} s "
+        f"(ended by {', '.join(summary['reasons'])}), wall {summary['wall_seconds']} s.",
+        "",
+    ]
+    (out / "results.md").write_text("\n".join(lines))
+    plot_z_of_t(
+        runs,
+        f"{summary['label']} on {summary['scene']}: (4.2) = {summary['eps_bar']:.3e}",
+        out / "z_of_t.png",
+    )
+
+
+def main(argv: list[str] | None = None) -> dict[str, Any]:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--policy", required=True, help="ode, ode-env, nudge, none, random, or a model .zip")
+    ap.add_argument("--mu", type=float, default=None, help="ODE policies: mu (default: the scene's, 5)")
+    ap.add_argument("--theta-tilde", type=float, default=None, help="ODE policies: theta~ (default -0.07)")
+    ap.add_argument("--k-nudge", type=float, default=0.3, help="nudge: gain of theta~_dot = k (Z - Z~)")
+    ap.add_argument("--label", default=None, help="output folder name (default: the policy's label)")
+    ap.add_argument("--scene", default=DEFAULT_SCENE)
+    ap.add_argument("--targets", type=float, nargs="+", default=list(PAPER_TARGETS))
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--episodes", type=int, default=1, help="episodes per target")
+    ap.add_argument("--warmup", type=int, default=0, help="SPH steps at T = 0.5 before control starts")
+    ap.add_argument(
+        "--episode-time", type=float, default=None, help="seconds of control (default: the scene's)"
+    )
+    ap.add_argument(
+        "--control-interval", type=int, default=None, help="SPH steps per action (default: the policy's)"
+    )
+    ap.add_argument("--threads", type=int, default=None)
+    ap.add_argument("--cache-dir", default=None)
+    ap.add_argument("--out", type=Path, default=Path("out/baselines/eval"))
+    args = ap.parse_args(argv)
+    spec = policy_spec(args.policy, args.mu, args.theta_tilde, args.k_nudge, args.seed)
+    if args.label:
+        spec.label = args.label
+    runs, summary = evaluate(
+        spec,
+        scene=args.scene,
+        targets=args.targets,
+        seed=args.seed,
+        episodes=args.episodes,
+        warmup_steps=args.warmup,
+        episode_time=args.episode_time,
+        control_interval=args.control_interval,
+        cache_dir=args.cache_dir,
+        threads=args.threads,
+    )
+    out = args.out / spec.label.replace(":", "_").replace("/", "_").replace(" ", "_")
+    write_outputs(runs, summary, out)
+    print((out / "results.md").read_text())
+    return summary
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,112 @@
+"""Policies by name, for the command line: what env each needs and how to build it.
+
+``ode`` (the paper's controller, this package's ``OdePolicy``), ``ode-env`` (the env's built-in
+``controller="ode"``; actions ignored), ``nudge`` (``NudgePolicy``), ``none`` (T = 0.5),
+``random``, or the path of a saved stable-baselines3 model (``.zip``; its ``run.json`` beside it
+gives the algorithm and the control interval it was trained at).
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from .nudge_policy import DEFAULT_NUDGE_GAIN, NudgePolicy
+from .ode_policy import OdePolicy
+from .simple_policies import ConstantPolicy, RandomPolicy
+
+NAMES = ("ode", "ode-env", "nudge", "none", "random")
+
+
+@dataclass
+class PolicySpec:
+    """How to evaluate one policy: the env it runs in and a factory given that env."""
+
+    label: str
+    controller: str
+    control_interval: int
+    build: Any
+    meta: dict[str, Any] = field(default_factory=dict)
+    overrides: tuple[str, ...] = ()
+
+
+class SB3Policy:
+    """A saved stable-baselines3 model behind the same ``predict`` (``infos`` ignored)."""
+
+    def __init__(self, model: Any):
+        self.model = model
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=True, infos=None):
+        return self.model.predict(observation, state, episode_start, deterministic)
+
+
+def load_sb3(path: Path) -> tuple[Any, dict[str, Any]]:
+    meta_path = path.parent / "run.json"
+    meta = json.loads(meta_path.read_text()) if meta_path.exists() else {}
+    algo = meta.get("algo")
+    try:
+        from stable_baselines3 import PPO, SAC
+    except ImportError:
+        raise ImportError(
+            "evaluating a saved model needs stable-baselines3: pip install '.[train]'"
+        ) from None
+    classes = {"ppo": PPO, "sac": SAC}
+    if algo is None:
+        raise ValueError(f"{meta_path} is missing (it names the algorithm, 'ppo' or 'sac')")
+    if algo not in classes:
+        raise ValueError(f"algo in {meta_path} must be one of {sorted(classes)}, got {algo!r}")
+    return classes[algo].load(str(path), device="cpu"), meta
+
+
+def control_overrides(**law: float) -> tuple[str, ...]:
+    """Scene overrides setting the built-in controller's parameters (e.g. mu, theta_tilde)."""
+    return tuple(f"control.{k}={float(v)!r}" for k, v in law.items())
+
+
+def policy_spec(
+    name: str,
+    mu: float | None = None,
+    theta_tilde: float | None = None,
+    k_nudge: float = DEFAULT_NUDGE_GAIN,
+    seed: int = 0,
+) -> PolicySpec:
+    """The spec of a policy name or model path; mu / theta~ override the scene's for the ODE ones."""
+    law = {k: v for k, v in (("mu", mu), ("theta_tilde", theta_tilde)) if v is not None}
+    if name == "ode":
+        return PolicySpec("ode", "external", 1, lambda env: OdePolicy.for_env(env, **law), dict(law))
+    if name == "nudge":
+        return PolicySpec(
+            "nudge",
+            "external",
+            1,
+            lambda env: NudgePolicy.for_env(env, k_nudge=k_nudge, **law),
+            dict(law, k_nudge=k_nudge),
+        )
+    if name == "ode-env":
+        return PolicySpec(
+            "ode-env",
+            "ode",
+            1,
+            lambda env: ConstantPolicy(0.5, env.unwrapped.settings.t_range),
+            dict(law),
+            control_overrides(**law),
+        )
+    if name == "none":
+        return PolicySpec(
+            "none", "external", 20, lambda env: ConstantPolicy(0.5, env.unwrapped.settings.t_range)
+        )
+    if name == "random":
+        return PolicySpec("random", "external", 20, lambda env: RandomPolicy(seed), {"seed": seed})
+    path = Path(name)
+    if path.suffix == ".zip" or path.exists():
+        if not path.exists():
+            raise ValueError(f"policy {name!r}: no such model file")
+        model, meta = load_sb3(path)
+        interval = int(meta.get("control_interval", 20))
+        label = meta.get("label") or f"{meta.get('algo', 'sb3')}:{path.stem}"
+        return PolicySpec(label, "external", interval, lambda env: SB3Policy(model), meta)
+    raise ValueError(
+        f"policy must be one of {list(NAMES)} or the path of a saved SB3 model (.zip), got {name!r}"
+    )

@@ -1,0 +1,266 @@
+"""The paper's Table 1: (4.2) for every mu x theta~, each over the targets Z~, with the
+cumulative errors, beside the paper's numbers.
+
+    python -m baselines.sweep --out out/baselines/sweep_2d                              # 2D, 180 runs
+    python -m baselines.sweep --scene surf_board_3d_coarse --out out/baselines/sweep_3d_coarse
+    python -m baselines.sweep --scene surf_board_3d --out out/baselines/sweep_3d        # the paper's 3D: slow
+
+Each run is the env's built-in ODE controller (``controller="ode"``, the Rust (2.7)+(2.13) at
+every SPH step) with ``control.mu`` and ``control.theta_tilde`` set as scene overrides, started
+at the release (no warm-up). Runs go on --workers threads, one ``SurfEnv`` each (the GIL is
+released while Rust steps): ``SurfVectorEnv`` takes one set of scene overrides for all its
+envs, so it cannot hold different (mu, theta~) cells, and a batch of one cell's targets would
+idle once its shortest run ended. Resumable: each finished run is one JSON line of
+``runs.jsonl``; a restarted sweep skips the runs found there. The tables are written to
+``table.md`` and ``table.csv``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import threading
+import time
+from collections.abc import Iterable, Sequence
+from concurrent.futures import ThreadPoolExecutor, as_completed
+from pathlib import Path
+from typing import Any
+
+from tqdm import tqdm
+
+import surf_env
+
+from .metrics import PAPER_TARGETS, mean_over_targets, positional_error
+from .policies import control_overrides
+
+PAPER_MUS = (1.0, 2.0, 5.0, 10.0, 20.0, 50.0)
+PAPER_THETAS = (-0.05, -0.06, -0.07, -0.08, -0.09, -0.10)
+PAPER_TABLE = Path(__file__).resolve().parents[1] / "tests" / "data" / "paper_table1.csv"
+DEFAULT_SCENE = "surf_board_2d_stable"
+#: SPH steps per env call: the Rust controller runs at every step regardless; this only sets
+#: how often Python looks (and a run ends within its interval).
+CALL_INTERVAL = 500
+
+
+def run_key(mu: float, theta: float, target: float) -> str:
+    return f"mu={mu:g},theta={theta:g},z={target:g}"
+
+
+def load_runs(path: Path) -> dict[str, dict[str, Any]]:
+    """The finished runs of an earlier sweep (a torn last line, from a kill, is ignored)."""
+    runs: dict[str, dict[str, Any]] = {}
+    if path.exists():
+        for line in path.read_text().splitlines():
+            try:
+                r = json.loads(line)
+            except json.JSONDecodeError:
+                continue
+            runs[run_key(r["mu"], r["theta_tilde"], r["target_z"])] = r
+    return runs
+
+
+def run_one(
+    scene: str, mu: float, theta: float, target: float, episode_time: float | None, cache_dir: str | None
+) -> dict[str, Any]:
+    """One controlled run of the built-in ODE controller; returns its JSON row."""
+    started = time.perf_counter()
+    env = surf_env.SurfEnv(
+        scene=scene,
+        controller="ode",
+        control_interval=CALL_INTERVAL,
+        episode_time=episode_time,
+        start_jitter_steps=0,
+        record_trace=True,
+        overrides=control_overrides(mu=mu, theta_tilde=theta),
+        cache_dir=cache_dir,
+        num_threads=1,
+    )
+    _, info = env.reset(seed=0, options={"target_z": target, "warmup_steps": 0})
+    z = [info["Z"]]
+    while True:
+        _, _, terminated, truncated, info = env.step(env.action_space.sample() * 0)
+        z.extend(info["Z_trace"].tolist())
+        if terminated or truncated:
+            break
+    env.close()
+    return {
+        "mu": mu,
+        "theta_tilde": theta,
+        "target_z": target,
+        "error_4_1": positional_error(z, target),
+        "duration_s": (len(z) - 1) * env.facts.dt,
+        "reason": info.get("reason", "time_limit"),
+        "wall_s": round(time.perf_counter() - started, 2),
+    }
+
+
+def sweep(
+    out: Path,
+    scene: str = DEFAULT_SCENE,
+    mus: Sequence[float] = PAPER_MUS,
+    thetas: Sequence[float] = PAPER_THETAS,
+    targets: Sequence[float] = PAPER_TARGETS,
+    episode_time: float | None = None,
+    workers: int = 2,
+    cache_dir: str | None = None,
+    progress: bool = True,
+) -> dict[str, dict[str, Any]]:
+    """Runs the missing runs of the grid, appending each to out/runs.jsonl; returns all runs."""
+    if workers < 1:
+        raise ValueError(f"workers must be >= 1, got {workers}")
+    out.mkdir(parents=True, exist_ok=True)
+    path = out / "runs.jsonl"
+    meta = {"scene": scene, "episode_time": episode_time}
+    meta_path = out / "sweep.json"
+    if meta_path.exists():
+        old = json.loads(meta_path.read_text())
+        if old != meta:
+            raise ValueError(f"{out} holds a sweep of {old}; this one is {meta}: use another --out")
+    meta_path.write_text(json.dumps(meta) + "\n")
+    runs = load_runs(path)
+    todo = [(mu, th, tz) for mu in mus for th in thetas for tz in targets if run_key(mu, th, tz) not in runs]
+    lock = threading.Lock()
+    with (
+        ThreadPoolExecutor(max_workers=workers) as pool,
+        open(path, "a") as f,
+        tqdm(total=len(todo), unit="run", desc=f"sweep {scene}", disable=not progress) as bar,
+    ):
+        futures = [pool.submit(run_one, scene, mu, th, tz, episode_time, cache_dir) for mu, th, tz in todo]
+        for fut in as_completed(futures):
+            r = fut.result()
+            with lock:
+                f.write(json.dumps(r) + "\n")
+                f.flush()
+                runs[run_key(r["mu"], r["theta_tilde"], r["target_z"])] = r
+            bar.update(1)
+            bar.set_postfix(
+                last=f"mu={r['mu']:g} th={r['theta_tilde']:g} Z~={r['target_z']:g}: {r['error_4_1']:.3g}"
+            )
+    return runs
+
+
+def table(
+    runs: dict[str, dict[str, Any]], mus: Sequence[float], thetas: Sequence[float], targets: Sequence[float]
+) -> dict[tuple[float, float], float]:
+    """(mu, theta~) -> (4.2) over the targets, for the complete cells."""
+    cells = {}
+    for mu in mus:
+        for th in thetas:
+            rows = [runs.get(run_key(mu, th, tz)) for tz in targets]
+            if all(rows):
+                cells[(mu, th)] = mean_over_targets(r["error_4_1"] for r in rows)
+    return cells
+
+
+def paper_table() -> dict[tuple[float, float], float]:
+    cells = {}
+    with open(PAPER_TABLE) as f:
+        rows = [r for r in csv.reader(f) if r and not r[0].startswith("#")]
+    header = rows[0]
+    for r in rows[1:]:
+        if r[0] == "CE":
+            continue
+        for name, v in zip(header[1:], r[1:], strict=False):
+            if name.startswith("theta_") and v:
+                cells[(float(r[0]), float(name[len("theta_") :]))] = float(v)
+    return cells
+
+
+def _grid_lines(
+    cells: dict[tuple[float, float], float], mus: Iterable[float], thetas: Sequence[float]
+) -> list[str]:
+    lines = [
+        "| mu \\ theta~ | " + " | ".join(f"{t:g}" for t in thetas) + " | C.E. |",
+        "|---|" + "---|" * (len(thetas) + 1),
+    ]
+    mus = list(mus)
+    for mu in mus:
+        vals = [cells.get((mu, t)) for t in thetas]
+        ce = sum(vals) if all(v is not None for v in vals) else None
+        lines.append(
+            f"| {mu:g} | "
+            + " | ".join("" if v is None else f"{v:.2e}" for v in vals)
+            + f" | {'' if ce is None else f'{ce:.2e}'} |"
+        )
+    col = [[cells.get((mu, t)) for mu in mus] for t in thetas]
+    lines.append(
+        "| C.E. | "
+        + " | ".join(f"{sum(c):.2e}" if all(v is not None for v in c) else "" for c in col)
+        + " | |"
+    )
+    return lines
+
+
+def render_tables(
+    runs: dict[str, dict[str, Any]],
+    scene: str,
+    mus: Sequence[float],
+    thetas: Sequence[float],
+    targets: Sequence[float],
+) -> str:
+    ours = table(runs, mus, thetas, targets)
+    lines = [f"## Table 1 on {scene}: (4.2) over Z~ in {{{', '.join(f'{t:g}' for t in targets)}}}", ""]
+    lines += _grid_lines(ours, mus, thetas)
+    if ours:
+        (bmu, bth), best = min(ours.items(), key=lambda kv: kv[1])
+        lines += ["", f"Best cell: mu = {bmu:g}, theta~ = {bth:g}, (4.2) = {best:.3e}."]
+    ended = {}
+    for r in runs.values():
+        ended[r["reason"]] = ended.get(r["reason"], 0) + 1
+    durations = [r["duration_s"] for r in runs.values()]
+    if durations:
+        lines += [
+            "",
+            f"{len(runs)} runs; ended by "
+            + ", ".join(f"{k} ({v})" for k, v in sorted(ended.items()))
+            + f"; run length {min(durations):.2f}-{max(durations):.2f} s.",
+        ]
+    lines += ["", "The paper's Table 1 (3D scene of Section 4, 10 s runs):", ""]
+    lines += _grid_lines(paper_table(), PAPER_MUS, PAPER_THETAS)
+    return "\n".join(lines) + "\n"
+
+
+def write_csv(runs: dict[str, dict[str, Any]], path: Path, mus, thetas, targets) -> None:
+    ours = table(runs, mus, thetas, targets)
+    with open(path, "w", newline="") as f:
+        w = csv.writer(f)
+        w.writerow(["mu"] + [f"theta_{t:g}" for t in thetas])
+        for mu in mus:
+            w.writerow([f"{mu:g}"] + ["" if (mu, t) not in ours else f"{ours[(mu, t)]:.4e}" for t in thetas])
+
+
+def main(argv: list[str] | None = None) -> str:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--scene", default=DEFAULT_SCENE)
+    ap.add_argument("--mu", type=float, nargs="+", default=list(PAPER_MUS))
+    ap.add_argument("--theta-tilde", type=float, nargs="+", default=list(PAPER_THETAS))
+    ap.add_argument("--targets", type=float, nargs="+", default=list(PAPER_TARGETS))
+    ap.add_argument(
+        "--episode-time", type=float, default=None, help="seconds of control (default: the scene's)"
+    )
+    ap.add_argument("--workers", type=int, default=2, help="parallel runs (threads)")
+    ap.add_argument("--cache-dir", default=None)
+    ap.add_argument("--out", type=Path, required=True)
+    args = ap.parse_args(argv)
+    if args.workers < 1:
+        ap.error(f"--workers must be >= 1, got {args.workers}")
+    runs = sweep(
+        args.out,
+        args.scene,
+        args.mu,
+        args.theta_tilde,
+        args.targets,
+        args.episode_time,
+        args.workers,
+        args.cache_dir,
+    )
+    text = render_tables(runs, args.scene, args.mu, args.theta_tilde, args.targets)
+    (args.out / "table.md").write_text(text)
+    write_csv(runs, args.out / "table.csv", args.mu, args.theta_tilde, args.targets)
+    print(text)
+    return text
+
+
+if __name__ == "__main__":
+    main()

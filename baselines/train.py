@@ -1,0 +1,177 @@
+"""Trains PPO or SAC (stable-baselines3) on the 2D scene through the native vector env.
+
+    python -m baselines.train --algo ppo --minutes 15 --out out/baselines/train/ppo
+
+Writes to --out: ``model.zip`` (final), ``checkpoints/``, ``best/best_model.zip`` and
+``evaluations.npz`` (EvalCallback), ``progress.csv`` (SB3's CSV log), ``run.json`` (algorithm,
+seed, control interval, scene, steps trained, wall time, versions: ``baselines.evaluate`` reads
+it). Training stops at --steps or after --minutes of wall time, whichever comes first.
+
+--vec-env native is the native batch (``surf_env.make_sb3_vec_env``); --vec-env dummy (the
+default for now) is SB3's DummyVecEnv over ``SurfEnv`` copies. The native SB3 VecEnv resets a
+finished env with a batched call that also steps every other env by one action at T = 0 and
+drops the result, so the others lose an action, and one that ends in that hidden step makes the
+next step raise "the episode has ended" (seen within 2 minutes of SAC). Until surf_env/sb3.py
+can reset a subset of the batch without stepping the rest, the dummy VecEnv is the correct one.
+Run two trainings at once to use both cores.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+DEFAULT_SCENE = "surf_board_2d_stable"
+
+
+def _callbacks(args: argparse.Namespace, out: Path, eval_env: Any) -> list[Any]:
+    from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback, EvalCallback
+    from tqdm import tqdm
+
+    class WallClockBudget(BaseCallback):
+        """Stops training after `seconds` of wall time (the budget on a shared machine)."""
+
+        def __init__(self, seconds: float):
+            super().__init__()
+            self.seconds = seconds
+            self.start = time.perf_counter()
+
+        def _on_step(self) -> bool:
+            return time.perf_counter() - self.start < self.seconds
+
+    class TqdmBar(BaseCallback):
+        """A tqdm progress bar over environment steps (SB3's own needs `rich`)."""
+
+        def __init__(self, total: int):
+            super().__init__()
+            self.total = total
+            self.bar: Any = None
+
+        def _on_training_start(self) -> None:
+            self.bar = tqdm(total=self.total, unit="step", desc=f"{args.algo} training", mininterval=2.0)
+
+        def _on_step(self) -> bool:
+            self.bar.update(self.training_env.num_envs)
+            return True
+
+        def _on_training_end(self) -> None:
+            self.bar.close()
+
+    every = max(args.eval_every // args.num_envs, 1)
+    return [
+        WallClockBudget(args.minutes * 60.0),
+        TqdmBar(args.steps),
+        CheckpointCallback(max(args.checkpoint_every // args.num_envs, 1), str(out / "checkpoints"), "model"),
+        EvalCallback(
+            eval_env,
+            n_eval_episodes=args.eval_episodes,
+            eval_freq=every,
+            log_path=str(out),
+            best_model_save_path=str(out / "best"),
+            deterministic=True,
+            verbose=0,
+        ),
+    ]
+
+
+def main(argv: list[str] | None = None) -> dict[str, Any]:
+    ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    ap.add_argument("--algo", choices=("ppo", "sac"), required=True)
+    ap.add_argument("--steps", type=int, default=1_000_000, help="environment steps (upper bound)")
+    ap.add_argument("--minutes", type=float, default=15.0, help="wall-time budget")
+    ap.add_argument("--num-envs", type=int, default=8)
+    ap.add_argument("--control-interval", type=int, default=20, help="SPH steps per action")
+    ap.add_argument(
+        "--episode-time", type=float, default=None, help="seconds of control (default: the scene's)"
+    )
+    ap.add_argument("--scene", default=DEFAULT_SCENE)
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--threads", type=int, default=None, help="Rust threads (default: all cores)")
+    ap.add_argument("--vec-env", choices=("dummy", "native"), default="dummy", help="see the module doc")
+    ap.add_argument("--eval-every", type=int, default=20_000, help="environment steps between evaluations")
+    ap.add_argument("--eval-episodes", type=int, default=4)
+    ap.add_argument("--checkpoint-every", type=int, default=50_000)
+    ap.add_argument("--out", type=Path, required=True)
+    args = ap.parse_args(argv)
+    for name in ("steps", "num_envs", "control_interval", "eval_every", "eval_episodes", "checkpoint_every"):
+        if getattr(args, name) < 1:
+            ap.error(f"--{name.replace('_', '-')} must be >= 1, got {getattr(args, name)}")
+    if not args.minutes > 0:
+        ap.error(f"--minutes must be > 0, got {args.minutes}")
+
+    import torch
+
+    torch.set_num_threads(1)  # the SPH step owns the cores; torch's own pool would fight it
+    import stable_baselines3
+    from stable_baselines3 import PPO, SAC
+    from stable_baselines3.common.logger import configure
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor
+
+    import surf_env
+
+    args.out.mkdir(parents=True, exist_ok=True)
+    env_kw = dict(
+        scene=args.scene,
+        control_interval=args.control_interval,
+        episode_time=args.episode_time,
+        num_threads=args.threads,
+    )
+    if args.vec_env == "native":
+        env = VecMonitor(surf_env.make_sb3_vec_env(args.num_envs, **env_kw))
+    else:
+        env = VecMonitor(DummyVecEnv([lambda: surf_env.SurfEnv(**env_kw)] * args.num_envs))
+    env.seed(args.seed)
+    eval_env = VecMonitor(DummyVecEnv([lambda: surf_env.SurfEnv(**env_kw)]))
+    eval_env.seed(args.seed + 10_000)
+    if args.algo == "ppo":
+        model = PPO("MlpPolicy", env, n_steps=256, batch_size=256, seed=args.seed, device="cpu", verbose=0)
+    else:
+        model = SAC(
+            "MlpPolicy", env, learning_starts=2_000, batch_size=256, seed=args.seed, device="cpu", verbose=0
+        )
+    model.set_logger(configure(str(args.out), ["csv"]))
+    started = time.perf_counter()
+    model.learn(args.steps, callback=_callbacks(args, args.out, eval_env))
+    wall = time.perf_counter() - started
+    model.save(str(args.out / "model.zip"))
+    run = {
+        "algo": args.algo,
+        "label": args.algo,
+        "seed": args.seed,
+        "eval_seed": args.seed + 10_000,
+        "scene": args.scene,
+        "control_interval": args.control_interval,
+        "episode_time": args.episode_time,
+        "num_envs": args.num_envs,
+        "vec_env": args.vec_env,
+        "steps_trained": int(model.num_timesteps),
+        "step_budget": args.steps,
+        "minutes_budget": args.minutes,
+        "wall_seconds": round(wall, 1),
+        "hyperparameters": {"n_steps": 256, "batch_size": 256}
+        if args.algo == "ppo"
+        else {"learning_starts": 2_000, "batch_size": 256},
+        "versions": {
+            "stable_baselines3": stable_baselines3.__version__,
+            "torch": torch.__version__,
+            "surf_env": surf_env.__version__,
+            "numpy": np.__version__,
+        },
+    }
+    (args.out / "run.json").write_text(json.dumps(run, indent=2) + "\n")
+    if (args.out / "best" / "best_model.zip").exists():  # an evaluation ran: its best model is loadable too
+        best = dict(run, label=f"{args.algo} (best eval)")
+        (args.out / "best" / "run.json").write_text(json.dumps(best, indent=2) + "\n")
+    env.close()
+    eval_env.close()
+    print(f"{args.algo}: {run['steps_trained']} steps in {wall:.0f} s -> {args.out / 'model.zip'}")
+    return run
+
+
+if __name__ == "__main__":
+    main()
