@@ -8,6 +8,7 @@
 //! step and blows up without artificial dissipation (docs/paper-mapping.md has the analysis).
 
 use crate::dim::Dim;
+use crate::neighbours::min_len;
 use crate::particles::{Kind, Particles};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -42,6 +43,7 @@ pub fn kick<D: Dim>(p: &mut Particles<D>, acc: &[D::V], dt: f64) {
         .par_chunks_mut(CHUNK)
         .zip(p.kind.par_chunks(CHUNK))
         .zip(acc.par_chunks(CHUNK))
+        .with_min_len(min_len(1))
         .for_each(|((vel_half, kind), acc)| {
             for k in 0..vel_half.len() {
                 if kind[k] == Kind::Fluid {
@@ -75,6 +77,7 @@ pub fn drift<D: Dim>(
         drho.par_chunks(CHUNK),
     )
         .into_par_iter()
+        .with_min_len(min_len(1))
         .for_each(|(pos, vel, vel_half, rho, kind, acc, drho)| {
             for k in 0..pos.len() {
                 match kind[k] {

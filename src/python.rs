@@ -748,9 +748,10 @@ fn points_of<'py>(
 }
 
 /// N environments stepped in one call (`surf_env.SurfVectorEnv` wraps it): `par_iter_mut` over
-/// the envs on one rayon pool, each SPH step's own parallel loops nested in the same pool (an
-/// idle thread steals them). Measured against one one-thread pool per group of envs, this was
-/// as fast or faster (1.4x at N = 2, 1 SPH step per action). Results do not depend on it.
+/// the envs on one rayon pool. With N >= threads each env's SPH loops run serially inside its
+/// task ([`crate::neighbours::serially`]); with fewer envs they are nested in the same pool (an
+/// idle thread steals them). Measured against one one-thread pool per group of envs, one pool
+/// was as fast or faster (1.4x at N = 2, 1 SPH step per action). Results do not depend on it.
 #[pyclass(module = "surf_env._core")]
 struct VecEnv {
     envs: Vec<EnvCore>,
@@ -883,11 +884,21 @@ impl VecEnv {
                     e.relaxed = Some(b.clone());
                 }
             }
+            // With at least one env per thread the batch fills the pool by itself: each env is
+            // stepped in one task with its own loops serial (no nested jobs). With fewer envs
+            // than threads the envs' loops are split over the idle threads as well.
+            let serial = envs.len() >= rayon::current_num_threads();
             let results: Vec<_> = envs
                 .par_iter_mut()
                 .zip(ratios.par_iter())
                 .zip(resets.par_iter())
-                .map(|((e, &r), z)| one_env(e, r, z))
+                .map(|((e, &r), z)| {
+                    if serial {
+                        crate::neighbours::serially(|| one_env(e, r, z))
+                    } else {
+                        one_env(e, r, z)
+                    }
+                })
                 .collect();
             let mut out = Vec::with_capacity(results.len());
             for (i, r) in results.into_iter().enumerate() {

@@ -1,7 +1,7 @@
 //! Density rate by the anti-symmetrised continuity equation (3.9).
 
 use crate::dim::Vector;
-use crate::neighbours::{NeighbourLists, MIN_CHUNKS_PER_TASK};
+use crate::neighbours::{min_len, NeighbourLists, MIN_CHUNKS_PER_TASK};
 use crate::particles::Kind;
 use rayon::prelude::*;
 
@@ -19,7 +19,7 @@ pub fn density_rates<V: Vector>(
 ) {
     out.par_chunks_mut(lists.chunk_size)
         .zip(lists.chunks.par_iter())
-        .with_min_len(MIN_CHUNKS_PER_TASK)
+        .with_min_len(min_len(MIN_CHUNKS_PER_TASK))
         .for_each(|(out, chunk)| {
             for (k, slot) in out.iter_mut().enumerate() {
                 let i = chunk.start + k;

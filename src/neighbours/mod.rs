@@ -1,8 +1,44 @@
 //! Neighbour search: a uniform cell grid of cells no smaller than the kernel support, filled by
 //! a counting sort, and per-point neighbour lists built from it.
+//!
+//! Also the task granularity of the step's parallel loops ([`min_len`]), shared with the fluid
+//! sums and the integrator, and the serial execution mode ([`serially`]) a batch of
+//! simulations uses when it already has one simulation per thread.
 
 mod cell_grid;
 mod neighbour_lists;
 
 pub use cell_grid::{CellGrid, GridAxis};
 pub use neighbour_lists::{NeighbourChunk, NeighbourLists, MIN_CHUNKS_PER_TASK};
+
+use std::cell::Cell;
+
+thread_local! {
+    static SERIAL: Cell<bool> = const { Cell::new(false) };
+}
+
+/// Runs `f` with the step's parallel loops on this thread kept in one task each: no rayon
+/// jobs are split off, so a thread that steps one simulation of a batch never takes up
+/// another's work in the middle of a step. Every loop still visits the same chunks in the same
+/// way, so results are bitwise those of the parallel mode.
+pub fn serially<T>(f: impl FnOnce() -> T) -> T {
+    struct Restore(bool);
+    impl Drop for Restore {
+        fn drop(&mut self) {
+            SERIAL.with(|s| s.set(self.0));
+        }
+    }
+    let _restore = Restore(SERIAL.with(|s| s.replace(true)));
+    f()
+}
+
+/// The minimum number of items per rayon task of a loop: `parallel`, or in the serial mode
+/// ([`serially`]) all of them.
+#[inline]
+pub fn min_len(parallel: usize) -> usize {
+    if SERIAL.with(Cell::get) {
+        usize::MAX
+    } else {
+        parallel
+    }
+}

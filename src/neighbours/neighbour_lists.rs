@@ -179,7 +179,7 @@ impl<V: crate::dim::Vector> NeighbourLists<V> {
         };
         self.chunks
             .par_iter_mut()
-            .with_min_len(MIN_CHUNKS_PER_TASK)
+            .with_min_len(super::min_len(MIN_CHUNKS_PER_TASK))
             .enumerate()
             .for_each(build_chunk);
     }
