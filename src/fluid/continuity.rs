@@ -4,6 +4,12 @@ use crate::dim::Vector;
 use crate::neighbours::{min_len, NeighbourLists, MIN_CHUNKS_PER_TASK};
 use crate::particles::Kind;
 use rayon::prelude::*;
+use std::cell::RefCell;
+
+thread_local! {
+    /// m_j / rho_j of every point, reused from call to call by the thread that calls.
+    static VOLUMES: RefCell<Vec<f64>> = const { RefCell::new(Vec::new()) };
+}
 
 /// d rho_i / dt = rho_i sum_j (m_j / rho_j) (u_i - u_j) . grad psi_h(r_i - r_j)   (3.9)
 /// for fluid points, and with `dynamic_boundaries` for walls and body points too (their sums
@@ -17,24 +23,39 @@ pub fn density_rates<V: Vector>(
     dynamic_boundaries: bool,
     out: &mut [f64],
 ) {
-    out.par_chunks_mut(lists.chunk_size)
-        .zip(lists.chunks.par_iter())
-        .with_min_len(min_len(MIN_CHUNKS_PER_TASK))
-        .for_each(|(out, chunk)| {
-            for (k, slot) in out.iter_mut().enumerate() {
-                let i = chunk.start + k;
-                if !kind[i].has_density_rate(dynamic_boundaries) {
-                    *slot = 0.0;
-                    continue;
+    // m_j / rho_j once per point rather than once per pair: the same quotient, so the same sum.
+    // The buffer is taken out of the thread-local for the loop: a job this thread steals
+    // meanwhile (another simulation's step) then finds none and makes its own.
+    let mut volume = VOLUMES.with(|v| std::mem::take(&mut *v.borrow_mut()));
+    volume.clear();
+    volume.par_extend(
+        mass.par_iter()
+            .zip(rho)
+            .with_min_len(min_len(4096))
+            .map(|(&m, &r)| m / r),
+    );
+    {
+        let volume = &volume[..];
+        out.par_chunks_mut(lists.chunk_size)
+            .zip(lists.chunks.par_iter())
+            .with_min_len(min_len(MIN_CHUNKS_PER_TASK))
+            .for_each(|(out, chunk)| {
+                for (k, slot) in out.iter_mut().enumerate() {
+                    let i = chunk.start + k;
+                    if !kind[i].has_density_rate(dynamic_boundaries) {
+                        *slot = 0.0;
+                        continue;
+                    }
+                    let (js, grads) = chunk.of(k);
+                    let ui = vel[i];
+                    let mut sum = 0.0;
+                    for (&j, &g) in js.iter().zip(grads) {
+                        let j = j as usize;
+                        sum += volume[j] * (ui - vel[j]).dot(g); // (3.9)
+                    }
+                    *slot = rho[i] * sum;
                 }
-                let (js, grads) = chunk.of(k);
-                let ui = vel[i];
-                let mut sum = 0.0;
-                for (&j, &g) in js.iter().zip(grads) {
-                    let j = j as usize;
-                    sum += mass[j] / rho[j] * (ui - vel[j]).dot(g);
-                }
-                *slot = rho[i] * sum;
-            }
-        });
+            });
+    }
+    VOLUMES.with(|v| *v.borrow_mut() = volume);
 }

@@ -126,11 +126,14 @@ impl CellGrid {
         }
     }
 
+    /// The cell of `p`, clamped to the grid. `f.max(0.0) as usize` truncates a non-negative
+    /// value, which is its floor, and maps anything below zero (and NaN) to 0: the same cell as
+    /// `floor` first, without the libm call `floor` is on baseline x86-64.
     #[inline(always)]
     pub fn cell_coords<D: Dim>(&self, p: D::V) -> [usize; 3] {
         let mut c = [0usize; 3];
         for (axis, slot) in c.iter_mut().enumerate().take(D::N) {
-            let f = ((p.comp(axis) - self.origin[axis]) * self.inv_cell[axis]).floor();
+            let f = (p.comp(axis) - self.origin[axis]) * self.inv_cell[axis];
             *slot = (f.max(0.0) as usize).min(self.dims[axis] - 1);
         }
         c
@@ -211,5 +214,54 @@ impl CellGrid {
             }
         }
         d
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{CellGrid, GridAxis};
+    use crate::dim::{Dim, D2};
+
+    /// `cell_coords` without `floor` puts every point where floor-then-clamp would.
+    #[test]
+    fn cell_coords_match_floor_then_clamp() {
+        let pos: Vec<_> = [[-0.3, 0.0], [1.0, 0.5]]
+            .iter()
+            .map(|p| <D2 as Dim>::V::from_slice(p))
+            .collect();
+        let mut grid = CellGrid::default();
+        let mut order = Vec::new();
+        grid.sort::<D2>(&pos, &[GridAxis::Open, GridAxis::Open], 0.1, &mut order)
+            .unwrap();
+        let xs = [
+            -1e9,
+            -0.45,
+            -0.3,
+            -0.30000001,
+            -0.2,
+            -1e-17,
+            0.0,
+            0.05,
+            0.1,
+            0.3999999,
+            0.7,
+            1.0,
+            1.3,
+            1e9,
+            f64::NAN,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        ];
+        for &x in &xs {
+            for &y in &xs {
+                let p = <D2 as Dim>::V::from_slice(&[x, y]);
+                let c = grid.cell_coords::<D2>(p);
+                for (axis, v) in [x, y].into_iter().enumerate() {
+                    let f = ((v - grid.origin[axis]) * grid.inv_cell[axis]).floor();
+                    let expected = (f.max(0.0) as usize).min(grid.dims[axis] - 1);
+                    assert_eq!(c[axis], expected, "axis {axis}, coordinate {v}");
+                }
+            }
+        }
     }
 }
