@@ -210,17 +210,17 @@ fn relaxation_reaches_the_release_when_dt_does_not_divide_it() {
 }
 
 #[test]
-fn the_stabilised_2d_scene_outlives_the_papers_numerics() {
-    // The paper's numerics blow up 0.13 s after the release in 2D; the stabilised variant runs
-    // on (measured: 1.9-6.8 s past the release, until the board leaves the domain).
-    let mut sim =
-        Simulation::<D2>::new(scene("surf_board_2d_stable", &["control.mode=\"none\""])).unwrap();
-    sim.run_until(2.5, |_| Ok(())).unwrap();
-    assert!(sim.board.as_ref().unwrap().record.released);
-    let paper = Simulation::<D2>::new(scene("surf_board_2d", &["control.mode=\"none\""])).unwrap();
-    let mut paper = paper;
+fn artificial_viscosity_keeps_the_2d_experiment_alive_where_the_inviscid_scheme_blows_up() {
+    // Inviscid (the paper's scheme) the 2D board scene blows up 0.13 s after the release; with
+    // the scenes' alpha = 0.03 it runs on (measured: the full 10 s at Z~ = -0.2).
+    let mut viscous = Simulation::<D2>::new(scene("surf_board_2d", &[])).unwrap();
+    viscous.run_until(4.0, |_| Ok(())).unwrap();
+    assert!(viscous.board.as_ref().unwrap().record.released);
+    let mut inviscid =
+        Simulation::<D2>::new(scene("surf_board_2d", &["numerics.artificial_viscosity=0"]))
+            .unwrap();
     assert!(matches!(
-        paper.run_until(2.5, |_| Ok(())),
+        inviscid.run_until(2.5, |_| Ok(())),
         Err(SimError::BlowUp { .. })
     ));
 }

@@ -103,6 +103,43 @@ fn linear_momentum_is_conserved_in_a_periodic_box_3d() {
     check_momentum::<D3>(PERIODIC_3D);
 }
 
+fn kinetic_energy<D: Dim>(sim: &Simulation<D>) -> f64 {
+    let p = &sim.particles;
+    (0..p.len())
+        .map(|i| 0.5 * p.mass[i] * p.vel_half[i].length_squared())
+        .sum()
+}
+
+/// Monaghan's viscosity (not the paper's, optional) acts between pairs: momentum is kept to
+/// round-off, and the stirred box loses kinetic energy faster than the inviscid one.
+fn check_viscosity<D: Dim>(toml: &str) {
+    let viscous = format!("{toml}\n[numerics]\nartificial_viscosity = 0.1\n");
+    check_momentum::<D>(&viscous);
+    let energy_after = |text: &str| {
+        let mut sim = perturbed::<D>(text, 0.2);
+        for _ in 0..200 {
+            sim.step().unwrap();
+        }
+        kinetic_energy(&sim)
+    };
+    let (inviscid, damped) = (energy_after(toml), energy_after(&viscous));
+    assert!(
+        damped < 0.9 * inviscid,
+        "{}: kinetic energy {damped:e} with viscosity against {inviscid:e} without",
+        D::NAME
+    );
+}
+
+#[test]
+fn artificial_viscosity_keeps_momentum_and_dissipates_energy_2d() {
+    check_viscosity::<D2>(PERIODIC_2D);
+}
+
+#[test]
+fn artificial_viscosity_keeps_momentum_and_dissipates_energy_3d() {
+    check_viscosity::<D3>(PERIODIC_3D);
+}
+
 #[test]
 fn every_point_of_a_periodic_lattice_has_a_full_neighbourhood() {
     // Points on the seams must see their wrapped neighbours: at h = 1.1 spacing the support

@@ -87,9 +87,13 @@ enum Command {
         /// A scene with a [board] and a [control] section.
         #[arg(default_value = "surf_board_2d")]
         scene: String,
-        /// Control mode: ode (the paper's controller), none (equal feet).
+        /// Control mode: ode (the paper's controller), none (equal feet), constant (T held at
+        /// --ratio: the open-loop plant).
         #[arg(long, default_value = "ode")]
         mode: String,
+        /// T of (2.13) for --mode constant.
+        #[arg(long, allow_hyphen_values = true)]
+        ratio: Option<f64>,
         /// Targets Z~ (comma-separated); default the paper's set.
         #[arg(long, value_delimiter = ',', allow_hyphen_values = true)]
         targets: Vec<f64>,
@@ -180,13 +184,16 @@ fn run(command: Command) -> Result<(), SimError> {
         Command::Baseline {
             scene,
             mode,
+            ratio,
             targets,
             duration,
             set,
             out,
             cache,
             quiet,
-        } => baseline(&scene, &mode, targets, duration, &set, &out, &cache, quiet),
+        } => baseline(
+            &scene, &mode, ratio, targets, duration, &set, &out, &cache, quiet,
+        ),
         Command::OdeModel {
             mu,
             mu_actual,
@@ -592,6 +599,7 @@ fn bench(
 fn baseline(
     scene: &str,
     mode: &str,
+    ratio: Option<f64>,
     targets: Vec<f64>,
     duration: f64,
     set: &[String],
@@ -599,11 +607,31 @@ fn baseline(
     cache: &std::path::Path,
     quiet: bool,
 ) -> Result<(), SimError> {
-    if !["ode", "none"].contains(&mode) {
+    if !["ode", "none", "constant"].contains(&mode) {
         return Err(SimError::argument(
             "--mode",
-            format!("must be `ode` or `none`, got `{mode}`"),
+            format!("must be `ode`, `none` or `constant`, got `{mode}`"),
         ));
+    }
+    let mut overrides = set.to_vec();
+    match (mode, ratio) {
+        ("constant", Some(t)) if t.is_finite() => {
+            overrides.push("control.mode=\"external\"".into());
+            overrides.push(format!("control.external_t={t:?}"));
+        }
+        ("constant", _) => {
+            return Err(SimError::argument(
+                "--ratio",
+                "--mode constant needs a finite --ratio T (T of (2.13))",
+            ))
+        }
+        (_, Some(_)) => {
+            return Err(SimError::argument(
+                "--ratio",
+                "is only read with --mode constant",
+            ))
+        }
+        _ => overrides.push(format!("control.mode=\"{mode}\"")),
     }
     if !(duration.is_finite() && duration > 0.0) {
         return Err(SimError::argument(
@@ -622,8 +650,6 @@ fn baseline(
             format!("must be finite, got {t}"),
         ));
     }
-    let mut overrides = set.to_vec();
-    overrides.push(format!("control.mode=\"{mode}\""));
     let config = SceneConfig::load_with(scene, &overrides)?;
     if config.board.is_none() || config.control.is_none() {
         return Err(SimError::argument(
