@@ -27,6 +27,8 @@ import surf_env
 
 from .episodes import Episode, run_episode
 from .metrics import PAPER_TARGETS, mean_over_targets
+from .nudge_policy import NudgePolicy
+from .ode_policy import OdeLaw
 from .plots import plot_z_of_t
 from .policies import PolicySpec, policy_spec
 
@@ -64,6 +66,12 @@ def evaluate(
         num_threads=threads,
     )
     policy = spec.build(env)
+    law = getattr(policy, "law", None)
+    if law is None and spec.controller == "ode":
+        law = OdeLaw.from_scene_toml(env.facts.info["scene_toml"])  # the built-in controller's
+    law_used = {} if law is None else {"mu": law.mu, "theta_tilde": law.theta_tilde}
+    if isinstance(policy, NudgePolicy):
+        law_used["k_nudge"] = policy.k_nudge
     total = len(targets) * episodes * env.facts.max_steps if episode_time is None else None
     if total is None:
         total = len(targets) * episodes * int(round(episode_time / env.facts.dt))
@@ -87,6 +95,7 @@ def evaluate(
         "controller": spec.controller,
         "control_interval": interval,
         "policy_meta": spec.meta,
+        "law": law_used,
         "seed": seed,
         "episodes_per_target": episodes,
         "warmup_steps": warmup_steps,

@@ -12,11 +12,31 @@ from typing import Any
 
 from .sweep import load_runs, table
 
+NAMES = {"mu": "mu", "theta_tilde": "theta~", "k_nudge": "k"}
+
+
+def _law(s: dict[str, Any]) -> dict[str, Any]:
+    """The ODE law a summary ran with; summaries written before "law" was recorded get the
+    scene's [control] values updated by the policy's command-line overrides."""
+    if "law" in s:
+        return s["law"]
+    meta = s.get("policy_meta", {})
+    if s.get("controller") != "ode" and s["label"] not in ("ode", "nudge"):
+        return {}
+    import surf_env
+
+    from .ode_policy import OdeLaw
+
+    scene = OdeLaw.from_scene_toml(surf_env.SurfEnv(scene=s["scene"]).facts.info["scene_toml"])
+    law = {"mu": scene.mu, "theta_tilde": scene.theta_tilde}
+    law.update({k: meta[k] for k in NAMES if k in meta})
+    return law
+
 
 def _policy_name(s: dict[str, Any]) -> str:
-    meta = s.get("policy_meta", {})
-    law = ", ".join(f"{k} = {meta[k]:g}" for k in ("mu", "theta_tilde", "k_nudge") if k in meta)
-    return f"{s['label']} ({law})" if law else s["label"]
+    law = _law(s)
+    text = ", ".join(f"{NAMES[k]} = {law[k]:g}" for k in NAMES if k in law)
+    return f"{s['label']} ({text})" if text else s["label"]
 
 
 def markdown(summaries: list[dict[str, Any]]) -> str:
@@ -55,17 +75,38 @@ def best_sweep_cell(sweep_dir: Path) -> tuple[float, float, float] | None:
     return mu, th, e
 
 
+def sweep_cell_summary(sweep_dir: Path) -> dict[str, Any] | None:
+    """The best complete cell of a sweep as a row of the table (its runs are the built-in
+    controller from the release, as ``--policy ode-env --mu MU --theta-tilde TH`` evaluates)."""
+    best = best_sweep_cell(sweep_dir)
+    if best is None:
+        return None
+    mu, th, e = best
+    runs = load_runs(sweep_dir / "runs.jsonl").values()
+    rows = [r for r in runs if (r["mu"], r["theta_tilde"]) == (mu, th)]
+    rows.sort(key=lambda r: r["target_z"])
+    return {
+        "label": "ode-env, best sweep cell",
+        "law": {"mu": mu, "theta_tilde": th},
+        "per_target": {f"{r['target_z']:g}": r["error_4_1"] for r in rows},
+        "eps_bar": e,
+        "mean_duration_s": sum(r["duration_s"] for r in rows) / len(rows),
+        "control_interval": 1,
+        "wall_seconds": round(sum(r["wall_s"] for r in rows), 1),
+    }
+
+
 def main(argv: list[str] | None = None) -> str:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("summaries", type=Path, nargs="+", help="summary.json files of baselines.evaluate")
-    ap.add_argument("--sweep", type=Path, default=None, help="a sweep folder: print its best cell")
+    ap.add_argument("--sweep", type=Path, default=None, help="a sweep folder: add its best cell as a row")
     args = ap.parse_args(argv)
-    text = markdown([json.loads(p.read_text()) for p in args.summaries])
+    summaries = [json.loads(p.read_text()) for p in args.summaries]
     if args.sweep is not None:
-        best = best_sweep_cell(args.sweep)
-        if best is not None:
-            mu, th, e = best
-            text += f"\nBest sweep cell ({args.sweep}): mu = {mu:g}, theta~ = {th:g}, (4.2) = {e:.3e}\n"
+        cell = sweep_cell_summary(args.sweep)
+        if cell is not None:
+            summaries.append(cell)
+    text = markdown(summaries)
     print(text)
     return text
 

@@ -296,6 +296,7 @@ def test_training_smoke_run_saves_a_model_that_evaluates(cache, tmp_path, monkey
     saved = json.loads((out / "run.json").read_text())
     assert saved["control_interval"] == 5 and saved["algo"] == "ppo"
     assert (out / "progress.csv").stat().st_size > 0 and list((out / "checkpoints").glob("*.zip"))
+    assert (out / "evaluations.npz").exists() and (out / "best" / "best_model.zip").exists()
     spec = policy_spec(str(out / "model.zip"))
     assert spec.control_interval == 5
     runs, summary = evaluate(spec, targets=[-0.3], episode_time=0.01, cache_dir=cache, progress=False)
