@@ -33,7 +33,7 @@ def main(argv=None):
     ap.add_argument("--titles", nargs="*", help="one title per frame")
     args = ap.parse_args(argv)
     n = len(args.frames)
-    fig, axes = plt.subplots(n, 1, figsize=(9, 2.6 * n), squeeze=False)
+    fig, axes = plt.subplots(n, 1, figsize=(6.4, 2.5 * n), squeeze=False)  # the domain is 2.4:1
     for k, (ax, path) in enumerate(zip(axes[:, 0], args.frames, strict=False)):
         d = read_vtu(path)
         p, kind = d["points"], d["kind"].astype(int)
