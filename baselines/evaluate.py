@@ -24,6 +24,7 @@ import numpy as np
 from tqdm import tqdm
 
 import surf_env
+from surf_env._common import build_tag
 
 from .episodes import Episode, run_episode
 from .metrics import PAPER_TARGETS, mean_over_targets
@@ -104,6 +105,7 @@ def evaluate(
         "mean_duration_s": float(np.mean([e.duration for e in runs])),
         "reasons": sorted({e.reason for e in runs}),
         "wall_seconds": round(wall, 1),
+        "build": build_tag(),  # the simulator build: numbers move with the physics
     }
     return runs, summary
 

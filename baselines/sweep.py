@@ -30,6 +30,7 @@ from typing import Any
 from tqdm import tqdm
 
 import surf_env
+from surf_env._common import build_tag
 
 from .metrics import PAPER_TARGETS, mean_over_targets, positional_error
 from .policies import control_overrides
@@ -92,6 +93,7 @@ def run_one(
         "duration_s": (len(z) - 1) * env.facts.dt,
         "reason": info.get("reason", "time_limit"),
         "wall_s": round(time.perf_counter() - started, 2),
+        "build": build_tag(),
     }
 
 
