@@ -9,11 +9,12 @@ Rust controller is armed with theta_hat at the release). The arithmetic is writt
 order as the Rust, so fed the Rust's float64 Z, V, theta_hat it forms the Rust's T bitwise.
 
 Run through an env at ``control_interval=1`` with a warm-up of 0 steps, two things still
-separate it from the built-in ``controller="ode"``: the action map (T is applied to within
-1.7e-16, see ``action_map``) and, with today's native module, V from the float32 observation
-(``info["board"]["exact"]`` is False). The SPH flow amplifies any difference: measured on the
-2D scene, T agrees to 3e-14 over the first 500 steps, 1e-11 at 1000 and the runs part after
-~2000 steps (0.36 s). With a longer interval the policy holds T for the interval and takes one
+separate it from the built-in ``controller="ode"``: the action map (T is applied to within one
+ulp of T - T_lo, see ``action_map``) and, with today's native module, V from the float32
+observation (``info["board"]["exact"]`` is False). The SPH flow amplifies any difference:
+measured on the inviscid 2D scene, T agrees to 3e-14 over the first 500 steps, 1e-11 at 1000
+and the runs part after ~2000 steps (0.36 s); baselines/README.md has the figures with an
+exact board state. With a longer interval the policy holds T for the interval and takes one
 Euler step of interval length (the paper's controller at a lower rate).
 """
 

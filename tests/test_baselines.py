@@ -193,7 +193,7 @@ def _paired_run(cache, policy_for, steps, target=-0.4):
     reason="needs the native Env.board_state() (src/python.rs): info['board'] is not exact yet",
 )
 def test_ode_policy_is_the_builtin_controller_with_exact_state(cache):
-    # Exact inputs leave only the action map's residual (<= 1.7e-16 per step).
+    # Exact inputs leave only the action map's residual (<= one ulp of T - T_lo per step).
     dt_max, dz_max, exact = _paired_run(cache, OdePolicy.for_env, 500)
     assert exact and dt_max < 1e-14 and dz_max < 1e-15
 
