@@ -758,10 +758,16 @@ struct VecEnv {
     pool: Option<Arc<rayon::ThreadPool>>,
 }
 
-fn one_env(e: &mut EnvCore, ratio: f64, reset: &Option<(f64, u32)>) -> Result<BatchItem, SimError> {
+fn one_env(
+    e: &mut EnvCore,
+    ratio: f64,
+    reset: &Option<(f64, u32)>,
+    active: bool,
+) -> Result<BatchItem, SimError> {
     match reset {
         Some((tz, w)) => e.reset(*tz, *w).map(BatchItem::Reset),
-        None => e.step(ratio).map(BatchItem::Step),
+        None if active => e.step(ratio).map(BatchItem::Step),
+        None => Ok(BatchItem::Idle(e.scaled(&e.last_obs))),
     }
 }
 
@@ -769,6 +775,8 @@ fn one_env(e: &mut EnvCore, ratio: f64, reset: &Option<(f64, u32)>) -> Result<Ba
 enum BatchItem {
     Reset([f64; OBS_DIM]),
     Step(StepOut),
+    /// Neither stepped nor reset (`active[i]` false): its current observation.
+    Idle([f64; OBS_DIM]),
 }
 
 #[pymethods]
@@ -850,16 +858,26 @@ impl VecEnv {
     }
 
     /// One batched call. `ratios[i]` is env i's T; `resets[i]` = (target_z, warmup_steps)
-    /// resets env i instead of stepping it. Returns (obs bytes (N x 5 float32), rewards,
+    /// resets env i instead of stepping it; `active[i]` = false (default all true) leaves an
+    /// env that is not reset untouched (a partial reset). Returns (obs bytes (N x 5 float32), rewards,
     /// terminated, truncated, t, Z, T, substeps, reasons, messages, traces or None, Z~).
     #[allow(clippy::type_complexity)]
+    #[pyo3(signature = (ratios, resets, active=None))]
     fn step<'py>(
         &mut self,
         py: Python<'py>,
         ratios: Vec<f64>,
         resets: Vec<Option<(f64, u32)>>,
+        active: Option<Vec<bool>>,
     ) -> PyResult<Bound<'py, pyo3::types::PyTuple>> {
         let n = self.envs.len();
+        let active = active.unwrap_or_else(|| vec![true; n]);
+        if active.len() != n {
+            return Err(PyValueError::new_err(format!(
+                "expected {n} active flags, got {}",
+                active.len()
+            )));
+        }
         if ratios.len() != n || resets.len() != n {
             return Err(PyValueError::new_err(format!(
                 "expected {n} ratios and {n} reset entries, got {} and {}",
@@ -870,7 +888,7 @@ impl VecEnv {
         if let Some((i, r)) = ratios
             .iter()
             .enumerate()
-            .find(|(i, r)| resets[*i].is_none() && !r.is_finite())
+            .find(|(i, r)| resets[*i].is_none() && active[*i] && !r.is_finite())
         {
             return Err(PyValueError::new_err(format!(
                 "invalid argument `action`: env {i}: the foot-force ratio T must be finite, got {r}"
@@ -892,11 +910,12 @@ impl VecEnv {
                 .par_iter_mut()
                 .zip(ratios.par_iter())
                 .zip(resets.par_iter())
-                .map(|((e, &r), z)| {
+                .zip(active.par_iter())
+                .map(|(((e, &r), z), &a)| {
                     if serial {
-                        crate::neighbours::serially(|| one_env(e, r, z))
+                        crate::neighbours::serially(|| one_env(e, r, z, a))
                     } else {
-                        one_env(e, r, z)
+                        one_env(e, r, z, a)
                     }
                 })
                 .collect();
@@ -941,6 +960,24 @@ impl VecEnv {
                     ratios_out.push(f64::NAN);
                     subs.push(0u32);
                     reasons.push("reset");
+                    messages.push(String::new());
+                    traces.push(Vec::new());
+                }
+                BatchItem::Idle(o) => {
+                    let e = &self.envs[i];
+                    obs.push(o);
+                    rewards.push(0.0);
+                    term.push(false);
+                    trunc.push(false);
+                    ts.push(
+                        e.sim
+                            .as_ref()
+                            .map_or(e.episode_start, |s| with_sim!(s, s => s.time)),
+                    );
+                    zs.push(e.last_obs[0] + e.target_z);
+                    ratios_out.push(f64::NAN);
+                    subs.push(0u32);
+                    reasons.push("idle");
                     messages.push(String::new());
                     traces.push(Vec::new());
                 }

@@ -54,7 +54,10 @@ class VecEnv:
     record_trace: bool
     def prepare(self) -> None: ...
     def step(
-        self, ratios: list[float], resets: list[tuple[float, int] | None]
+        self,
+        ratios: list[float],
+        resets: list[tuple[float, int] | None],
+        active: list[bool] | None = None,
     ) -> tuple[
         bytes,
         list[float],

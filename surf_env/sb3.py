@@ -110,7 +110,8 @@ class SurfSB3VecEnv(VecEnv):
             infos.append(d)
         if dones.any():
             resets = [b.draw(i, None) if dones[i] else None for i in range(self.num_envs)]
-            new_obs, _, _, _, rinfo = b.call(np.zeros(self.num_envs), resets)
+            # Only the finished envs are reset; the others are not stepped again.
+            new_obs, _, _, _, rinfo = b.call(np.zeros(self.num_envs), resets, active=dones)
             for i in np.flatnonzero(dones):
                 obs[i] = new_obs[i]
                 self.reset_infos[i] = {

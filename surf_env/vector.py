@@ -54,9 +54,16 @@ class _Batch:
     def draw(self, i: int, options: dict[str, Any] | None) -> tuple[float, int]:
         return draw_reset(self.rngs[i], self.settings, self.facts, options)
 
-    def call(self, ratios: np.ndarray, resets: list[tuple[float, int] | None]):
+    def call(
+        self,
+        ratios: np.ndarray,
+        resets: list[tuple[float, int] | None],
+        active: Sequence[bool] | None = None,
+    ):
+        """Steps env i with T = ratios[i], or resets it if resets[i] is given; with ``active``,
+        envs whose flag is False and that are not reset are left untouched."""
         (obs, rew, term, trunc, t, z, T, subs, reasons, messages, traces, targets) = self.core.step(
-            ratios.tolist(), resets
+            ratios.tolist(), resets, None if active is None else [bool(a) for a in active]
         )
         return (
             obs_from_bytes(obs, self.n),

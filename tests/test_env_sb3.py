@@ -84,3 +84,28 @@ def test_ppo_trains_on_the_native_batch(cache):
     action, _ = model.predict(obs, deterministic=True)
     assert action.shape == (2, 1)
     venv.close()
+
+
+def test_sb3_partial_reset_leaves_the_other_envs_alone(cache):
+    # env 0 capsizes under an extreme T while env 1 goes on: env 1 must follow the single env
+    # step for step, also across the step at which env 0 is reset (no hidden extra step).
+    kw = dict(SHORT, episode_time=0.5, t_range=(-1e5, 1e5))
+    venv = make_sb3_vec_env(2, cache_dir=cache, **kw)
+    venv.seed(5)
+    venv.reset()
+    single = SurfEnv(cache_dir=cache, **kw)
+    single.reset(seed=6)
+    acts = np.array([[1.0], [0.0]], np.float32)
+    reset_seen = False
+    for _ in range(20):
+        obs, _, dones, _ = venv.step(acts)
+        sobs, _, sterm, strunc, _ = single.step(acts[1])
+        assert not (sterm or strunc)
+        assert obs[1].tobytes() == sobs.tobytes()
+        reset_seen |= bool(dones[0])
+        if reset_seen and not dones[0]:
+            break
+    assert reset_seen, "env 0 never ended: the test needs a faster capsize"
+    assert not dones[1]
+    venv.close()
+    single.close()
