@@ -538,6 +538,24 @@ impl EnvCore {
         }))
     }
 
+    /// (t, Z, V, theta^, omega, Y): the board's float64 state now (what the ODE reads next).
+    fn board_state(&self) -> Option<[f64; 6]> {
+        let sim = self.sim.as_ref()?;
+        let n = self.config.dimension;
+        Some(with_sim!(sim, s => {
+            let b = s.board.as_ref()?;
+            let (x, u) = (b.body.position(), b.body.velocity());
+            [
+                s.time,
+                x.comp(n - 1),
+                u.comp(n - 1),
+                b.body.inclination_angle(),
+                b.body.pitch_rate(),
+                x.comp(n - 2),
+            ]
+        }))
+    }
+
     /// The board's outline corners in the side view (y, z), 4 points.
     fn board_outline(&self) -> Option<Vec<f64>> {
         let sim = self.sim.as_ref()?;
@@ -721,6 +739,11 @@ impl Env {
     #[getter]
     fn time(&self) -> Option<f64> {
         self.core.sim.as_ref().map(|s| with_sim!(s, s => s.time))
+    }
+
+    /// (t, Z, V, theta_hat, omega, Y) of the board in float64, or None before the first reset.
+    fn board_state(&self) -> Option<[f64; 6]> {
+        self.core.board_state()
     }
 
     #[getter]

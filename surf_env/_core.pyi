@@ -34,6 +34,9 @@ class Env:
     def time(self) -> float | None: ...
     @property
     def target_z(self) -> float: ...
+    def board_state(self) -> list[float] | None:
+        """(t, Z, V, theta_hat, omega, Y) of the board in float64, None before a reset."""
+        ...
 
 class VecEnv:
     def __init__(
