@@ -33,7 +33,7 @@ from .ode_policy import OdeLaw
 from .plots import plot_z_of_t
 from .policies import PolicySpec, policy_spec
 
-DEFAULT_SCENE = "surf_board_2d_stable"
+DEFAULT_SCENE = "surf_board_2d"
 
 
 def evaluate(

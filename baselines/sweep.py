@@ -38,7 +38,7 @@ from .policies import control_overrides
 PAPER_MUS = (1.0, 2.0, 5.0, 10.0, 20.0, 50.0)
 PAPER_THETAS = (-0.05, -0.06, -0.07, -0.08, -0.09, -0.10)
 PAPER_TABLE = Path(__file__).resolve().parents[1] / "tests" / "data" / "paper_table1.csv"
-DEFAULT_SCENE = "surf_board_2d_stable"
+DEFAULT_SCENE = "surf_board_2d"
 #: SPH steps per env call: the Rust controller runs at every step regardless; this only sets
 #: how often Python looks (and a run ends within its interval).
 CALL_INTERVAL = 500

@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-DEFAULT_SCENE = "surf_board_2d_stable"
+DEFAULT_SCENE = "surf_board_2d"
 
 
 def _callbacks(args: argparse.Namespace, out: Path, eval_env: Any) -> list[Any]:

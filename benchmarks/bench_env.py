@@ -131,7 +131,7 @@ def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--seconds", type=float, default=3.0, help="timed seconds per figure, over all rounds")
     ap.add_argument("--rounds", type=int, default=5)
-    ap.add_argument("--scene", default="surf_board_2d_stable", help="the scene of Surf2D-v0 by default")
+    ap.add_argument("--scene", default="surf_board_2d", help="the scene of Surf2D-v0 by default")
     ap.add_argument("--sizes", default="1,2,8,32", help="N of the native vector env")
     ap.add_argument("--async-sizes", default="2,8,32", help="N of AsyncVectorEnv")
     ap.add_argument("--cores", default="1,2")

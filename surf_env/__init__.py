@@ -1,8 +1,9 @@
 """surf_env: Gymnasium environments of a surfboard riding an SPH wave (Septiawan 2018), simulated in Rust.
 
-``import surf_env`` registers ``surf_env/Surf2D-v0`` (the stabilised 2D y-z slice, the default,
-fast; not the paper's numerics), ``surf_env/Surf2DPaper-v0`` (the paper-exact 2D slice, which
-blows up ~0.13 s after the release), ``surf_env/Surf3D-v0`` (the coarse 3D scene) and
+``import surf_env`` registers ``surf_env/Surf2D-v0`` (the paper's 2D y-z slice with a small
+artificial viscosity, the default, fast), ``surf_env/Surf2DStable-v0`` (the 2D slice with
+stabilised numerics, not the paper's: dynamic walls, h = 1.3 spacing, c = 60; 2.8x the steps),
+``surf_env/Surf3D-v0`` (the coarse 3D scene) and
 ``surf_env/SurfPaper3D-v0`` (the paper's 3D scene); each has a ``vector_entry_point``, so
 ``gymnasium.make_vec(id, num_envs=N)`` returns the native ``SurfVectorEnv``.
 ``gymnasium.make("surf_env:surf_env/Surf2D-v0")`` works without the import. See ``surf_env/README.md``.
@@ -47,8 +48,8 @@ __version__ = _core.__version__
 
 #: Registered id -> built-in scene.
 ENV_SCENES = {
-    "surf_env/Surf2D-v0": "surf_board_2d_stable",
-    "surf_env/Surf2DPaper-v0": "surf_board_2d",
+    "surf_env/Surf2D-v0": "surf_board_2d",
+    "surf_env/Surf2DStable-v0": "surf_board_2d_stable",
     "surf_env/Surf3D-v0": "surf_board_3d_coarse",
     "surf_env/SurfPaper3D-v0": "surf_board_3d",
 }

@@ -72,7 +72,7 @@ class Settings:
 
     @staticmethod
     def make(
-        scene: str = "surf_board_2d_stable",
+        scene: str = "surf_board_2d",
         controller: str = "external",
         control_interval: int = 20,
         episode_time: float | None = None,
