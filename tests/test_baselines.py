@@ -175,7 +175,11 @@ def _paired_run(cache, policy_for, steps, target=-0.4):
     # The stabilised scene (dt = 1.8e-4): 500 steps are 0.09 s, before the flow has amplified
     # the action map's one-ulp residual (on surf_board_2d, 500 steps = 0.25 s reach 3e-12).
     kw = dict(
-        scene="surf_board_2d_stable", cache_dir=cache, control_interval=1, start_jitter_steps=0, record_trace=True
+        scene="surf_board_2d_stable",
+        cache_dir=cache,
+        control_interval=1,
+        start_jitter_steps=0,
+        record_trace=True,
     )
     builtin, ext = SurfEnv(controller="ode", **kw), SurfEnv(**kw)
     policy = policy_for(ext)
