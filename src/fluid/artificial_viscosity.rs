@@ -8,7 +8,7 @@
 //! points exchange equal and opposite momentum.
 
 use crate::dim::Vector;
-use crate::neighbours::{NeighbourLists, MIN_CHUNKS_PER_TASK};
+use crate::neighbours::{min_len, NeighbourLists, MIN_CHUNKS_PER_TASK};
 use crate::particles::Kind;
 use rayon::prelude::*;
 
@@ -49,7 +49,7 @@ impl ArtificialViscosity {
         let eps = 0.01 * self.h * self.h;
         acc.par_chunks_mut(lists.chunk_size)
             .zip(lists.chunks.par_iter())
-            .with_min_len(MIN_CHUNKS_PER_TASK)
+            .with_min_len(min_len(MIN_CHUNKS_PER_TASK))
             .for_each(|(acc, chunk)| {
                 for (k, slot) in acc.iter_mut().enumerate() {
                     let i = chunk.start + k;
