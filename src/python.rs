@@ -267,6 +267,8 @@ struct StepOut {
     ratio: f64,
     substeps: u32,
     trace: Vec<f64>,
+    /// The early-end penalty included in `reward` (0 unless the episode was terminated).
+    penalty: f64,
 }
 
 /// One environment: scene, relaxed snapshot, the running simulation and the episode counters.
@@ -484,11 +486,21 @@ impl EnvCore {
             reason = Reason::TimeLimit;
         }
         self.finished = terminated || truncated;
-        let reward = if iv.steps > 0 {
+        let mut reward = if iv.steps > 0 {
             -iv.abs_error_sum / iv.steps as f64
         } else {
             -(prev_z - target).abs()
         };
+        // An episode cut short (left the domain, capsized, blew up) is charged its exit error
+        // for every interval it did not run, as if the board stayed where it ended: otherwise
+        // leaving early would be the best way to stop losing reward.
+        let penalty = if terminated {
+            let remaining = self.max_steps.saturating_sub(self.episode_steps) as f64;
+            -(remaining / self.substeps as f64) * (last[0]).abs()
+        } else {
+            0.0
+        };
+        reward += penalty;
         let (time, rec_ratio) = with_sim!(self.sim.as_ref().expect("checked"), s => {
             (s.time, s.board.as_ref().expect("board").record.ratio)
         });
@@ -512,6 +524,7 @@ impl EnvCore {
             },
             substeps: iv.steps,
             trace: iv.trace,
+            penalty,
         };
         if reason == Reason::BlowUp {
             // The state of the failed step is not trustworthy: drop it.
@@ -586,6 +599,7 @@ fn step_dict<'py>(py: Python<'py>, o: &StepOut) -> PyResult<Bound<'py, PyDict>> 
     d.set_item("Z", o.z)?;
     d.set_item("T", o.ratio)?;
     d.set_item("substeps", o.substeps)?;
+    d.set_item("early_end_penalty", o.penalty)?;
     d.set_item("reason", o.reason.name())?;
     d.set_item("message", &o.message)?;
     Ok(d)

@@ -46,7 +46,10 @@ class SurfEnv(gym.Env):
 
     Reward: minus the mean of |Z - Z~| (metres) over the SPH steps of the interval, so the sum
     of rewards over an episode is -(number of intervals) x the paper's positional error (4.1)
-    (exactly so when every interval is full).
+    (exactly so when every interval is full). An episode terminated early (left the domain,
+    capsized, blew up) is charged, in its last reward, |Z - Z~| at the end for every interval it
+    did not run (``info["early_end_penalty"]``): the return is then that of the full-length run
+    with the board held at its exit error, and leaving early never pays.
 
     Episode: reset restores the relaxed flow at the release time (cached), draws Z~ uniformly
     from ``target_z_range`` (default the scene's Z~ +- 0.1 m) unless ``target_z`` is fixed, and
