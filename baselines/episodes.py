@@ -10,7 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from .metrics import positional_error
+from .metrics import positional_error, positional_error_held
 
 
 @dataclass
@@ -22,6 +22,12 @@ class Episode:
     reason: str
     actions: int
     wall_seconds: float
+    full_steps: int  # SPH steps of the episode had it run to the time limit
+
+    @property
+    def error_held(self) -> float:
+        """(4.1) over the full episode length, the exit error held after an early end."""
+        return positional_error_held(self.z, self.target_z, self.full_steps + 1)
 
     @property
     def error(self) -> float:
@@ -70,4 +76,5 @@ def run_episode(
         reason=reason,
         actions=actions,
         wall_seconds=time.perf_counter() - started,
+        full_steps=int(u.facts.max_steps),
     )

@@ -90,6 +90,7 @@ def evaluate(
     wall = time.perf_counter() - started
     env.close()
     per_target = {f"{tz:g}": float(np.mean([e.error for e in runs if e.target_z == tz])) for tz in targets}
+    held = {f"{tz:g}": float(np.mean([e.error_held for e in runs if e.target_z == tz])) for tz in targets}
     summary = {
         "label": spec.label,
         "scene": scene,
@@ -102,6 +103,9 @@ def evaluate(
         "warmup_steps": warmup_steps,
         "per_target": per_target,
         "eps_bar": mean_over_targets(per_target.values()),
+        # (4.1) over the full episode length with the exit error held after an early end
+        "per_target_held": held,
+        "eps_bar_held": mean_over_targets(held.values()),
         "mean_duration_s": float(np.mean([e.duration for e in runs])),
         "reasons": sorted({e.reason for e in runs}),
         "wall_seconds": round(wall, 1),
@@ -115,7 +119,17 @@ def write_outputs(runs: list[Episode], summary: dict[str, Any], out: Path) -> No
     with open(out / "episodes.csv", "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(
-            ["target_z", "seed", "error_4_1", "duration_s", "sph_steps", "actions", "reason", "wall_s"]
+            [
+                "target_z",
+                "seed",
+                "error_4_1",
+                "error_held",
+                "duration_s",
+                "sph_steps",
+                "actions",
+                "reason",
+                "wall_s",
+            ]
         )
         for e in runs:
             w.writerow(
@@ -123,6 +137,7 @@ def write_outputs(runs: list[Episode], summary: dict[str, Any], out: Path) -> No
                     e.target_z,
                     e.seed,
                     f"{e.error:.6e}",
+                    f"{e.error_held:.6e}",
                     f"{e.duration:.4f}",
                     len(e.z) - 1,
                     e.actions,
@@ -140,6 +155,9 @@ def write_outputs(runs: list[Episode], summary: dict[str, Any], out: Path) -> No
         "| (4.1) | "
         + " | ".join(f"{summary['per_target'][c]:.3e}" for c in cols)
         + f" | {summary['eps_bar']:.3e} |",
+        "| (4.1), exit error held to the time limit | "
+        + " | ".join(f"{summary['per_target_held'][c]:.3e}" for c in cols)
+        + f" | {summary['eps_bar_held']:.3e} |",
         "",
         f"Control interval {summary['control_interval']} SPH steps, seed {summary['seed']}, "
         f"{summary['episodes_per_target']} episode(s) per target, "

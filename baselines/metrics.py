@@ -31,3 +31,15 @@ def mean_over_targets(errors: Iterable[float]) -> float:
     if not e:
         raise ValueError("mean_over_targets needs at least one per-target error")
     return sum(e) / len(e)
+
+
+def positional_error_held(z: Sequence[float] | np.ndarray, target_z: float, samples: int) -> float:
+    """(4.1) over a run of ``samples`` samples (``samples - 1`` SPH steps) when the trace ``z``
+    stops early: the missing samples take the last |Z - Z~| (the board held where it left).
+    Unlike (4.1) over the partial run, this does not reward a run for ending early."""
+    z = np.asarray(z, dtype=np.float64)
+    positional_error(z, target_z)  # validates the trace
+    if samples < z.size:
+        raise ValueError(f"samples ({samples}) must be at least the trace length ({z.size})")
+    err = np.abs(z - target_z)
+    return float((err.sum() + (samples - z.size) * err[-1]) / samples)

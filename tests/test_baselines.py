@@ -57,6 +57,17 @@ def test_positional_error_of_known_trajectories():
         mean_over_targets([])
 
 
+def test_positional_error_with_the_exit_error_held():
+    from baselines.metrics import positional_error_held
+
+    # a run of 4 samples that stops after 2 (errors 0 and 0.1): (0 + 0.1 + 2 x 0.1) / 4
+    assert positional_error_held([-0.3, -0.2], -0.3, 4) == pytest.approx(0.075, abs=1e-15)
+    # a full-length run is plain (4.1)
+    assert positional_error_held([-0.3, -0.25, -0.35], -0.3, 3) == pytest.approx(0.1 / 3, abs=1e-15)
+    with pytest.raises(ValueError, match="at least the trace length"):
+        positional_error_held([-0.3, -0.2, -0.1], -0.3, 2)
+
+
 # -- the action map and the laws -------------------------------------------------------------
 
 
