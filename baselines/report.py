@@ -42,14 +42,15 @@ def _policy_name(s: dict[str, Any]) -> str:
 def markdown(summaries: list[dict[str, Any]]) -> str:
     targets = list(summaries[0]["per_target"]) if summaries else []
     head = (
-        ["policy", "(4.2)"]
+        ["policy", "(4.2)", "(4.2), exit error held"]
         + [f"Z~ = {t}" for t in targets]
         + ["mean run (s)", "control interval", "training steps", "training wall (s)", "eval wall (s)"]
     )
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     for s in sorted(summaries, key=lambda s: s["eps_bar"]):
         meta = s.get("policy_meta", {})
-        row = [_policy_name(s), f"{s['eps_bar']:.3e}"]
+        held = s.get("eps_bar_held")
+        row = [_policy_name(s), f"{s['eps_bar']:.3e}", "-" if held is None else f"{held:.3e}"]
         row += [f"{s['per_target'].get(t, float('nan')):.3e}" for t in targets]
         row += [
             f"{s['mean_duration_s']:.2f}",
