@@ -7,12 +7,9 @@ Writes to --out: ``model.zip`` (final), ``checkpoints/``, ``best/best_model.zip`
 seed, control interval, scene, steps trained, wall time, versions: ``baselines.evaluate`` reads
 it). Training stops at --steps or after --minutes of wall time, whichever comes first.
 
---vec-env native is the native batch (``surf_env.make_sb3_vec_env``); --vec-env dummy (the
-default for now) is SB3's DummyVecEnv over ``SurfEnv`` copies. The native SB3 VecEnv resets a
-finished env with a batched call that also steps every other env by one action at T = 0 and
-drops the result, so the others lose an action, and one that ends in that hidden step makes the
-next step raise "the episode has ended" (seen within 2 minutes of SAC). Until surf_env/sb3.py
-can reset a subset of the batch without stepping the rest, the dummy VecEnv is the correct one.
+--vec-env native (the default) is the native batch (``surf_env.make_sb3_vec_env``: all envs
+stepped in one Rust call; a finished env is reset alone, the others are not stepped); --vec-env
+dummy is SB3's DummyVecEnv over ``SurfEnv`` copies (the same trajectories, one env at a time).
 Run two trainings at once to use both cores.
 """
 
@@ -92,7 +89,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     ap.add_argument("--scene", default=DEFAULT_SCENE)
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--threads", type=int, default=None, help="Rust threads (default: all cores)")
-    ap.add_argument("--vec-env", choices=("dummy", "native"), default="dummy", help="see the module doc")
+    ap.add_argument("--vec-env", choices=("dummy", "native"), default="native", help="see the module doc")
     ap.add_argument("--eval-every", type=int, default=20_000, help="environment steps between evaluations")
     ap.add_argument("--eval-episodes", type=int, default=4)
     ap.add_argument("--checkpoint-every", type=int, default=50_000)
