@@ -985,22 +985,10 @@ impl VecEnv {
         let mut traces = Vec::with_capacity(n);
         let targets: Vec<f64> = self.envs.iter().map(|e| e.target_z).collect();
         for (i, item) in items.into_iter().enumerate() {
+            let is_reset = matches!(item, BatchItem::Reset(_));
             match item {
-                BatchItem::Reset(o) => {
-                    let e = &self.envs[i];
-                    obs.push(o);
-                    rewards.push(0.0);
-                    term.push(false);
-                    trunc.push(false);
-                    ts.push(e.episode_start);
-                    zs.push(e.last_obs[0] + e.target_z);
-                    ratios_out.push(f64::NAN);
-                    subs.push(0u32);
-                    reasons.push("reset");
-                    messages.push(String::new());
-                    traces.push(Vec::new());
-                }
-                BatchItem::Idle(o) => {
+                BatchItem::Reset(o) | BatchItem::Idle(o) => {
+                    // Not stepped: the env's current state (after a reset, t is the episode's start).
                     let e = &self.envs[i];
                     obs.push(o);
                     rewards.push(0.0);
@@ -1014,7 +1002,7 @@ impl VecEnv {
                     zs.push(e.last_obs[0] + e.target_z);
                     ratios_out.push(f64::NAN);
                     subs.push(0u32);
-                    reasons.push("idle");
+                    reasons.push(if is_reset { "reset" } else { "idle" });
                     messages.push(String::new());
                     traces.push(Vec::new());
                 }

@@ -196,13 +196,12 @@ impl<D: Dim> Simulation<D> {
         Ok(Self {
             kernel: CubicSpline::new(f.h),
             eos: Tait::new(rho0, f.speed_of_sound, f.gamma),
-            viscosity: (config.numerics.artificial_viscosity > 0.0).then_some(
-                ArtificialViscosity {
-                    alpha: config.numerics.artificial_viscosity,
-                    speed_of_sound: f.speed_of_sound,
-                    h: f.h,
-                },
-            ),
+            viscosity: (config.numerics.artificial_viscosity > 0.0).then(|| ArtificialViscosity {
+                alpha: config.numerics.artificial_viscosity,
+                speed_of_sound: f.speed_of_sound,
+                h: f.h,
+                periodic: periodic.axes.iter().map(|&(a, _, l)| (a, l)).collect(),
+            }),
             gravity: vector::<D>(&config.time.gravity),
             periodic,
             free,
@@ -325,8 +324,6 @@ impl<D: Dim> Simulation<D> {
             &mut self.acc,
         );
         if let Some(visc) = &self.viscosity {
-            let periodic: Vec<(usize, f64)> =
-                self.periodic.axes.iter().map(|&(a, _, l)| (a, l)).collect();
             // u(t): the (3.15) extrapolation for fluid; walls, ghosts and the board carry theirs.
             visc.add_accelerations(
                 &self.lists,
@@ -335,7 +332,6 @@ impl<D: Dim> Simulation<D> {
                 &p.vel,
                 &p.rho,
                 &p.mass,
-                &periodic,
                 &mut self.acc,
             );
         }

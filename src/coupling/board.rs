@@ -6,7 +6,7 @@ use crate::control::{FootForceParams, OdeController, OdeGains, TSource};
 use crate::dim::{Dim, Vector};
 use crate::error::{Result, SimError};
 use crate::particles::{Kind, Particles};
-use crate::rigid::Body;
+use crate::rigid::{Body, FootLoads, StepInfo};
 use crate::scene::{lattice_points, BoardHold, ControlMode, FootDirection, SceneConfig};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
@@ -237,11 +237,7 @@ impl<D: Dim> Board<D> {
             FootDirection::Gravity => gravity,
             FootDirection::Normal => -self.body.offset(Self::up_axis_body()),
         };
-        let (f1, f2, foot_torque) = if self.feet.weight > 0.0 && direction.length_squared() > 0.0 {
-            self.body.foot_loads(&self.feet, ratio, direction)?
-        } else {
-            (D::V::ZERO, D::V::ZERO, Default::default())
-        };
+        let (f1, f2, foot_torque) = self.foot_loads(ratio, direction)?;
         let total = force + gravity * self.body.mass() + f1 + f2; // (3.23), gravity at X
         let info = self.body.step(
             total,
@@ -264,14 +260,32 @@ impl<D: Dim> Board<D> {
         self.record.foot_1 = m1;
         self.record.foot_2 = m2;
         self.record.iterations = info.iterations;
-        if !info.converged {
-            return Err(SimError::BlowUp {
-                step: 0,
-                time,
-                cause: format!("Omelyan's iteration (3.18) did not converge in {} iterations (last change {:e})", self.max_iterations, info.last_change),
-            });
+        self.check_converged(&info, time)
+    }
+
+    /// The surfer's foot forces (2.11)-(2.12) along `direction` and their torque; none without
+    /// a surfer or a direction.
+    fn foot_loads(&self, ratio: f64, direction: D::V) -> Result<FootLoads<D::Body>> {
+        if self.feet.weight > 0.0 && direction.length_squared() > 0.0 {
+            Ok(self.body.foot_loads(&self.feet, ratio, direction)?)
+        } else {
+            Ok((D::V::ZERO, D::V::ZERO, Default::default()))
         }
-        Ok(())
+    }
+
+    /// A step whose Omelyan iteration (3.18) did not converge stops the run.
+    fn check_converged(&self, info: &StepInfo, time: f64) -> Result<()> {
+        if info.converged {
+            return Ok(());
+        }
+        Err(SimError::BlowUp {
+            step: 0,
+            time,
+            cause: format!(
+                "Omelyan's iteration (3.18) did not converge in {} iterations (last change {:e})",
+                self.max_iterations, info.last_change
+            ),
+        })
     }
 
     /// The relaxation's board (`hold = "heave"`): the fluid's force, the board's weight and
@@ -285,12 +299,7 @@ impl<D: Dim> Board<D> {
         time: f64,
         dt: f64,
     ) -> Result<()> {
-        let (f1, f2) = if self.feet.weight > 0.0 && gravity.length_squared() > 0.0 {
-            let (f1, f2, _) = self.body.foot_loads(&self.feet, 0.5, gravity)?;
-            (f1, f2)
-        } else {
-            (D::V::ZERO, D::V::ZERO)
-        };
+        let (f1, f2, _) = self.foot_loads(0.5, gravity)?;
         let total = fluid_force + gravity * self.body.mass() + f1 + f2;
         let mut vertical = D::V::ZERO;
         vertical.set_comp(D::N - 2, total.comp(D::N - 2));
@@ -301,13 +310,7 @@ impl<D: Dim> Board<D> {
             self.tolerance,
             self.max_iterations,
         )?;
-        if !info.converged {
-            return Err(SimError::BlowUp {
-                step: 0,
-                time,
-                cause: "Omelyan's iteration (3.18) did not converge while the board heaved".into(),
-            });
-        }
+        self.check_converged(&info, time)?;
         self.place_points(particles);
         Ok(())
     }

@@ -12,11 +12,13 @@ use crate::neighbours::{min_len, NeighbourLists, MIN_CHUNKS_PER_TASK};
 use crate::particles::Kind;
 use rayon::prelude::*;
 
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Debug)]
 pub struct ArtificialViscosity {
     pub alpha: f64,
     pub speed_of_sound: f64,
     pub h: f64,
+    /// (axis, length) of every periodic axis: r_ij is taken by the minimum image along them.
+    pub periodic: Vec<(usize, f64)>,
 }
 
 /// r_i - r_j by the minimum image along periodic axes `(axis, length)`.
@@ -42,11 +44,11 @@ impl ArtificialViscosity {
         vel: &[V],
         rho: &[f64],
         mass: &[f64],
-        periodic: &[(usize, f64)],
         acc: &mut [V],
     ) {
         let alpha_c_h = self.alpha * self.speed_of_sound * self.h;
         let eps = 0.01 * self.h * self.h;
+        let periodic = self.periodic.as_slice();
         acc.par_chunks_mut(lists.chunk_size)
             .zip(lists.chunks.par_iter())
             .with_min_len(min_len(MIN_CHUNKS_PER_TASK))

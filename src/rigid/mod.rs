@@ -7,7 +7,7 @@ mod body3;
 mod error;
 mod inertia;
 
-pub use body::Body;
+pub use body::{Body, FootLoads};
 pub use body2::RigidBody2;
 pub use body3::{RigidBody3, StepInfo};
 pub use error::RigidError;
