@@ -315,26 +315,20 @@ impl<D: Dim> Simulation<D> {
         );
         self.acc.resize(n, D::V::ZERO);
         let b = self.body_force(self.time);
+        // u(t): the (3.15) extrapolation for fluid; walls, ghosts and the board carry theirs.
+        let viscous = self
+            .viscosity
+            .as_ref()
+            .map(|visc| visc.state(&p.pos, &p.vel, &p.rho));
         momentum::accelerations(
             &self.lists,
             &p.kind,
             &p.mass,
             &self.p_over_rho2,
             b,
+            viscous.as_ref(),
             &mut self.acc,
         );
-        if let Some(visc) = &self.viscosity {
-            // u(t): the (3.15) extrapolation for fluid; walls, ghosts and the board carry theirs.
-            visc.add_accelerations(
-                &self.lists,
-                &p.kind,
-                &p.pos,
-                &p.vel,
-                &p.rho,
-                &p.mass,
-                &mut self.acc,
-            );
-        }
         self.timings.forces += t0.elapsed();
     }
 

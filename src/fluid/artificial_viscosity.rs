@@ -6,11 +6,11 @@
 //! Pi_ij = -alpha c h (u_ij . r_ij) / ((|r_ij|^2 + 0.01 h^2) rho_ij), rho_ij = (rho_i + rho_j) / 2,
 //! and Pi_ij = 0 otherwise. Pi_ij is symmetric and grad psi_ij antisymmetric, so pairs of fluid
 //! points exchange equal and opposite momentum.
+//!
+//! The sum is taken in the same pass over the pairs as (3.11) (`momentum::accelerations`), which
+//! reads the lists once; this module owns the pair term.
 
 use crate::dim::Vector;
-use crate::neighbours::{min_len, NeighbourLists, MIN_CHUNKS_PER_TASK};
-use crate::particles::Kind;
-use rayon::prelude::*;
 
 #[derive(Clone, Debug)]
 pub struct ArtificialViscosity {
@@ -21,57 +21,69 @@ pub struct ArtificialViscosity {
     pub periodic: Vec<(usize, f64)>,
 }
 
-/// r_i - r_j by the minimum image along periodic axes `(axis, length)`.
-#[inline(always)]
-fn separation<V: Vector>(a: V, b: V, periodic: &[(usize, f64)]) -> V {
-    let mut r = a - b;
-    for &(axis, len) in periodic {
-        let x = r.comp(axis);
-        r.set_comp(axis, x - len * (x / len).round());
-    }
-    r
+/// What the pair term reads, borrowed for one evaluation of the accelerations.
+pub struct ViscousState<'a, V: Vector> {
+    alpha_c_h: f64,
+    eps: f64,
+    /// (axis, length, length / 2) of every periodic axis.
+    periodic: Vec<(usize, f64, f64)>,
+    pub pos: &'a [V],
+    /// u(t) of every point (walls carry their Dirichlet velocity, the board its rigid velocity).
+    pub vel: &'a [V],
+    pub rho: &'a [f64],
 }
 
 impl ArtificialViscosity {
-    /// Adds the viscous acceleration of fluid points to `acc`. `vel` is u(t) of every point
-    /// (walls carry their Dirichlet velocity, the board its rigid velocity).
-    #[allow(clippy::too_many_arguments)]
-    pub fn add_accelerations<V: Vector>(
+    pub fn state<'a, V: Vector>(
         &self,
-        lists: &NeighbourLists<V>,
-        kind: &[Kind],
-        pos: &[V],
-        vel: &[V],
-        rho: &[f64],
-        mass: &[f64],
-        acc: &mut [V],
-    ) {
-        let alpha_c_h = self.alpha * self.speed_of_sound * self.h;
-        let eps = 0.01 * self.h * self.h;
-        let periodic = self.periodic.as_slice();
-        acc.par_chunks_mut(lists.chunk_size)
-            .zip(lists.chunks.par_iter())
-            .with_min_len(min_len(MIN_CHUNKS_PER_TASK))
-            .for_each(|(acc, chunk)| {
-                for (k, slot) in acc.iter_mut().enumerate() {
-                    let i = chunk.start + k;
-                    if kind[i] != Kind::Fluid {
-                        continue;
-                    }
-                    let (js, grads) = chunk.of(k);
-                    let mut sum = V::ZERO;
-                    for (&j, &g) in js.iter().zip(grads) {
-                        let j = j as usize;
-                        let r = separation(pos[i], pos[j], periodic);
-                        let ur = (vel[i] - vel[j]).dot(r);
-                        if ur < 0.0 {
-                            let pi = -alpha_c_h * ur
-                                / ((r.length_squared() + eps) * 0.5 * (rho[i] + rho[j]));
-                            sum += g * (mass[j] * pi);
-                        }
-                    }
-                    *slot -= sum;
-                }
-            });
+        pos: &'a [V],
+        vel: &'a [V],
+        rho: &'a [f64],
+    ) -> ViscousState<'a, V> {
+        ViscousState {
+            alpha_c_h: self.alpha * self.speed_of_sound * self.h,
+            eps: 0.01 * self.h * self.h,
+            periodic: self
+                .periodic
+                .iter()
+                .map(|&(a, l)| (a, l, 0.5 * l))
+                .collect(),
+            pos,
+            vel,
+            rho,
+        }
+    }
+}
+
+impl<V: Vector> ViscousState<'_, V> {
+    /// r_i - r_j by the minimum image along the periodic axes. Neighbours are within 2h, far
+    /// less than half a period, so one shift by the period is enough (and is exactly what
+    /// `x - len * round(x / len)` gives there).
+    #[inline(always)]
+    fn separation(&self, i: usize, j: usize) -> V {
+        let mut r = self.pos[i] - self.pos[j];
+        for &(axis, len, half) in &self.periodic {
+            let x = r.comp(axis);
+            if x > half {
+                r.set_comp(axis, x - len);
+            } else if x < -half {
+                r.set_comp(axis, x + len);
+            }
+        }
+        r
+    }
+
+    /// m_j Pi_ij grad psi_ij for the pair (i, j), zero for separating pairs.
+    #[inline(always)]
+    pub fn pair_term(&self, i: usize, j: usize, mass_j: f64, grad: V) -> V {
+        let r = self.separation(i, j);
+        let ur = (self.vel[i] - self.vel[j]).dot(r);
+        if ur < 0.0 {
+            let pi = -self.alpha_c_h * ur
+                / ((r.length_squared() + self.eps) * 0.5 * (self.rho[i] + self.rho[j]));
+            grad * (mass_j * pi)
+        } else {
+            V::ZERO
+        }
     }
 }

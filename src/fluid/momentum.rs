@@ -1,21 +1,26 @@
-//! Acceleration by the anti-symmetrised momentum equation (3.11), inviscid.
+//! Acceleration by the anti-symmetrised momentum equation (3.11), with the optional artificial
+//! viscosity (not the paper's) summed in the same pass over the pairs.
 
 use crate::dim::Vector;
+use crate::fluid::artificial_viscosity::ViscousState;
 use crate::neighbours::{min_len, NeighbourLists, MIN_CHUNKS_PER_TASK};
 use crate::particles::Kind;
 use rayon::prelude::*;
 
 /// du_i/dt = -sum_j m_j (p_i / rho_i^2 + p_j / rho_j^2) grad psi_h(r_i - r_j) + b   (3.11)
 ///
-/// `p_over_rho2[j]` is p_j / rho_j^2. For fluid points `body_force` is added. For rigid points
-/// the neighbour lists hold fluid only and p_i = 0, so the result is the pressure part of (3.22)
-/// divided by m_i c_V; the body adds gravity itself. Other kinds get zero.
+/// `p_over_rho2[j]` is p_j / rho_j^2. For fluid points `body_force` is added, and with
+/// `viscosity` the viscous sum is subtracted after it (kept as its own sum, so the result is the
+/// same as a separate pass). For rigid points the neighbour lists hold fluid only and p_i = 0, so
+/// the result is the pressure part of (3.22) divided by m_i c_V; the body adds gravity itself.
+/// Other kinds get zero.
 pub fn accelerations<V: Vector>(
     lists: &NeighbourLists<V>,
     kind: &[Kind],
     mass: &[f64],
     p_over_rho2: &[f64],
     body_force: V,
+    viscosity: Option<&ViscousState<'_, V>>,
     out: &mut [V],
 ) {
     out.par_chunks_mut(lists.chunk_size)
@@ -32,14 +37,27 @@ pub fn accelerations<V: Vector>(
                 let (js, grads) = chunk.of(k);
                 let pi = p_over_rho2[i];
                 let mut sum = V::ZERO;
-                for (&j, &g) in js.iter().zip(grads) {
-                    let j = j as usize;
-                    sum += g * (mass[j] * (pi + p_over_rho2[j]));
-                }
-                *slot = if ki == Kind::Fluid {
-                    body_force - sum
-                } else {
-                    -sum
+                *slot = match viscosity {
+                    Some(visc) if ki == Kind::Fluid => {
+                        let mut viscous = V::ZERO;
+                        for (&j, &g) in js.iter().zip(grads) {
+                            let j = j as usize;
+                            sum += g * (mass[j] * (pi + p_over_rho2[j]));
+                            viscous += visc.pair_term(i, j, mass[j], g);
+                        }
+                        (body_force - sum) - viscous
+                    }
+                    _ => {
+                        for (&j, &g) in js.iter().zip(grads) {
+                            let j = j as usize;
+                            sum += g * (mass[j] * (pi + p_over_rho2[j]));
+                        }
+                        if ki == Kind::Fluid {
+                            body_force - sum
+                        } else {
+                            -sum
+                        }
+                    }
                 };
             }
         });
