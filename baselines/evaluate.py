@@ -59,6 +59,7 @@ def evaluate(
         scene=scene,
         controller=spec.controller,
         control_interval=interval,
+        t_range=spec.t_range,
         episode_time=episode_time,
         start_jitter_steps=0,
         record_trace=True,
@@ -68,7 +69,7 @@ def evaluate(
     )
     policy = spec.build(env)
     law = getattr(policy, "law", None)
-    if law is None and spec.controller == "ode":
+    if law is None and spec.controller in ("ode", "ode_residual"):
         law = OdeLaw.from_scene_toml(env.facts.info["scene_toml"])  # the built-in controller's
     law_used = {} if law is None else {"mu": law.mu, "theta_tilde": law.theta_tilde}
     if isinstance(policy, NudgePolicy):

@@ -3,7 +3,8 @@
 ``ode`` (the paper's controller, this package's ``OdePolicy``), ``ode-env`` (the env's built-in
 ``controller="ode"``; actions ignored), ``nudge`` (``NudgePolicy``), ``none`` (T = 0.5),
 ``random``, or the path of a saved stable-baselines3 model (``.zip``; its ``run.json`` beside it
-gives the algorithm and the control interval it was trained at).
+gives the algorithm, the controller (``external`` or ``ode_residual``), the action range, the
+ODE law of a residual policy and the control interval it was trained at).
 """
 
 from __future__ import annotations
@@ -30,6 +31,8 @@ class PolicySpec:
     build: Any
     meta: dict[str, Any] = field(default_factory=dict)
     overrides: tuple[str, ...] = ()
+    #: The action's range (None: the controller's default, ``surf_env._common.DEFAULT_T_RANGE``).
+    t_range: tuple[float, float] | None = None
 
 
 class SB3Policy:
@@ -106,7 +109,16 @@ def policy_spec(
         model, meta = load_sb3(path)
         interval = int(meta.get("control_interval", 20))
         label = meta.get("label") or f"{meta.get('algo', 'sb3')}:{path.stem}"
-        return PolicySpec(label, "external", interval, lambda env: SB3Policy(model), meta)
+        t_range = meta.get("t_range")
+        return PolicySpec(
+            label,
+            meta.get("controller", "external"),  # "ode_residual": the model corrects the ODE's T
+            interval,
+            lambda env: SB3Policy(model),
+            meta,
+            control_overrides(**meta.get("law", {})),
+            None if t_range is None else (float(t_range[0]), float(t_range[1])),
+        )
     raise ValueError(
         f"policy must be one of {list(NAMES)} or the path of a saved SB3 model (.zip), got {name!r}"
     )

@@ -87,6 +87,31 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         "--episode-time", type=float, default=None, help="seconds of control (default: the scene's)"
     )
     ap.add_argument("--scene", default=DEFAULT_SCENE)
+    ap.add_argument(
+        "--controller",
+        choices=("external", "ode_residual"),
+        default="external",
+        help="external: the action is T; ode_residual: the action is added to the paper's "
+        "controller's T (a = 0 is the paper's law; see surf_env.SurfEnv)",
+    )
+    ap.add_argument(
+        "--t-range", type=float, nargs=2, default=None, help="the action's range (default: the controller's)"
+    )
+    ap.add_argument("--mu", type=float, default=None, help="ode_residual's mu (default: the scene's)")
+    ap.add_argument(
+        "--theta-tilde", type=float, default=None, help="ode_residual's theta~ (default: the scene's)"
+    )
+    ap.add_argument(
+        "--target-range",
+        type=float,
+        nargs=2,
+        default=(-0.6, -0.2),
+        help="Z~ is drawn uniformly from this range at every reset (default: the paper's targets' span)",
+    )
+    ap.add_argument("--gamma", type=float, default=0.99, help="discount per action")
+    ap.add_argument(
+        "--log-std-init", type=float, default=0.0, help="PPO: the initial log std of the Gaussian policy"
+    )
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--threads", type=int, default=None, help="Rust threads (default: all cores)")
     ap.add_argument("--vec-env", choices=("dummy", "native"), default="native", help="see the module doc")
@@ -100,6 +125,13 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
             ap.error(f"--{name.replace('_', '-')} must be >= 1, got {getattr(args, name)}")
     if not args.minutes > 0:
         ap.error(f"--minutes must be > 0, got {args.minutes}")
+    if not 0.0 < args.gamma <= 1.0:
+        ap.error(f"--gamma must be in (0, 1], got {args.gamma}")
+    if not args.target_range[0] <= args.target_range[1]:
+        ap.error(f"--target-range must be low <= high, got {args.target_range}")
+    law = {k: v for k, v in (("mu", args.mu), ("theta_tilde", args.theta_tilde)) if v is not None}
+    if law and args.controller != "ode_residual":
+        ap.error("--mu / --theta-tilde set the ODE law of --controller ode_residual")
 
     import torch
 
@@ -110,10 +142,17 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor
 
     import surf_env
+    from surf_env._common import DEFAULT_T_RANGE
+
+    from .policies import control_overrides
 
     args.out.mkdir(parents=True, exist_ok=True)
     env_kw = dict(
         scene=args.scene,
+        controller=args.controller,
+        t_range=args.t_range,
+        target_z_range=tuple(args.target_range),
+        overrides=control_overrides(**law),
         control_interval=args.control_interval,
         episode_time=args.episode_time,
         num_threads=args.threads,
@@ -126,11 +165,13 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     eval_env = VecMonitor(DummyVecEnv([lambda: surf_env.SurfEnv(**env_kw)]))
     eval_env.seed(args.seed + 10_000)
     if args.algo == "ppo":
-        model = PPO("MlpPolicy", env, n_steps=256, batch_size=256, seed=args.seed, device="cpu", verbose=0)
-    else:
-        model = SAC(
-            "MlpPolicy", env, learning_starts=2_000, batch_size=256, seed=args.seed, device="cpu", verbose=0
+        hyper: dict[str, Any] = dict(
+            n_steps=256, batch_size=256, gamma=args.gamma, policy_kwargs=dict(log_std_init=args.log_std_init)
         )
+        model = PPO("MlpPolicy", env, seed=args.seed, device="cpu", verbose=0, **hyper)
+    else:
+        hyper = dict(learning_starts=2_000, batch_size=256, gamma=args.gamma)
+        model = SAC("MlpPolicy", env, seed=args.seed, device="cpu", verbose=0, **hyper)
     model.set_logger(configure(str(args.out), ["csv"]))
     started = time.perf_counter()
     model.learn(args.steps, callback=_callbacks(args, args.out, eval_env))
@@ -142,6 +183,10 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         "seed": args.seed,
         "eval_seed": args.seed + 10_000,
         "scene": args.scene,
+        "controller": args.controller,
+        "t_range": list(args.t_range or DEFAULT_T_RANGE[args.controller]),
+        "law": law,
+        "target_range": list(args.target_range),
         "control_interval": args.control_interval,
         "episode_time": args.episode_time,
         "num_envs": args.num_envs,
@@ -150,9 +195,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         "step_budget": args.steps,
         "minutes_budget": args.minutes,
         "wall_seconds": round(wall, 1),
-        "hyperparameters": {"n_steps": 256, "batch_size": 256}
-        if args.algo == "ppo"
-        else {"learning_starts": 2_000, "batch_size": 256},
+        "hyperparameters": hyper,
         "versions": {
             "stable_baselines3": stable_baselines3.__version__,
             "torch": torch.__version__,

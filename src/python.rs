@@ -277,7 +277,9 @@ struct EnvCore {
     cache_dir: PathBuf,
     relaxed: Option<Arc<Vec<u8>>>,
     sim: Option<AnySim>,
-    external: bool,
+    /// The action's neutral value if the action reaches the board (T = 0.5 for `external`,
+    /// residual 0 for `ode_residual`; the warm-up runs at it), None if actions are ignored.
+    action_neutral: Option<f64>,
     substeps: u32,
     max_steps: u64,
     record_trace: bool,
@@ -306,10 +308,11 @@ impl EnvCore {
             "external" => ControlMode::External,
             "ode" => ControlMode::Ode,
             "none" => ControlMode::None,
+            "ode_residual" => ControlMode::OdeResidual,
             other => {
                 return Err(SimError::argument(
                     "controller",
-                    format!("`{other}` is not one of \"external\" (the action sets T), \"ode\" (the paper's controller (2.7)+(2.13)), \"none\" (T = 0.5)"),
+                    format!("`{other}` is not one of \"external\" (the action sets T), \"ode\" (the paper's controller (2.7)+(2.13)), \"none\" (T = 0.5), \"ode_residual\" (the action is added to the ODE controller's T)"),
                 ))
             }
         };
@@ -333,6 +336,7 @@ impl EnvCore {
             ControlMode::External => "external",
             ControlMode::Ode => "ode",
             ControlMode::None => "none",
+            ControlMode::OdeResidual => "ode_residual",
         };
         overrides.push(format!("control.mode=\"{mode_toml}\""));
         let config = SceneConfig::load_with(scene, &overrides)?;
@@ -374,7 +378,11 @@ impl EnvCore {
             cache_dir,
             relaxed: None,
             sim: None,
-            external: mode_enum == ControlMode::External,
+            action_neutral: match mode_enum {
+                ControlMode::External => Some(0.5),
+                ControlMode::OdeResidual => Some(0.0),
+                ControlMode::Ode | ControlMode::None => None,
+            },
             substeps,
             max_steps,
             record_trace,
@@ -426,7 +434,7 @@ impl EnvCore {
         self.target_z = target_z;
         let y_rest = with_sim!(&sim, s => s.board.as_ref().expect("board").body_position_y());
         self.y_rest = y_rest;
-        let ratio = self.external.then_some(0.5);
+        let ratio = self.action_neutral;
         let mut obs = with_sim!(&sim, s => observe(s, target_z, y_rest));
         let w =
             with_sim!(&mut sim, s => advance(s, ratio, warmup, target_z, y_rest, false, &mut obs))?;
@@ -463,7 +471,7 @@ impl EnvCore {
             ));
         }
         let n = (self.max_steps - self.episode_steps).min(self.substeps as u64) as u32;
-        let ratio = self.external.then_some(ratio);
+        let ratio = self.action_neutral.map(|_| ratio);
         let (target, y_rest, trace) = (self.target_z, self.y_rest, self.record_trace);
         let mut last = self.last_obs;
         let sim = self.sim.as_mut().expect("checked");

@@ -18,7 +18,10 @@ from . import _core
 #: Names of the observation entries, in order (see README "Observation").
 OBS_NAMES = ("z_error", "velocity", "theta_hat", "pitch_rate", "height")
 
-CONTROLLERS = ("external", "ode", "none")
+CONTROLLERS = ("external", "ode", "none", "ode_residual")
+#: The default range of what the action sets: T itself ("external"), or the residual added to
+#: the ODE controller's T ("ode_residual"; a = 0 is the paper's controller unchanged).
+DEFAULT_T_RANGE = {"external": (-1.0, 2.0), "ode_residual": (-0.5, 0.5)}
 
 RESET_OPTIONS = ("target_z", "warmup_steps")
 
@@ -76,7 +79,7 @@ class Settings:
         controller: str = "external",
         control_interval: int = 20,
         episode_time: float | None = None,
-        t_range: Sequence[float] = (-1.0, 2.0),
+        t_range: Sequence[float] | None = None,
         target_z: float | None = None,
         target_z_range: Sequence[float] | None = None,
         start_jitter_steps: int = 40,
@@ -100,6 +103,8 @@ class Settings:
             episode_time = float(episode_time)
             if not (math.isfinite(episode_time) and episode_time > 0):
                 raise ValueError(f"episode_time must be a positive number of seconds, got {episode_time!r}")
+        if t_range is None:
+            t_range = DEFAULT_T_RANGE.get(controller, DEFAULT_T_RANGE["external"])
         lo, hi = _pair("t_range", t_range)
         if not hi > lo:
             raise ValueError(f"t_range must have low < high, got {t_range!r}")

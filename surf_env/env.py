@@ -62,6 +62,9 @@ class SurfEnv(gym.Env):
 
     ``controller="ode"`` runs the paper's ODE controller (2.7)+(2.13) at every SPH step
     (actions are then ignored): the reference policy at the paper's own control rate.
+    ``controller="ode_residual"`` runs it too and adds the action's value to its T at every
+    step: the action maps to a residual dT in ``t_range`` (default (-0.5, 0.5), so a = 0 is the
+    paper's controller unchanged), for learned corrections of the paper's law (not the paper's).
 
     ``info["board"]`` (reset and step): the board's unscaled float64 state at the end of the
     step, for policies that need more than the float32 observation (the ODE policy of

@@ -281,7 +281,8 @@ def test_sweep_resumes_without_recomputing(cache, tmp_path, monkeypatch):
         sweep_mod.sweep(out, **dict(grid, episode_time=0.01))
 
 
-def test_training_smoke_run_saves_a_model_that_evaluates(cache, tmp_path, monkeypatch):
+@pytest.mark.parametrize("controller", ["external", "ode_residual"])
+def test_training_smoke_run_saves_a_model_that_evaluates(cache, tmp_path, monkeypatch, controller):
     pytest.importorskip("stable_baselines3")
     from baselines import train
 
@@ -291,6 +292,8 @@ def test_training_smoke_run_saves_a_model_that_evaluates(cache, tmp_path, monkey
         [
             "--algo",
             "ppo",
+            "--controller",
+            controller,
             "--steps",
             "2048",
             "--num-envs",
@@ -313,11 +316,12 @@ def test_training_smoke_run_saves_a_model_that_evaluates(cache, tmp_path, monkey
     )
     assert run["steps_trained"] >= 2048 and run["seed"] == 0
     saved = json.loads((out / "run.json").read_text())
-    assert saved["control_interval"] == 5 and saved["algo"] == "ppo"
+    assert saved["control_interval"] == 5 and saved["algo"] == "ppo" and saved["controller"] == controller
+    assert saved["t_range"] == list(surf_env._common.DEFAULT_T_RANGE[controller])
     assert (out / "progress.csv").stat().st_size > 0 and list((out / "checkpoints").glob("*.zip"))
     assert (out / "evaluations.npz").exists() and (out / "best" / "best_model.zip").exists()
     spec = policy_spec(str(out / "model.zip"))
-    assert spec.control_interval == 5
+    assert spec.control_interval == 5 and spec.controller == controller
     runs, summary = evaluate(spec, targets=[-0.3], episode_time=0.01, cache_dir=cache, progress=False)
     steps = round(0.01 / SurfEnv(cache_dir=cache).facts.dt)
     assert (

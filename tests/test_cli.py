@@ -20,8 +20,17 @@ def surf_sim(*args, check=True):
 def test_run_writes_diagnostics_and_frames(tmp_path):
     out = tmp_path / "run"
     res = surf_sim(
-        "run", "surf_flow_2d", "--end", "0.05", "--every", "0.01", "--frames", "1",
-        "--out", str(out), "--quiet",
+        "run",
+        "surf_flow_2d",
+        "--end",
+        "0.05",
+        "--every",
+        "0.01",
+        "--frames",
+        "1",
+        "--out",
+        str(out),
+        "--quiet",
     )
     assert "surf_flow_2d: t = 0.0500 s in 100 steps" in res.stdout
     rows = list(csv.DictReader(open(out / "diagnostics.csv")))
@@ -52,8 +61,17 @@ def test_bad_input_is_a_clear_error_not_a_panic():
 
 def test_blow_up_stops_the_run_with_the_step(tmp_path):
     res = surf_sim(
-        "run", "hydrostatic_2d", "--quiet", "--out", str(tmp_path),
-        "--set", "time.dt=3e-3", "--set", "time.allow_dt_above_cfl=true", "--set", "time.gravity_ramp=0.0",
+        "run",
+        "hydrostatic_2d",
+        "--quiet",
+        "--out",
+        str(tmp_path),
+        "--set",
+        "time.dt=3e-3",
+        "--set",
+        "time.allow_dt_above_cfl=true",
+        "--set",
+        "time.gravity_ramp=0.0",
         check=False,
     )
     assert res.returncode == 1

@@ -222,6 +222,22 @@ def test_ode_mode_is_the_papers_controller_and_ignores_actions(cache):
         assert -1.0 < info["T"] < 2.0 and info["T"] != 0.5
 
 
+def test_ode_residual_mode_adds_the_action_to_the_odes_t(cache):
+    ode = make(cache, controller="ode")
+    res = make(cache, controller="ode_residual")
+    assert res.settings.t_range == (-0.5, 0.5)
+    zero = [np.zeros(1, np.float32)] * 4
+    # a = 0 is the paper's controller, bitwise
+    assert rollout(ode, 1, zero).tobytes() == rollout(res, 1, zero).tobytes()
+    # a = 0.5 maps to dT = 0.25: the first step's T is the ODE's plus 0.25 (same state at reset)
+    ode.reset(seed=2)
+    res.reset(seed=2)
+    t_ode = ode.step(np.zeros(1, np.float32))[4]["T"]
+    t_res = res.step(np.array([0.5], np.float32))[4]["T"]
+    assert t_res != t_ode
+    assert abs(t_res - (t_ode + 0.25)) < 1e-3  # T is the interval mean; it drifts with the state
+
+
 def test_observations_are_fresh_arrays(cache):
     env = make(cache)
     o1, _ = env.reset(seed=0)

@@ -13,6 +13,12 @@ pub enum TSource {
     Ode(OdeController),
     /// T set from outside before each step (the RL action).
     External(f64),
+    /// The paper's ODE control plus a correction set from outside before each step (a learned
+    /// residual policy): T = (2.13) + residual. Not the paper's.
+    OdeResidual {
+        controller: OdeController,
+        residual: f64,
+    },
     /// No control: equal feet, T = 0.5.
     NoControl,
 }
@@ -23,20 +29,37 @@ impl TSource {
         Ok(Self::External(finite("external foot ratio T", t)?))
     }
 
-    /// Sets the external T for the next step. Errors if T is not finite or the source is not
-    /// `External` (silently replacing an ODE controller would lose its state).
+    /// Sets the external value for the next step: T for `External`, the residual added to the
+    /// ODE's T for `OdeResidual`. Errors if it is not finite or the source takes no external
+    /// value (silently replacing an ODE controller would lose its state).
     pub fn set_external(&mut self, t: f64) -> Result<(), ControlError> {
         finite("external foot ratio T", t)?;
         match self {
-            Self::External(v) => {
+            Self::External(v) | Self::OdeResidual { residual: v, .. } => {
                 *v = t;
                 Ok(())
             }
             _ => Err(invalid(
                 "T source for set_external",
-                "External",
+                "External or OdeResidual",
                 format!("{self:?}"),
             )),
+        }
+    }
+
+    /// The ODE controller, if this source has one.
+    pub fn ode_controller(&self) -> Option<&OdeController> {
+        match self {
+            Self::Ode(c) | Self::OdeResidual { controller: c, .. } => Some(c),
+            _ => None,
+        }
+    }
+
+    /// The ODE controller, mutably, if this source has one.
+    pub fn ode_controller_mut(&mut self) -> Option<&mut OdeController> {
+        match self {
+            Self::Ode(c) | Self::OdeResidual { controller: c, .. } => Some(c),
+            _ => None,
         }
     }
 
@@ -59,6 +82,14 @@ impl TSource {
                 let t = params.ratio(theta_hat, c.theta); // (2.13)
                 c.advance(z, v, dt)?; // (2.7)
                 Ok(t)
+            }
+            Self::OdeResidual {
+                controller: c,
+                residual,
+            } => {
+                let t = params.ratio(theta_hat, c.theta) + *residual; // (2.13) + residual
+                c.advance(z, v, dt)?; // (2.7)
+                finite("foot ratio T (ODE + residual)", t)
             }
             Self::External(t) => finite("external foot ratio T", *t),
             Self::NoControl => Ok(0.5),
@@ -92,6 +123,17 @@ mod tests {
         };
         assert!((after.theta - (-0.07 + 0.01 * c.theta_dot(-0.4, 0.0))).abs() < 1e-16);
         assert!(o.set_external(0.5).is_err());
+
+        // The residual source is the ODE source shifted by the residual, same theta update.
+        let mut r = TSource::OdeResidual {
+            controller: c.clone(),
+            residual: 0.0,
+        };
+        r.set_external(0.25).unwrap();
+        let tr = r.ratio(&p, -0.4, 0.0, -0.06, 0.01).unwrap();
+        assert!((tr - (t + 0.25)).abs() < 1e-15);
+        assert_eq!(r.ode_controller(), o.ode_controller());
+        assert!(TSource::NoControl.ode_controller().is_none());
     }
 
     #[test]

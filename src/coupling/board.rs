@@ -109,14 +109,20 @@ impl<D: Dim> Board<D> {
                 let source = match c.mode {
                     ControlMode::None => TSource::NoControl,
                     ControlMode::External => TSource::external(c.external_t)?,
-                    ControlMode::Ode => {
+                    ControlMode::Ode | ControlMode::OdeResidual => {
                         let gains =
                             OdeGains::from_poles([c.poles[0], c.poles[1], c.poles[2]], c.mu)?;
                         // theta(0) is set to theta_hat at the release (see `step`).
-                        TSource::Ode(
-                            OdeController::new(gains, c.target_z, c.theta_tilde, 0.0)?
-                                .with_target_v(c.target_v)?,
-                        )
+                        let controller = OdeController::new(gains, c.target_z, c.theta_tilde, 0.0)?
+                            .with_target_v(c.target_v)?;
+                        if c.mode == ControlMode::Ode {
+                            TSource::Ode(controller)
+                        } else {
+                            TSource::OdeResidual {
+                                controller,
+                                residual: 0.0,
+                            }
+                        }
                     }
                 };
                 (feet, source, c.foot_direction)
@@ -225,7 +231,7 @@ impl<D: Dim> Board<D> {
         }
         let theta_hat = self.body.inclination_angle();
         if !self.controller_armed {
-            if let TSource::Ode(c) = &mut self.source {
+            if let Some(c) = self.source.ode_controller_mut() {
                 c.theta = theta_hat;
             }
             self.controller_armed = true;
@@ -251,10 +257,7 @@ impl<D: Dim> Board<D> {
         self.record.velocity = self.body.velocity();
         self.record.theta_hat = self.body.inclination_angle();
         self.record.pitch_rate = self.body.pitch_rate();
-        self.record.ode_theta = match &self.source {
-            TSource::Ode(c) => Some(c.theta),
-            _ => None,
-        };
+        self.record.ode_theta = self.source.ode_controller().map(|c| c.theta);
         self.record.ratio = ratio;
         let (m1, m2) = self.feet.magnitudes(ratio);
         self.record.foot_1 = m1;

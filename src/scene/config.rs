@@ -104,6 +104,9 @@ pub enum ControlMode {
     None,
     /// T is set from outside before each step (the RL action).
     External,
+    /// The ODE controller's T plus a residual set from outside before each step (a learned
+    /// correction of the paper's law; not the paper's).
+    OdeResidual,
 }
 
 /// Direction of the foot forces F_c1, F_c2.
