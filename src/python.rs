@@ -1068,6 +1068,15 @@ impl VecEnv {
             .ok_or_else(|| PyValueError::new_err(format!("env index {index} out of range")))
     }
 
+    /// (t, Z, V, theta_hat, omega, Y) of every env's board in float64, NaN before its first
+    /// reset: the exact state after the last step, read in one call.
+    fn board_states(&self) -> Vec<[f64; 6]> {
+        self.envs
+            .iter()
+            .map(|e| e.board_state().unwrap_or([f64::NAN; 6]))
+            .collect()
+    }
+
     fn target_z(&self, index: usize) -> PyResult<f64> {
         self.envs
             .get(index)

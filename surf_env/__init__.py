@@ -39,7 +39,7 @@ try:
 except ImportError:
     _find_core()
     from . import _core
-from ._common import OBS_NAMES, action_to_ratio, default_cache_dir, ratio_to_action  # noqa: E402
+from ._common import BOARD_KEYS, OBS_NAMES, action_to_ratio, default_cache_dir, ratio_to_action  # noqa: E402
 from ._core import BlowUpError, SurfEnvError  # noqa: E402
 from .env import SurfEnv  # noqa: E402
 from .vector import SurfVectorEnv  # noqa: E402
@@ -72,6 +72,7 @@ def make_sb3_vec_env(num_envs: int = 1, **kwargs):
 
 
 __all__ = [
+    "BOARD_KEYS",
     "ENV_SCENES",
     "OBS_NAMES",
     "BlowUpError",

@@ -19,6 +19,8 @@ from . import _core
 OBS_NAMES = ("z_error", "velocity", "theta_hat", "pitch_rate", "height")
 
 CONTROLLERS = ("external", "ode", "none", "ode_residual")
+#: Keys of ``info["board"]``, the board's raw float64 state after the step (see ``SurfEnv``).
+BOARD_KEYS = ("t", "Z", "V", "theta_hat", "omega", "Y")
 #: The default range of what the action sets: T itself ("external"), or the residual added to
 #: the ODE controller's T ("ode_residual"; a = 0 is the paper's controller unchanged).
 DEFAULT_T_RANGE = {"external": (-1.0, 2.0), "ode_residual": (-0.5, 0.5)}

@@ -9,6 +9,7 @@ import numpy as np
 
 from . import _core
 from ._common import (
+    BOARD_KEYS,
     OBS_NAMES,
     SceneFacts,
     Settings,
@@ -20,8 +21,7 @@ from ._common import (
 )
 from .render import HumanWindow, render_frame
 
-#: Keys of ``info["board"]``, the board's raw float64 state after the step (see ``SurfEnv``).
-BOARD_KEYS = ("t", "Z", "V", "theta_hat", "omega", "Y")
+__all__ = ["BOARD_KEYS", "SurfEnv"]
 
 
 class SurfEnv(gym.Env):

@@ -15,9 +15,14 @@ import numpy as np
 from gymnasium.utils import seeding
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices
 
-from ._common import Settings, action_space, action_to_ratio, observation_space
+from ._common import BOARD_KEYS, Settings, action_space, action_to_ratio, observation_space
 from .render import render_frame
 from .vector import _Batch
+
+
+def board_dict(row: np.ndarray) -> dict[str, float]:
+    """One env's ``info["board"]`` (float64 state after the step) from its row of the batch."""
+    return {k: float(v) for k, v in zip(BOARD_KEYS, row, strict=True)}
 
 
 class _SubEnv:
@@ -77,7 +82,12 @@ class SurfSB3VecEnv(VecEnv):
         draws = [b.draw(i, self._options[i] or None) for i in range(self.num_envs)]
         obs, _, _, _, info = b.call(np.zeros(self.num_envs), list(draws))
         self.reset_infos = [
-            {"t": float(info["t"][i]), "Z": float(info["Z"][i]), "warmup_steps": draws[i][1]}
+            {
+                "t": float(info["t"][i]),
+                "Z": float(info["Z"][i]),
+                "warmup_steps": draws[i][1],
+                "board": board_dict(info["board"][i]),
+            }
             for i in range(self.num_envs)
         ]
         self._reset_seeds()
@@ -97,7 +107,12 @@ class SurfSB3VecEnv(VecEnv):
         dones = term | trunc
         infos: list[dict[str, Any]] = []
         for i in range(self.num_envs):
-            d: dict[str, Any] = {"t": float(info["t"][i]), "Z": float(info["Z"][i]), "T": float(info["T"][i])}
+            d: dict[str, Any] = {
+                "t": float(info["t"][i]),
+                "Z": float(info["Z"][i]),
+                "T": float(info["T"][i]),
+                "board": board_dict(info["board"][i]),
+            }
             if info["reason"][i]:
                 d["reason"] = info["reason"][i]
             if info["message"][i]:
@@ -118,6 +133,7 @@ class SurfSB3VecEnv(VecEnv):
                     "t": float(rinfo["t"][i]),
                     "Z": float(rinfo["Z"][i]),
                     "warmup_steps": resets[i][1],
+                    "board": board_dict(rinfo["board"][i]),
                 }
         return obs, rew.astype(np.float32), dones, infos
 

@@ -13,6 +13,7 @@ from gymnasium.vector.utils import batch_space
 
 from . import _core
 from ._common import (
+    BOARD_KEYS,
     OBS_NAMES,
     SceneFacts,
     Settings,
@@ -79,6 +80,7 @@ class _Batch:
                 message=np.array(messages, dtype=object),
                 traces=traces,
                 target_z=np.array(targets, np.float64),
+                board=np.asarray(self.core.board_states(), np.float64).reshape(self.n, len(BOARD_KEYS)),
             ),
         )
 
@@ -101,7 +103,9 @@ class SurfVectorEnv(VectorEnv):
 
     ``infos`` holds arrays (with gymnasium's ``_key`` masks): ``t``, ``Z``, ``T`` (mean T of the
     interval, NaN on an autoreset step), ``target_z``, ``substeps``, ``reason``, ``message``, and
-    ``Z_trace`` (an object array of per-substep Z) with ``record_trace=True``.
+    ``Z_trace`` (an object array of per-substep Z) with ``record_trace=True``, and ``board``: a
+    dict of float64 arrays, one per key of ``BOARD_KEYS`` (the exact Rust state of each board
+    after the step, as ``SurfEnv``'s ``info["board"]``).
     """
 
     metadata = {"render_modes": ["rgb_array"], "autoreset_mode": AutoresetMode.NEXT_STEP, "render_fps": 25}
@@ -169,6 +173,8 @@ class SurfVectorEnv(VectorEnv):
         for k in keys:
             out[k] = info[k]
             out["_" + k] = ones.copy()
+        out["board"] = {k: info["board"][:, j].copy() for j, k in enumerate(BOARD_KEYS)}
+        out["_board"] = ones.copy()
         if not reset and info["traces"] is not None:
             tr = np.empty(self.num_envs, dtype=object)
             for i, t in enumerate(info["traces"]):

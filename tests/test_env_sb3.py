@@ -11,6 +11,7 @@ pytest.importorskip("stable_baselines3")
 
 from stable_baselines3.common.vec_env import VecEnv  # noqa: E402
 
+import surf_env  # noqa: E402
 from surf_env import SurfEnv, make_sb3_vec_env  # noqa: E402
 
 # 3 actions of 10 SPH steps on the paper-exact 2D slice (dt = 5e-4), then the time limit.
@@ -36,6 +37,10 @@ def test_sb3_vec_env_conventions(cache):
         obs, rew, dones, infos = venv.step(acts)
         assert rew.dtype == np.float32 and dones.dtype == np.bool_ and len(infos) == n
         single = [s.step(acts[i]) for i, s in enumerate(singles)]
+        # the exact board state after the step, also for the envs that end and are reset now
+        assert [infos[i]["board"] for i in range(n)] == [
+            {key: info["board"][key] for key in surf_env.BOARD_KEYS} for *_, info in single
+        ]
         if k < 2:
             assert not dones.any() and obs.tobytes() == np.stack([o for o, *_ in single]).tobytes()
     # the third step ends both episodes by the time limit: SB3 resets within the same step
@@ -44,7 +49,9 @@ def test_sb3_vec_env_conventions(cache):
         final = single[i][0]
         assert infos[i]["terminal_observation"].tobytes() == final.tobytes()
         assert infos[i]["TimeLimit.truncated"] is True and infos[i]["reason"] == "time_limit"
-        assert obs[i].tobytes() == s.reset()[0].tobytes()  # the same draw as the single env's next reset
+        reset_obs, reset_info = s.reset()
+        assert obs[i].tobytes() == reset_obs.tobytes()  # the same draw as the single env's next reset
+        assert venv.reset_infos[i]["board"] == {key: reset_info["board"][key] for key in surf_env.BOARD_KEYS}
     venv.close()
 
 

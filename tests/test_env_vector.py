@@ -70,6 +70,10 @@ def test_vector_equals_single_envs_bitwise_through_autoreset(cache):
             assert vobs[i].tobytes() == o.tobytes(), (k, i)
             assert vrew[i] == r and bool(vterm[i]) == term and bool(vtrunc[i]) == trunc
             assert vinfo["Z"][i] == info["Z"] and vinfo["t"][i] == info["t"]
+            # the board's exact float64 state, as the single env's info["board"]
+            assert [vinfo["board"][key][i] for key in surf_env.BOARD_KEYS] == [
+                info["board"][key] for key in surf_env.BOARD_KEYS
+            ]
             if term or trunc:
                 # the step at which the episode ends: its final observation, flags set
                 ended_at.append((k, i, info.get("reason")))
@@ -77,7 +81,7 @@ def test_vector_equals_single_envs_bitwise_through_autoreset(cache):
     # every env ran 3 steps, ended by the time limit, was reset, and ran again
     assert {(k, i) for k, i, _ in ended_at} >= {(2, 0), (2, 1), (2, 2), (6, 0), (6, 1), (6, 2)}
     assert all(r == "time_limit" for _, _, r in ended_at)
-    assert vinfo["_Z"].all()
+    assert vinfo["_Z"].all() and vinfo["_board"].all()
 
 
 def test_thread_count_does_not_change_results(cache):
