@@ -9,7 +9,11 @@ use std::path::{Path, PathBuf};
 
 /// Where the relaxed snapshot of a scene is cached in `dir`.
 pub fn snapshot_path(dir: &Path, config: &SceneConfig) -> PathBuf {
-    dir.join(format!("{}_relaxed.snap", config.name))
+    dir.join(format!(
+        "{}_{:016x}_relaxed.snap",
+        config.name,
+        crate::snapshot::physics_digest(config)
+    ))
 }
 
 /// A simulation of `config` at its board's release time: restored from the cache in `dir` if a
@@ -44,4 +48,26 @@ pub fn relaxed<D: Dim>(
         .map_err(|e| crate::error::SimError::io(format!("creating {}", dir.display()), e))?;
     sim.save_snapshot(&path)?;
     Ok((sim, false))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_cache_file_is_keyed_by_physics_not_by_control() {
+        let load = |sets: &[&str]| {
+            let sets: Vec<String> = sets.iter().map(|s| s.to_string()).collect();
+            snapshot_path(
+                Path::new("/c"),
+                &SceneConfig::load_with("surf_board_2d", &sets).unwrap(),
+            )
+        };
+        let base = load(&[]);
+        assert!(base.to_string_lossy().starts_with("/c/surf_board_2d_"));
+        assert_eq!(base, load(&["control.mu=2.0", "control.theta_tilde=-0.1"]));
+        assert_eq!(base, load(&["time.end=3.0"]));
+        assert_ne!(base, load(&["numerics.artificial_viscosity=0.0"]));
+        assert_ne!(base, load(&["fluid.speed_of_sound=30.0"]));
+    }
 }

@@ -48,6 +48,19 @@ fn physics_of(scene: &SceneConfig) -> SceneConfig {
     s
 }
 
+/// A digest of what a snapshot must share with a scene to be restored into it (`physics_of`):
+/// FNV-1a over its TOML, stable across runs and builds. Names the cached relaxed snapshot, so
+/// scenes that differ in physics (`--set` overrides) keep separate files instead of evicting
+/// each other's.
+pub fn physics_digest(scene: &SceneConfig) -> u64 {
+    physics_of(scene)
+        .to_toml()
+        .bytes()
+        .fold(0xcbf2_9ce4_8422_2325, |h, b| {
+            (h ^ u64::from(b)).wrapping_mul(0x0000_0100_0000_01b3)
+        })
+}
+
 impl<D: Dim> Simulation<D> {
     /// The state as snapshot bytes.
     pub fn snapshot_bytes(&self) -> Result<Vec<u8>> {
