@@ -5,7 +5,11 @@
     python -m baselines.evaluate --policy out/baselines/train/ppo/model.zip
 
 One episode per target and seed (fixed seeds: seed + 1000 k for episode k), Z from the
-per-SPH-step trace. Writes to --out/<label>/: ``episodes.csv`` (one row per episode),
+per-SPH-step trace. The env and the built-in controllers are deterministic, so repeated episodes
+differ only if their starts do: ``--warmup 0 20 40`` runs one episode per target per warm-up
+length (SPH steps at the mode's neutral action before control starts: T = 0.5, or the ODE
+controller itself for ``ode-env`` and residual models), and the summary gives (4.2) of each
+such replica and their spread. Writes to --out/<label>/: ``episodes.csv`` (one row per episode),
 ``summary.json`` (read by ``baselines.report``), ``results.md`` and ``z_of_t.png`` (Z(t) per
 target, like the paper's Figure 7).
 """
@@ -42,16 +46,25 @@ def evaluate(
     targets: Sequence[float] = PAPER_TARGETS,
     seed: int = 0,
     episodes: int = 1,
-    warmup_steps: int = 0,
+    warmup_steps: int | Sequence[int] = 0,
     episode_time: float | None = None,
     control_interval: int | None = None,
     cache_dir: str | None = None,
     threads: int | None = None,
     progress: bool = True,
 ) -> tuple[list[Episode], dict[str, Any]]:
-    """Runs the episodes and returns them with the summary (per-target (4.1), (4.2))."""
+    """Runs the episodes and returns them with the summary (per-target (4.1), (4.2)). A
+    sequence of ``warmup_steps`` gives one episode per target per entry (``episodes`` is then
+    its length)."""
+    if isinstance(warmup_steps, (int, np.integer)):
+        warmups = [int(warmup_steps)] * episodes
+    else:
+        warmups = [int(w) for w in warmup_steps]
+        episodes = len(warmups)
     if episodes < 1:
         raise ValueError(f"episodes must be >= 1, got {episodes}")
+    if min(warmups) < 0:
+        raise ValueError(f"warmup_steps must be >= 0, got {warmups}")
     if not targets:
         raise ValueError("targets must name at least one Z~")
     interval = control_interval or spec.control_interval
@@ -83,7 +96,7 @@ def evaluate(
         for k in range(episodes):
             for i, tz in enumerate(targets):
                 before = bar.n
-                e = run_episode(env, policy, tz, seed + 1000 * k + i, warmup_steps, bar.update)
+                e = run_episode(env, policy, tz, seed + 1000 * k + i, warmups[k], bar.update)
                 runs.append(e)
                 # an episode ending early skips the rest of its budget
                 bar.update(env.facts.max_steps - (bar.n - before) if episode_time is None else 0)
@@ -92,6 +105,11 @@ def evaluate(
     env.close()
     per_target = {f"{tz:g}": float(np.mean([e.error for e in runs if e.target_z == tz])) for tz in targets}
     held = {f"{tz:g}": float(np.mean([e.error_held for e in runs if e.target_z == tz])) for tz in targets}
+    # (4.2), exit error held, of each replica (episode k over the targets): the run-to-run spread
+    n_t = len(targets)
+    replicas = [
+        mean_over_targets([e.error_held for e in runs[k * n_t : (k + 1) * n_t]]) for k in range(episodes)
+    ]
     summary = {
         "label": spec.label,
         "scene": scene,
@@ -101,12 +119,14 @@ def evaluate(
         "law": law_used,
         "seed": seed,
         "episodes_per_target": episodes,
-        "warmup_steps": warmup_steps,
+        "warmup_steps": warmups,
         "per_target": per_target,
         "eps_bar": mean_over_targets(per_target.values()),
         # (4.1) over the full episode length with the exit error held after an early end
         "per_target_held": held,
         "eps_bar_held": mean_over_targets(held.values()),
+        "eps_bar_held_replicas": replicas,
+        "eps_bar_held_std": float(np.std(replicas, ddof=1)) if episodes > 1 else None,
         "mean_duration_s": float(np.mean([e.duration for e in runs])),
         "reasons": sorted({e.reason for e in runs}),
         "wall_seconds": round(wall, 1),
@@ -161,10 +181,13 @@ def write_outputs(runs: list[Episode], summary: dict[str, Any], out: Path) -> No
         + f" | {summary['eps_bar_held']:.3e} |",
         "",
         f"Control interval {summary['control_interval']} SPH steps, seed {summary['seed']}, "
-        f"{summary['episodes_per_target']} episode(s) per target, "
+        f"{summary['episodes_per_target']} episode(s) per target (warm-ups {summary['warmup_steps']}), "
         f"mean run {summary['mean_duration_s']:.2f} s "
         f"(ended by {', '.join(summary['reasons'])}), wall {summary['wall_seconds']} s.",
-        "",
+        ""
+        if summary["eps_bar_held_std"] is None
+        else f"(4.2) held per replica: {', '.join(f'{x:.3e}' for x in summary['eps_bar_held_replicas'])} "
+        f"(std {summary['eps_bar_held_std']:.1e}).\n",
     ]
     (out / "results.md").write_text("\n".join(lines))
     plot_z_of_t(
@@ -185,7 +208,14 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     ap.add_argument("--targets", type=float, nargs="+", default=list(PAPER_TARGETS))
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--episodes", type=int, default=1, help="episodes per target")
-    ap.add_argument("--warmup", type=int, default=0, help="SPH steps at T = 0.5 before control starts")
+    ap.add_argument(
+        "--warmup",
+        type=int,
+        nargs="+",
+        default=[0],
+        help="SPH steps at the neutral action before control starts; several values: one "
+        "episode per target per value (replaces --episodes)",
+    )
     ap.add_argument(
         "--episode-time", type=float, default=None, help="seconds of control (default: the scene's)"
     )
@@ -205,7 +235,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         targets=args.targets,
         seed=args.seed,
         episodes=args.episodes,
-        warmup_steps=args.warmup,
+        warmup_steps=args.warmup if len(args.warmup) > 1 else args.warmup[0],
         episode_time=args.episode_time,
         control_interval=args.control_interval,
         cache_dir=args.cache_dir,

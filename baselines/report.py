@@ -39,6 +39,15 @@ def _policy_name(s: dict[str, Any]) -> str:
     return f"{s['label']} ({text})" if text else s["label"]
 
 
+def _held(s: dict[str, Any]) -> str:
+    """The held (4.2), with the spread over start replicas (std, n) when there are several."""
+    held = s.get("eps_bar_held")
+    if held is None:
+        return "-"
+    std, n = s.get("eps_bar_held_std"), len(s.get("eps_bar_held_replicas") or [])
+    return f"{held:.3e}" if std is None else f"{held:.3e} +- {std:.1e} (n = {n})"
+
+
 def markdown(summaries: list[dict[str, Any]]) -> str:
     targets = list(summaries[0]["per_target"]) if summaries else []
     head = (
@@ -47,10 +56,10 @@ def markdown(summaries: list[dict[str, Any]]) -> str:
         + ["mean run (s)", "control interval", "training steps", "training wall (s)", "eval wall (s)"]
     )
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
-    for s in sorted(summaries, key=lambda s: s["eps_bar"]):
+    # ranked by the held column (it ranks runs that end early fairly), then by (4.2)
+    for s in sorted(summaries, key=lambda s: (s.get("eps_bar_held") or float("inf"), s["eps_bar"])):
         meta = s.get("policy_meta", {})
-        held = s.get("eps_bar_held")
-        row = [_policy_name(s), f"{s['eps_bar']:.3e}", "-" if held is None else f"{held:.3e}"]
+        row = [_policy_name(s), f"{s['eps_bar']:.3e}", _held(s)]
         row += [f"{s['per_target'].get(t, float('nan')):.3e}" for t in targets]
         row += [
             f"{s['mean_duration_s']:.2f}",

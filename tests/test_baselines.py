@@ -253,6 +253,24 @@ def test_evaluate_matches_the_env_reward(cache, tmp_path):
         assert (tmp_path / "none" / name).stat().st_size > 0
 
 
+def test_evaluate_replicas_over_warmups(cache, tmp_path):
+    """Several warm-ups give one episode per target each, from different starts, and the
+    replicas' (4.2) and their spread."""
+    spec = policy_spec("ode-env")
+    runs, summary = evaluate(
+        spec, targets=[-0.4, -0.2], episode_time=0.01, warmup_steps=[0, 15], cache_dir=cache
+    )
+    assert [e.target_z for e in runs] == [-0.4, -0.2, -0.4, -0.2]
+    assert runs[0].z[0] != runs[2].z[0]  # the warm-up moved the start
+    reps = summary["eps_bar_held_replicas"]
+    assert len(reps) == 2 and reps[0] != reps[1]
+    assert reps[0] == pytest.approx(np.mean([runs[0].error_held, runs[1].error_held]), rel=1e-15)
+    assert summary["eps_bar_held_std"] == pytest.approx(np.std(reps, ddof=1), rel=1e-12)
+    assert summary["warmup_steps"] == [0, 15]
+    write_outputs(runs, summary, tmp_path / "rep")
+    assert "per replica" in (tmp_path / "rep" / "results.md").read_text()
+
+
 def test_sweep_resumes_without_recomputing(cache, tmp_path, monkeypatch):
     out = tmp_path / "sweep"
     grid = dict(
