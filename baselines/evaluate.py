@@ -87,6 +87,8 @@ def evaluate(
     law_used = {} if law is None else {"mu": law.mu, "theta_tilde": law.theta_tilde}
     if isinstance(policy, NudgePolicy):
         law_used["k_nudge"] = policy.k_nudge
+    if "offset" in spec.meta:
+        law_used["offset"] = spec.meta["offset"]
     total = len(targets) * episodes * env.facts.max_steps if episode_time is None else None
     if total is None:
         total = len(targets) * episodes * int(round(episode_time / env.facts.dt))
@@ -199,10 +201,15 @@ def write_outputs(runs: list[Episode], summary: dict[str, Any], out: Path) -> No
 
 def main(argv: list[str] | None = None) -> dict[str, Any]:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--policy", required=True, help="ode, ode-env, nudge, none, random, or a model .zip")
+    ap.add_argument(
+        "--policy", required=True, help="ode, ode-env, ode-offset, nudge, none, random, or a model .zip"
+    )
     ap.add_argument("--mu", type=float, default=None, help="ODE policies: mu (default: the scene's, 5)")
     ap.add_argument("--theta-tilde", type=float, default=None, help="ODE policies: theta~ (default -0.07)")
     ap.add_argument("--k-nudge", type=float, default=0.3, help="nudge: gain of theta~_dot = k (Z - Z~)")
+    ap.add_argument(
+        "--offset", type=float, default=0.0, help="ode-offset: the constant dT added to the ODE's T"
+    )
     ap.add_argument("--label", default=None, help="output folder name (default: the policy's label)")
     ap.add_argument("--scene", default=DEFAULT_SCENE)
     ap.add_argument("--targets", type=float, nargs="+", default=list(PAPER_TARGETS))
@@ -226,7 +233,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     ap.add_argument("--cache-dir", default=None)
     ap.add_argument("--out", type=Path, default=Path("out/baselines/eval"))
     args = ap.parse_args(argv)
-    spec = policy_spec(args.policy, args.mu, args.theta_tilde, args.k_nudge, args.seed)
+    spec = policy_spec(args.policy, args.mu, args.theta_tilde, args.k_nudge, args.seed, args.offset)
     if args.label:
         spec.label = args.label
     runs, summary = evaluate(

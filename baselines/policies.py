@@ -1,7 +1,9 @@
 """Policies by name, for the command line: what env each needs and how to build it.
 
 ``ode`` (the paper's controller, this package's ``OdePolicy``), ``ode-env`` (the env's built-in
-``controller="ode"``; actions ignored), ``nudge`` (``NudgePolicy``), ``none`` (T = 0.5),
+``controller="ode"``; actions ignored), ``ode-offset`` (the built-in controller with a constant
+dT added to its T, ``controller="ode_residual"``: a hand-set bias, the simplest residual),
+``nudge`` (``NudgePolicy``), ``none`` (T = 0.5),
 ``random``, or the path of a saved stable-baselines3 model (``.zip``; its ``run.json`` beside it
 gives the algorithm, the controller (``external`` or ``ode_residual``), the action range, the
 ODE law of a residual policy and the control interval it was trained at).
@@ -18,7 +20,9 @@ from .nudge_policy import DEFAULT_NUDGE_GAIN, NudgePolicy
 from .ode_policy import OdePolicy
 from .simple_policies import ConstantPolicy, RandomPolicy
 
-NAMES = ("ode", "ode-env", "nudge", "none", "random")
+NAMES = ("ode", "ode-env", "ode-offset", "nudge", "none", "random")
+#: The action range of ``ode-offset`` (the residual dT it holds must lie inside).
+OFFSET_RANGE = (-2.0, 2.0)
 
 
 @dataclass
@@ -74,6 +78,7 @@ def policy_spec(
     theta_tilde: float | None = None,
     k_nudge: float = DEFAULT_NUDGE_GAIN,
     seed: int = 0,
+    offset: float = 0.0,
 ) -> PolicySpec:
     """The spec of a policy name or model path; mu / theta~ override the scene's for the ODE ones."""
     law = {k: v for k, v in (("mu", mu), ("theta_tilde", theta_tilde)) if v is not None}
@@ -95,6 +100,16 @@ def policy_spec(
             lambda env: ConstantPolicy(0.5, env.unwrapped.settings.t_range),
             dict(law),
             control_overrides(**law),
+        )
+    if name == "ode-offset":
+        return PolicySpec(
+            f"ode-offset {offset:+g}",
+            "ode_residual",
+            20,  # the residual is constant: the interval only sets how often Python looks
+            lambda env: ConstantPolicy(offset, env.unwrapped.settings.t_range),
+            dict(law, offset=offset),
+            control_overrides(**law),
+            OFFSET_RANGE,
         )
     if name == "none":
         return PolicySpec(

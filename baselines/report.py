@@ -12,7 +12,7 @@ from typing import Any
 
 from .sweep import load_runs, table
 
-NAMES = {"mu": "mu", "theta_tilde": "theta~", "k_nudge": "k"}
+NAMES = {"mu": "mu", "theta_tilde": "theta~", "k_nudge": "k", "offset": "dT"}
 
 
 def _law(s: dict[str, Any]) -> dict[str, Any]:

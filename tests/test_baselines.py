@@ -255,18 +255,19 @@ def test_evaluate_matches_the_env_reward(cache, tmp_path):
 
 def test_evaluate_replicas_over_warmups(cache, tmp_path):
     """Several warm-ups give one episode per target each, from different starts, and the
-    replicas' (4.2) and their spread."""
-    spec = policy_spec("ode-env")
+    replicas' (4.2) and their spread (here for the ODE controller with a constant offset)."""
+    spec = policy_spec("ode-offset", offset=-0.3)
     runs, summary = evaluate(
-        spec, targets=[-0.4, -0.2], episode_time=0.01, warmup_steps=[0, 15], cache_dir=cache
+        spec, targets=[-0.6, -0.5], episode_time=0.01, warmup_steps=[0, 15], cache_dir=cache
     )
-    assert [e.target_z for e in runs] == [-0.4, -0.2, -0.4, -0.2]
+    assert [e.target_z for e in runs] == [-0.6, -0.5, -0.6, -0.5]  # both on one side of the board
     assert runs[0].z[0] != runs[2].z[0]  # the warm-up moved the start
     reps = summary["eps_bar_held_replicas"]
     assert len(reps) == 2 and reps[0] != reps[1]
     assert reps[0] == pytest.approx(np.mean([runs[0].error_held, runs[1].error_held]), rel=1e-15)
     assert summary["eps_bar_held_std"] == pytest.approx(np.std(reps, ddof=1), rel=1e-12)
-    assert summary["warmup_steps"] == [0, 15]
+    assert summary["warmup_steps"] == [0, 15] and summary["law"]["offset"] == -0.3
+    assert summary["controller"] == "ode_residual" and summary["law"]["mu"] == 5.0
     write_outputs(runs, summary, tmp_path / "rep")
     assert "per replica" in (tmp_path / "rep" / "results.md").read_text()
 
