@@ -32,7 +32,7 @@ from tqdm import tqdm
 import surf_env
 from surf_env._common import build_tag
 
-from .metrics import PAPER_TARGETS, mean_over_targets, positional_error
+from .metrics import PAPER_TARGETS, mean_over_targets, positional_error, positional_error_held
 from .policies import control_overrides
 
 PAPER_MUS = (1.0, 2.0, 5.0, 10.0, 20.0, 50.0)
@@ -90,6 +90,8 @@ def run_one(
         "theta_tilde": theta,
         "target_z": target,
         "error_4_1": positional_error(z, target),
+        # (4.1) with the exit error held to the time limit (ranks runs that end early fairly)
+        "error_held": positional_error_held(z, target, env.facts.max_steps + 1),
         "duration_s": (len(z) - 1) * env.facts.dt,
         "reason": info.get("reason", "time_limit"),
         "wall_s": round(time.perf_counter() - started, 2),
@@ -143,15 +145,20 @@ def sweep(
 
 
 def table(
-    runs: dict[str, dict[str, Any]], mus: Sequence[float], thetas: Sequence[float], targets: Sequence[float]
+    runs: dict[str, dict[str, Any]],
+    mus: Sequence[float],
+    thetas: Sequence[float],
+    targets: Sequence[float],
+    key: str = "error_4_1",
 ) -> dict[tuple[float, float], float]:
-    """(mu, theta~) -> (4.2) over the targets, for the complete cells."""
+    """(mu, theta~) -> (4.2) over the targets of each run's ``key`` ("error_4_1", the paper's,
+    or "error_held"), for the cells whose runs are complete and all have it."""
     cells = {}
     for mu in mus:
         for th in thetas:
             rows = [runs.get(run_key(mu, th, tz)) for tz in targets]
-            if all(rows):
-                cells[(mu, th)] = mean_over_targets(r["error_4_1"] for r in rows)
+            if all(r is not None and key in r for r in rows):
+                cells[(mu, th)] = mean_over_targets(r[key] for r in rows)
     return cells
 
 
@@ -218,6 +225,14 @@ def render_tables(
             + ", ".join(f"{k} ({v})" for k, v in sorted(ended.items()))
             + f"; run length {min(durations):.2f}-{max(durations):.2f} s.",
         ]
+    held = table(runs, mus, thetas, targets, key="error_held")
+    if held:
+        lines += [
+            "",
+            "(4.2) with each run's exit error held to the time limit (runs of older builds lack it):",
+            "",
+        ]
+        lines += _grid_lines(held, mus, thetas)
     lines += ["", "The paper's Table 1 (3D scene of Section 4, 10 s runs):", ""]
     lines += _grid_lines(paper_table(), PAPER_MUS, PAPER_THETAS)
     return "\n".join(lines) + "\n"
