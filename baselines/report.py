@@ -65,7 +65,7 @@ def markdown(summaries: list[dict[str, Any]]) -> str:
             f"{s['mean_duration_s']:.2f}",
             str(s["control_interval"]),
             str(meta.get("steps_trained", "-")),
-            str(meta.get("wall_seconds", "-")),
+            str(meta.get("wall_seconds_total", meta.get("wall_seconds", "-"))),
             str(s["wall_seconds"]),
         ]
         lines.append("| " + " | ".join(row) + " |")

@@ -118,6 +118,12 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     ap.add_argument("--eval-every", type=int, default=20_000, help="environment steps between evaluations")
     ap.add_argument("--eval-episodes", type=int, default=4)
     ap.add_argument("--checkpoint-every", type=int, default=50_000)
+    ap.add_argument(
+        "--init-from",
+        type=Path,
+        default=None,
+        help="continue training a saved model (.zip of the same --algo; SAC's replay buffer is not kept)",
+    )
     ap.add_argument("--out", type=Path, required=True)
     args = ap.parse_args(argv)
     for name in ("steps", "num_envs", "control_interval", "eval_every", "eval_episodes", "checkpoint_every"):
@@ -164,8 +170,16 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     env.seed(args.seed)
     eval_env = VecMonitor(DummyVecEnv([lambda: surf_env.SurfEnv(**env_kw)]))
     eval_env.seed(args.seed + 10_000)
-    if args.algo == "ppo":
-        hyper: dict[str, Any] = dict(
+    if args.init_from is not None:
+        if not args.init_from.exists():
+            ap.error(f"--init-from {args.init_from}: no such model file")
+        cls = PPO if args.algo == "ppo" else SAC
+        model = cls.load(str(args.init_from), env=env, device="cpu")
+        hyper: dict[str, Any] = {"init_from": str(args.init_from)}
+        if args.algo == "sac":  # refill the (empty) replay buffer before the updates resume
+            model.learning_starts = int(model.num_timesteps) + 2_000
+    elif args.algo == "ppo":
+        hyper = dict(
             n_steps=256, batch_size=256, gamma=args.gamma, policy_kwargs=dict(log_std_init=args.log_std_init)
         )
         model = PPO("MlpPolicy", env, seed=args.seed, device="cpu", verbose=0, **hyper)
@@ -174,7 +188,10 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         model = SAC("MlpPolicy", env, seed=args.seed, device="cpu", verbose=0, **hyper)
     model.set_logger(configure(str(args.out), ["csv"]))
     started = time.perf_counter()
-    model.learn(args.steps, callback=_callbacks(args, args.out, eval_env))
+    start_steps = int(model.num_timesteps)
+    model.learn(
+        args.steps, callback=_callbacks(args, args.out, eval_env), reset_num_timesteps=args.init_from is None
+    )
     wall = time.perf_counter() - started
     model.save(str(args.out / "model.zip"))
     run = {
@@ -191,7 +208,8 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         "episode_time": args.episode_time,
         "num_envs": args.num_envs,
         "vec_env": args.vec_env,
-        "steps_trained": int(model.num_timesteps),
+        "steps_trained": int(model.num_timesteps),  # in all, with those of --init-from
+        "steps_this_run": int(model.num_timesteps) - start_steps,
         "step_budget": args.steps,
         "minutes_budget": args.minutes,
         "wall_seconds": round(wall, 1),
@@ -203,6 +221,10 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
             "numpy": np.__version__,
         },
     }
+    parent = None if args.init_from is None else args.init_from.parent / "run.json"
+    if parent is not None and parent.exists():  # the wall time of the whole training, all runs
+        before = json.loads(parent.read_text())
+        run["wall_seconds_total"] = round(before.get("wall_seconds_total", before["wall_seconds"]) + wall, 1)
     (args.out / "run.json").write_text(json.dumps(run, indent=2) + "\n")
     if (args.out / "best" / "best_model.zip").exists():  # an evaluation ran: its best model is loadable too
         best = dict(run, label=f"{args.algo} (best eval)")

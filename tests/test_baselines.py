@@ -343,6 +343,14 @@ def test_training_smoke_run_saves_a_model_that_evaluates(cache, tmp_path, monkey
     assert (out / "evaluations.npz").exists() and (out / "best" / "best_model.zip").exists()
     spec = policy_spec(str(out / "model.zip"))
     assert spec.control_interval == 5 and spec.controller == controller
+    if controller == "ode_residual":  # continue it: steps add up, the parent's wall time too
+        more = train.main(
+            ["--algo", "ppo", "--controller", controller, "--steps", "512", "--num-envs", "2"]
+            + ["--control-interval", "5", "--episode-time", "0.02", "--eval-every", "100000"]
+            + ["--threads", "1", "--init-from", str(out / "model.zip"), "--out", str(tmp_path / "more")]
+        )
+        assert more["steps_trained"] >= run["steps_trained"] + 512 and more["steps_this_run"] >= 512
+        assert more["wall_seconds_total"] >= run["wall_seconds"]
     runs, summary = evaluate(spec, targets=[-0.3], episode_time=0.01, cache_dir=cache, progress=False)
     steps = round(0.01 / SurfEnv(cache_dir=cache).facts.dt)
     assert (
