@@ -277,9 +277,9 @@ struct EnvCore {
     cache_dir: PathBuf,
     relaxed: Option<Arc<Vec<u8>>>,
     sim: Option<AnySim>,
-    /// The action's neutral value if the action reaches the board (T = 0.5 for `external`,
-    /// residual 0 for `ode_residual`; the warm-up runs at it), None if actions are ignored.
-    action_neutral: Option<f64>,
+    /// Whether the action reaches the board (T for `external`, the residual for
+    /// `ode_residual`); `ode` and `none` ignore it.
+    takes_action: bool,
     substeps: u32,
     max_steps: u64,
     record_trace: bool,
@@ -378,11 +378,7 @@ impl EnvCore {
             cache_dir,
             relaxed: None,
             sim: None,
-            action_neutral: match mode_enum {
-                ControlMode::External => Some(0.5),
-                ControlMode::OdeResidual => Some(0.0),
-                ControlMode::Ode | ControlMode::None => None,
-            },
+            takes_action: matches!(mode_enum, ControlMode::External | ControlMode::OdeResidual),
             substeps,
             max_steps,
             record_trace,
@@ -413,8 +409,8 @@ impl EnvCore {
         o
     }
 
-    /// Restores the relaxed state with target Z~ = `target_z`, then runs `warmup` SPH steps
-    /// with the mode's T (T = 0.5 for the external mode) before the episode starts.
+    /// Restores the relaxed state with target Z~ = `target_z`, then runs `warmup` SPH steps at
+    /// T = 0.5 (equal feet, whatever the mode) before the episode starts.
     fn reset(&mut self, target_z: f64, warmup: u32) -> Result<[f64; OBS_DIM], SimError> {
         if !target_z.is_finite() {
             return Err(SimError::argument(
@@ -434,10 +430,13 @@ impl EnvCore {
         self.target_z = target_z;
         let y_rest = with_sim!(&sim, s => s.board.as_ref().expect("board").body_position_y());
         self.y_rest = y_rest;
-        let ratio = self.action_neutral;
         let mut obs = with_sim!(&sim, s => observe(s, target_z, y_rest));
+        // The warm-up (start perturbation) runs at equal feet in every mode; the controller
+        // starts after it, from theta(0) = theta^.
+        with_sim!(&mut sim, s => s.board.as_mut().expect("board").hold_ratio(Some(0.5)));
         let w =
-            with_sim!(&mut sim, s => advance(s, ratio, warmup, target_z, y_rest, false, &mut obs))?;
+            with_sim!(&mut sim, s => advance(s, None, warmup, target_z, y_rest, false, &mut obs))?;
+        with_sim!(&mut sim, s => s.board.as_mut().expect("board").hold_ratio(None));
         if w.reason != Reason::Running {
             return Err(SimError::argument(
                 "warmup_steps",
@@ -471,7 +470,7 @@ impl EnvCore {
             ));
         }
         let n = (self.max_steps - self.episode_steps).min(self.substeps as u64) as u32;
-        let ratio = self.action_neutral.map(|_| ratio);
+        let ratio = self.takes_action.then_some(ratio);
         let (target, y_rest, trace) = (self.target_z, self.y_rest, self.record_trace);
         let mut last = self.last_obs;
         let sim = self.sim.as_mut().expect("checked");

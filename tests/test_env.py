@@ -222,6 +222,19 @@ def test_ode_mode_is_the_papers_controller_and_ignores_actions(cache):
         assert -1.0 < info["T"] < 2.0 and info["T"] != 0.5
 
 
+def test_warmup_is_equal_feet_in_every_mode(cache):
+    # the start perturbation is the same whatever acts after it; the controller starts after it
+    opts = {"target_z": -0.4, "warmup_steps": 15}
+    starts = [
+        make(cache, controller=c).reset(seed=0, options=opts)[0] for c in ("none", "ode", "ode_residual")
+    ]
+    assert starts[0].tobytes() == starts[1].tobytes() == starts[2].tobytes()
+    ode, none = make(cache, controller="ode"), make(cache, controller="none")
+    ode.reset(seed=0, options=opts)
+    none.reset(seed=0, options=opts)
+    assert ode.step(np.zeros(1, np.float32))[4]["T"] != none.step(np.zeros(1, np.float32))[4]["T"] == 0.5
+
+
 def test_ode_residual_mode_adds_the_action_to_the_odes_t(cache):
     ode = make(cache, controller="ode")
     res = make(cache, controller="ode_residual")

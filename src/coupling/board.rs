@@ -53,6 +53,10 @@ pub struct Board<D: Dim> {
     pub record: BoardRecord<D>,
     /// Whether the ODE controller's theta(0) has been set at the release.
     controller_armed: bool,
+    /// A T that replaces the source's while set (an env's warm-up: equal feet); the controller
+    /// neither acts nor advances then. Transient: never in a snapshot.
+    #[serde(skip)]
+    held_ratio: Option<f64>,
 }
 
 fn vec3_from(v: &[f64]) -> DVec3 {
@@ -154,6 +158,7 @@ impl<D: Dim> Board<D> {
             tolerance: b.tolerance,
             max_iterations: b.max_iterations,
             controller_armed: false,
+            held_ratio: None,
         }))
     }
 
@@ -184,6 +189,16 @@ impl<D: Dim> Board<D> {
 
     pub fn is_released(&self, time: f64) -> bool {
         time >= self.release_time - 1e-12
+    }
+
+    /// Holds T at `t` instead of the source's until called with None (the start perturbation of
+    /// an env's warm-up, the same for every control mode). Clearing it re-arms the controller:
+    /// its theta(0) is theta^ at the first step after, as at the release.
+    pub fn hold_ratio(&mut self, t: Option<f64>) {
+        self.held_ratio = t;
+        if t.is_none() {
+            self.controller_armed = false;
+        }
     }
 
     /// Sets the external T for the next step.
@@ -230,15 +245,19 @@ impl<D: Dim> Board<D> {
             return Ok(());
         }
         let theta_hat = self.body.inclination_angle();
-        if !self.controller_armed {
-            if let Some(c) = self.source.ode_controller_mut() {
-                c.theta = theta_hat;
+        let ratio = match self.held_ratio {
+            Some(t) => t,
+            None => {
+                if !self.controller_armed {
+                    if let Some(c) = self.source.ode_controller_mut() {
+                        c.theta = theta_hat;
+                    }
+                    self.controller_armed = true;
+                }
+                self.source
+                    .ratio(&self.feet, self.z(), self.v(), theta_hat, dt)?
             }
-            self.controller_armed = true;
-        }
-        let ratio = self
-            .source
-            .ratio(&self.feet, self.z(), self.v(), theta_hat, dt)?;
+        };
         let direction = match self.foot_direction {
             FootDirection::Gravity => gravity,
             FootDirection::Normal => -self.body.offset(Self::up_axis_body()),
