@@ -131,6 +131,7 @@ def evaluate(
         "eps_bar_held_std": float(np.std(replicas, ddof=1)) if episodes > 1 else None,
         "mean_duration_s": float(np.mean([e.duration for e in runs])),
         "reasons": sorted({e.reason for e in runs}),
+        "reason_counts": {r: sum(e.reason == r for e in runs) for r in sorted({e.reason for e in runs})},
         "wall_seconds": round(wall, 1),
         "build": build_tag(),  # the simulator build: numbers move with the physics
     }

@@ -53,7 +53,8 @@ def markdown(summaries: list[dict[str, Any]]) -> str:
     head = (
         ["policy", "(4.2)", "(4.2), exit error held"]
         + [f"Z~ = {t}" for t in targets]
-        + ["mean run (s)", "control interval", "training steps", "training wall (s)", "eval wall (s)"]
+        + ["mean run (s)", "runs ended by", "control interval", "training steps", "training wall (s)"]
+        + ["eval wall (s)"]
     )
     lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
     # ranked by the held column (it ranks runs that end early fairly), then by (4.2)
@@ -63,6 +64,7 @@ def markdown(summaries: list[dict[str, Any]]) -> str:
         row += [f"{s['per_target'].get(t, float('nan')):.3e}" for t in targets]
         row += [
             f"{s['mean_duration_s']:.2f}",
+            ", ".join(f"{k} {v}" for k, v in s.get("reason_counts", {}).items()) or "-",
             str(s["control_interval"]),
             str(meta.get("steps_trained", "-")),
             str(meta.get("wall_seconds_total", meta.get("wall_seconds", "-"))),
