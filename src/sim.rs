@@ -196,11 +196,15 @@ impl<D: Dim> Simulation<D> {
         Ok(Self {
             kernel: CubicSpline::new(f.h),
             eos: Tait::new(rho0, f.speed_of_sound, f.gamma),
-            viscosity: (config.numerics.artificial_viscosity > 0.0).then(|| ArtificialViscosity {
-                alpha: config.numerics.artificial_viscosity,
-                speed_of_sound: f.speed_of_sound,
-                h: f.h,
-                periodic: periodic.axes.iter().map(|&(a, _, l)| (a, l)).collect(),
+            viscosity: (config.numerics.artificial_viscosity > 0.0).then(|| {
+                let axes: Vec<(usize, f64)> =
+                    periodic.axes.iter().map(|&(a, _, l)| (a, l)).collect();
+                ArtificialViscosity::new(
+                    config.numerics.artificial_viscosity,
+                    f.speed_of_sound,
+                    f.h,
+                    &axes,
+                )
             }),
             gravity: vector::<D>(&config.time.gravity),
             periodic,

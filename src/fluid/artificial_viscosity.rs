@@ -12,42 +12,45 @@
 
 use crate::dim::Vector;
 
+/// The term's constants, derived once when the simulation is built.
 #[derive(Clone, Debug)]
 pub struct ArtificialViscosity {
-    pub alpha: f64,
-    pub speed_of_sound: f64,
-    pub h: f64,
-    /// (axis, length) of every periodic axis: r_ij is taken by the minimum image along them.
-    pub periodic: Vec<(usize, f64)>,
+    /// alpha c h.
+    alpha_c_h: f64,
+    /// 0.01 h^2, which keeps the term finite for close pairs.
+    eps: f64,
+    /// (axis, length, length / 2) of every periodic axis: r_ij is taken by the minimum image
+    /// along them.
+    periodic: Vec<(usize, f64, f64)>,
 }
 
 /// What the pair term reads, borrowed for one evaluation of the accelerations.
 pub struct ViscousState<'a, V: Vector> {
-    alpha_c_h: f64,
-    eps: f64,
-    /// (axis, length, length / 2) of every periodic axis.
-    periodic: Vec<(usize, f64, f64)>,
-    pub pos: &'a [V],
+    params: &'a ArtificialViscosity,
+    pos: &'a [V],
     /// u(t) of every point (walls carry their Dirichlet velocity, the board its rigid velocity).
-    pub vel: &'a [V],
-    pub rho: &'a [f64],
+    vel: &'a [V],
+    rho: &'a [f64],
 }
 
 impl ArtificialViscosity {
+    /// `periodic`: (axis, length) of every periodic axis.
+    pub fn new(alpha: f64, speed_of_sound: f64, h: f64, periodic: &[(usize, f64)]) -> Self {
+        Self {
+            alpha_c_h: alpha * speed_of_sound * h,
+            eps: 0.01 * h * h,
+            periodic: periodic.iter().map(|&(a, l)| (a, l, 0.5 * l)).collect(),
+        }
+    }
+
     pub fn state<'a, V: Vector>(
-        &self,
+        &'a self,
         pos: &'a [V],
         vel: &'a [V],
         rho: &'a [f64],
     ) -> ViscousState<'a, V> {
         ViscousState {
-            alpha_c_h: self.alpha * self.speed_of_sound * self.h,
-            eps: 0.01 * self.h * self.h,
-            periodic: self
-                .periodic
-                .iter()
-                .map(|&(a, l)| (a, l, 0.5 * l))
-                .collect(),
+            params: self,
             pos,
             vel,
             rho,
@@ -62,7 +65,7 @@ impl<V: Vector> ViscousState<'_, V> {
     #[inline(always)]
     fn separation(&self, i: usize, j: usize) -> V {
         let mut r = self.pos[i] - self.pos[j];
-        for &(axis, len, half) in &self.periodic {
+        for &(axis, len, half) in &self.params.periodic {
             let x = r.comp(axis);
             if x > half {
                 r.set_comp(axis, x - len);
@@ -79,8 +82,9 @@ impl<V: Vector> ViscousState<'_, V> {
         let r = self.separation(i, j);
         let ur = (self.vel[i] - self.vel[j]).dot(r);
         if ur < 0.0 {
-            let pi = -self.alpha_c_h * ur
-                / ((r.length_squared() + self.eps) * 0.5 * (self.rho[i] + self.rho[j]));
+            let c = self.params;
+            let pi = -c.alpha_c_h * ur
+                / ((r.length_squared() + c.eps) * 0.5 * (self.rho[i] + self.rho[j]));
             grad * (mass_j * pi)
         } else {
             V::ZERO

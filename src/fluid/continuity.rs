@@ -1,7 +1,7 @@
 //! Density rate by the anti-symmetrised continuity equation (3.9).
 
 use crate::dim::Vector;
-use crate::neighbours::{min_len, NeighbourLists, MIN_CHUNKS_PER_TASK};
+use crate::neighbours::{min_len, NeighbourLists};
 use crate::particles::Kind;
 use rayon::prelude::*;
 use std::cell::RefCell;
@@ -36,26 +36,19 @@ pub fn density_rates<V: Vector>(
     );
     {
         let volume = &volume[..];
-        out.par_chunks_mut(lists.chunk_size)
-            .zip(lists.chunks.par_iter())
-            .with_min_len(min_len(MIN_CHUNKS_PER_TASK))
-            .for_each(|(out, chunk)| {
-                for (k, slot) in out.iter_mut().enumerate() {
-                    let i = chunk.start + k;
-                    if !kind[i].has_density_rate(dynamic_boundaries) {
-                        *slot = 0.0;
-                        continue;
-                    }
-                    let (js, grads) = chunk.of(k);
-                    let ui = vel[i];
-                    let mut sum = 0.0;
-                    for (&j, &g) in js.iter().zip(grads) {
-                        let j = j as usize;
-                        sum += volume[j] * (ui - vel[j]).dot(g); // (3.9)
-                    }
-                    *slot = rho[i] * sum;
-                }
-            });
+        lists.par_for_each_point(out, |i, slot, js, grads| {
+            if !kind[i].has_density_rate(dynamic_boundaries) {
+                *slot = 0.0;
+                return;
+            }
+            let ui = vel[i];
+            let mut sum = 0.0;
+            for (&j, &g) in js.iter().zip(grads) {
+                let j = j as usize;
+                sum += volume[j] * (ui - vel[j]).dot(g); // (3.9)
+            }
+            *slot = rho[i] * sum;
+        });
     }
     VOLUMES.with(|v| *v.borrow_mut() = volume);
 }

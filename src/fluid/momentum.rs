@@ -3,9 +3,8 @@
 
 use crate::dim::Vector;
 use crate::fluid::artificial_viscosity::ViscousState;
-use crate::neighbours::{min_len, NeighbourLists, MIN_CHUNKS_PER_TASK};
+use crate::neighbours::NeighbourLists;
 use crate::particles::Kind;
-use rayon::prelude::*;
 
 /// du_i/dt = -sum_j m_j (p_i / rho_i^2 + p_j / rho_j^2) grad psi_h(r_i - r_j) + b   (3.11)
 ///
@@ -23,42 +22,35 @@ pub fn accelerations<V: Vector>(
     viscosity: Option<&ViscousState<'_, V>>,
     out: &mut [V],
 ) {
-    out.par_chunks_mut(lists.chunk_size)
-        .zip(lists.chunks.par_iter())
-        .with_min_len(min_len(MIN_CHUNKS_PER_TASK))
-        .for_each(|(out, chunk)| {
-            for (k, slot) in out.iter_mut().enumerate() {
-                let i = chunk.start + k;
-                let ki = kind[i];
-                if !matches!(ki, Kind::Fluid | Kind::Rigid) {
-                    *slot = V::ZERO;
-                    continue;
+    lists.par_for_each_point(out, |i, slot, js, grads| {
+        let ki = kind[i];
+        if !matches!(ki, Kind::Fluid | Kind::Rigid) {
+            *slot = V::ZERO;
+            return;
+        }
+        let pi = p_over_rho2[i];
+        let mut sum = V::ZERO;
+        *slot = match viscosity {
+            Some(visc) if ki == Kind::Fluid => {
+                let mut viscous = V::ZERO;
+                for (&j, &g) in js.iter().zip(grads) {
+                    let j = j as usize;
+                    sum += g * (mass[j] * (pi + p_over_rho2[j]));
+                    viscous += visc.pair_term(i, j, mass[j], g);
                 }
-                let (js, grads) = chunk.of(k);
-                let pi = p_over_rho2[i];
-                let mut sum = V::ZERO;
-                *slot = match viscosity {
-                    Some(visc) if ki == Kind::Fluid => {
-                        let mut viscous = V::ZERO;
-                        for (&j, &g) in js.iter().zip(grads) {
-                            let j = j as usize;
-                            sum += g * (mass[j] * (pi + p_over_rho2[j]));
-                            viscous += visc.pair_term(i, j, mass[j], g);
-                        }
-                        (body_force - sum) - viscous
-                    }
-                    _ => {
-                        for (&j, &g) in js.iter().zip(grads) {
-                            let j = j as usize;
-                            sum += g * (mass[j] * (pi + p_over_rho2[j]));
-                        }
-                        if ki == Kind::Fluid {
-                            body_force - sum
-                        } else {
-                            -sum
-                        }
-                    }
-                };
+                (body_force - sum) - viscous
             }
-        });
+            _ => {
+                for (&j, &g) in js.iter().zip(grads) {
+                    let j = j as usize;
+                    sum += g * (mass[j] * (pi + p_over_rho2[j]));
+                }
+                if ki == Kind::Fluid {
+                    body_force - sum
+                } else {
+                    -sum
+                }
+            }
+        };
+    });
 }

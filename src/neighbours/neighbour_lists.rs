@@ -68,6 +68,28 @@ impl<V> NeighbourLists<V> {
     }
 }
 
+impl<V: Copy + Sync> NeighbourLists<V> {
+    /// Calls `f(i, &mut out[i], neighbours of i, their gradients)` for every point, one task per
+    /// group of chunks: each point's sum runs over its neighbours in list order whatever the
+    /// number of threads (the pair sums (3.9) and (3.11) are bitwise reproducible so).
+    #[inline]
+    pub fn par_for_each_point<T: Send>(
+        &self,
+        out: &mut [T],
+        f: impl Fn(usize, &mut T, &[u32], &[V]) + Sync + Send,
+    ) {
+        out.par_chunks_mut(self.chunk_size)
+            .zip(self.chunks.par_iter())
+            .with_min_len(super::min_len(MIN_CHUNKS_PER_TASK))
+            .for_each(|(out, chunk)| {
+                for (k, slot) in out.iter_mut().enumerate() {
+                    let (js, grads) = chunk.of(k);
+                    f(chunk.start + k, slot, js, grads);
+                }
+            });
+    }
+}
+
 /// `SEEN[k]` has bit `l` set when a point of kind `k` sums its interaction with kind `l`
 /// ([`Kind::sees`]), so the candidate test below needs no branch on the kinds.
 fn seen_masks() -> [u8; 5] {
