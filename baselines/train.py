@@ -148,7 +148,6 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     from stable_baselines3.common.vec_env import DummyVecEnv, VecMonitor
 
     import surf_env
-    from surf_env._common import DEFAULT_T_RANGE
 
     from .policies import control_overrides
 
@@ -201,7 +200,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         "eval_seed": args.seed + 10_000,
         "scene": args.scene,
         "controller": args.controller,
-        "t_range": list(args.t_range or DEFAULT_T_RANGE[args.controller]),
+        "t_range": list(eval_env.get_attr("settings")[0].t_range),  # what the env resolved
         "law": law,
         "target_range": list(args.target_range),
         "control_interval": args.control_interval,

@@ -25,6 +25,16 @@ def board_dict(row: np.ndarray) -> dict[str, float]:
     return {k: float(v) for k, v in zip(BOARD_KEYS, row, strict=True)}
 
 
+def reset_info(info: dict[str, Any], i: int, warmup_steps: int) -> dict[str, Any]:
+    """Env i's ``reset_infos`` entry from the batch's info after its reset."""
+    return {
+        "t": float(info["t"][i]),
+        "Z": float(info["Z"][i]),
+        "warmup_steps": warmup_steps,
+        "board": board_dict(info["board"][i]),
+    }
+
+
 class _SubEnv:
     """What ``get_attr`` / ``set_attr`` / ``env_method`` see for env i (there is no Python env
     object per board: the state lives in Rust)."""
@@ -81,15 +91,7 @@ class SurfSB3VecEnv(VecEnv):
                 b.rngs[i] = seeding.np_random(s)[0]
         draws = [b.draw(i, self._options[i] or None) for i in range(self.num_envs)]
         obs, _, _, _, info = b.call(np.zeros(self.num_envs), list(draws))
-        self.reset_infos = [
-            {
-                "t": float(info["t"][i]),
-                "Z": float(info["Z"][i]),
-                "warmup_steps": draws[i][1],
-                "board": board_dict(info["board"][i]),
-            }
-            for i in range(self.num_envs)
-        ]
+        self.reset_infos = [reset_info(info, i, draws[i][1]) for i in range(self.num_envs)]
         self._reset_seeds()
         self._reset_options()
         return obs
@@ -129,12 +131,7 @@ class SurfSB3VecEnv(VecEnv):
             new_obs, _, _, _, rinfo = b.call(np.zeros(self.num_envs), resets, active=dones)
             for i in np.flatnonzero(dones):
                 obs[i] = new_obs[i]
-                self.reset_infos[i] = {
-                    "t": float(rinfo["t"][i]),
-                    "Z": float(rinfo["Z"][i]),
-                    "warmup_steps": resets[i][1],
-                    "board": board_dict(rinfo["board"][i]),
-                }
+                self.reset_infos[i] = reset_info(rinfo, i, resets[i][1])
         return obs, rew.astype(np.float32), dones, infos
 
     def close(self) -> None:
