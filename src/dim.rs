@@ -39,6 +39,10 @@ pub trait Vector:
 /// The dimension `n` of the paper: 2 or 3.
 pub trait Dim: Copy + Send + Sync + Debug + Default + 'static {
     const N: usize;
+    /// The "up" axis (y: against gravity, the board's thickness direction).
+    const UP: usize = Self::N - 2;
+    /// The "flow" axis (z: along the inflow, the board's long axis, Z of the paper).
+    const FLOW: usize = Self::N - 1;
     type V: Vector;
     /// alpha_n of the cubic kernel (3.3).
     const KERNEL_ALPHA: f64;
@@ -124,4 +128,14 @@ impl Vector for glam::DVec3 {
     fn is_finite(self) -> bool {
         self.x.is_finite() && self.y.is_finite() && self.z.is_finite()
     }
+}
+
+/// [`Dim::UP`] of the dimension `n` known only at run time (a scene's `dimension`).
+pub const fn up_axis(n: usize) -> usize {
+    n - 2
+}
+
+/// [`Dim::FLOW`] of the dimension `n` known only at run time (a scene's `dimension`).
+pub const fn flow_axis(n: usize) -> usize {
+    n - 1
 }
