@@ -13,14 +13,16 @@ pub enum AnySimulation {
     D3(Simulation<D3>),
 }
 
+/// Runs `$body` with `$s` bound to the simulation of whichever dimension `$self` holds.
 macro_rules! dispatch {
     ($self:expr, $s:ident => $body:expr) => {
         match $self {
-            AnySimulation::D2($s) => $body,
-            AnySimulation::D3($s) => $body,
+            $crate::any_sim::AnySimulation::D2($s) => $body,
+            $crate::any_sim::AnySimulation::D3($s) => $body,
         }
     };
 }
+pub(crate) use dispatch;
 
 impl AnySimulation {
     pub fn new(config: SceneConfig) -> Result<Self> {
@@ -29,6 +31,18 @@ impl AnySimulation {
             2 => AnySimulation::D2(Simulation::new(config)?),
             _ => AnySimulation::D3(Simulation::new(config)?),
         })
+    }
+
+    /// Restores a snapshot (see [`Simulation::from_snapshot_bytes`]) in the scene's dimension.
+    pub fn from_snapshot_bytes(config: SceneConfig, bytes: &[u8]) -> Result<Self> {
+        Ok(match config.dimension {
+            2 => AnySimulation::D2(Simulation::from_snapshot_bytes(config, bytes)?),
+            _ => AnySimulation::D3(Simulation::from_snapshot_bytes(config, bytes)?),
+        })
+    }
+
+    pub fn snapshot_bytes(&self) -> Result<Vec<u8>> {
+        dispatch!(self, s => s.snapshot_bytes())
     }
 
     pub fn step(&mut self) -> Result<()> {

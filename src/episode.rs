@@ -7,6 +7,51 @@ use crate::metrics::average_positional_error;
 use crate::sim::Simulation;
 use serde::Serialize;
 
+/// Why a board run stops before its time: the one rule shared by [`run_controlled`] and the
+/// RL env ([`crate::rl`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum StopReason {
+    /// The board's centre of mass left the domain.
+    LeftDomain,
+    /// The board turned over: |theta_hat| > pi/2.
+    Capsized,
+    /// The flow or the body diverged numerically.
+    BlowUp,
+}
+
+impl StopReason {
+    /// The name Python and the tables use.
+    pub fn name(self) -> &'static str {
+        match self {
+            StopReason::LeftDomain => "left_domain",
+            StopReason::Capsized => "capsized",
+            StopReason::BlowUp => "blow_up",
+        }
+    }
+
+    /// Whether an error of a step is the flow or the body diverging (the run ends with
+    /// `BlowUp`), rather than a usage error.
+    pub fn is_numerical(e: &SimError) -> bool {
+        matches!(
+            e,
+            SimError::BlowUp { .. } | SimError::Spread { .. } | SimError::NonFinite { .. }
+        )
+    }
+}
+
+/// Whether the board of `sim` has left the domain or capsized after the last step.
+pub fn board_stop<D: Dim>(sim: &Simulation<D>) -> Option<StopReason> {
+    let board = sim.board.as_ref()?;
+    if sim.board_outside() {
+        Some(StopReason::LeftDomain)
+    } else if board.record.theta_hat.abs() > std::f64::consts::FRAC_PI_2 {
+        Some(StopReason::Capsized)
+    } else {
+        None
+    }
+}
+
 /// How a controlled run ended.
 #[derive(Clone, Debug, PartialEq, Serialize)]
 pub enum Outcome {
@@ -76,13 +121,16 @@ pub fn run_controlled<D: Dim>(
         z.push(board.z());
         progress(sim);
         let t = sim.time - start;
-        if sim.board_outside() {
-            outcome = Outcome::LeftDomain { time: t };
-            break;
-        }
-        if board.record.theta_hat.abs() > std::f64::consts::FRAC_PI_2 {
-            outcome = Outcome::Capsized { time: t };
-            break;
+        match board_stop(sim) {
+            Some(StopReason::LeftDomain) => {
+                outcome = Outcome::LeftDomain { time: t };
+                break;
+            }
+            Some(StopReason::Capsized) => {
+                outcome = Outcome::Capsized { time: t };
+                break;
+            }
+            _ => {}
         }
     }
     Ok(EpisodeResult {

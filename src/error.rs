@@ -27,8 +27,13 @@ pub enum SimError {
     #[error(transparent)]
     Rigid(#[from] crate::rigid::RigidError),
 
-    #[error("control: {0}")]
+    /// Its message already says "control: ...".
+    #[error(transparent)]
     Control(#[from] crate::control::ControlError),
+
+    /// A long run stopped at a caller's request (Ctrl-C), between two SPH steps.
+    #[error("interrupted: {what} stopped at the caller's request")]
+    Interrupted { what: String },
 
     #[error("snapshot: {0}")]
     Snapshot(String),

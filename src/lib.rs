@@ -7,6 +7,7 @@
 
 pub mod any_sim;
 pub mod boundary;
+pub mod cancel;
 pub mod control;
 pub mod coupling;
 pub mod diagnostics;
@@ -22,6 +23,7 @@ pub mod output;
 pub mod particles;
 pub mod relax;
 pub mod rigid;
+pub mod rl;
 pub mod scene;
 pub mod sim;
 pub mod snapshot;

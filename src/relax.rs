@@ -1,6 +1,7 @@
 //! Relaxation once, then reuse: the flow is run to the board's release time a single time and
 //! kept as a snapshot; every controlled run restores it.
 
+use crate::cancel::Cancel;
 use crate::dim::Dim;
 use crate::error::Result;
 use crate::scene::SceneConfig;
@@ -22,7 +23,17 @@ pub fn snapshot_path(dir: &Path, config: &SceneConfig) -> PathBuf {
 pub fn relaxed<D: Dim>(
     config: SceneConfig,
     dir: &Path,
+    progress: impl FnMut(u64, u64),
+) -> Result<(Simulation<D>, bool)> {
+    relaxed_cancellable(config, dir, progress, &Cancel::new())
+}
+
+/// [`relaxed`], polling `cancel` between steps (nothing is cached if it stops early).
+pub fn relaxed_cancellable<D: Dim>(
+    config: SceneConfig,
+    dir: &Path,
     mut progress: impl FnMut(u64, u64),
+    cancel: &Cancel,
 ) -> Result<(Simulation<D>, bool)> {
     let path = snapshot_path(dir, &config);
     let release = config
@@ -41,6 +52,7 @@ pub fn relaxed<D: Dim>(
     }
     let mut sim = Simulation::<D>::new(config)?;
     while sim.step < total {
+        cancel.check("the relaxation")?;
         sim.step()?;
         progress(sim.step, total);
     }

@@ -14,32 +14,23 @@ from __future__ import annotations
 from gymnasium.envs.registration import register, registry
 
 
-def _find_core() -> None:
-    """Imported from a source checkout (e.g. pytest run in the repository root) this package
-    has no compiled module beside it: use the one of the installed copy (`pip install .`)."""
-    import glob
-    import os
-    import sys
-
-    here = os.path.dirname(os.path.abspath(__file__))
-    for entry in sys.path:
-        cand = os.path.join(os.path.abspath(entry or "."), "surf_env")
-        if cand != here and glob.glob(os.path.join(cand, "_core*.so")) + glob.glob(
-            os.path.join(cand, "_core*.pyd")
-        ):
-            __path__.append(cand)  # noqa: F821 - the package's own search path
-            return
-    raise ImportError(
-        "surf_env._core (the Rust module) is not built: run `pip install .` (or `maturin develop`) first"
-    )
-
-
 try:
     from . import _core
-except ImportError:
-    _find_core()
-    from . import _core
-from ._common import BOARD_KEYS, OBS_NAMES, action_to_ratio, default_cache_dir, ratio_to_action  # noqa: E402
+except ImportError as e:  # pragma: no cover - only without a built module
+    raise ImportError(
+        f"surf_env._core (the Rust module) is not built next to {__file__}: install the package "
+        "(`pip install .` and import it from outside the source tree, or `pip install -e .` to use "
+        "the source tree itself)"
+    ) from e
+from ._common import (  # noqa: E402
+    BOARD_KEYS,
+    CONTROLLERS,
+    LIMITS,
+    OBS_NAMES,
+    action_to_ratio,
+    default_cache_dir,
+    ratio_to_action,
+)
 from ._core import BlowUpError, SurfEnvError  # noqa: E402
 from .env import SurfEnv  # noqa: E402
 from .vector import SurfVectorEnv  # noqa: E402
@@ -73,7 +64,9 @@ def make_sb3_vec_env(num_envs: int = 1, **kwargs):
 
 __all__ = [
     "BOARD_KEYS",
+    "CONTROLLERS",
     "ENV_SCENES",
+    "LIMITS",
     "OBS_NAMES",
     "BlowUpError",
     "SurfEnv",

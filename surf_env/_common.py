@@ -15,12 +15,15 @@ from gymnasium import spaces
 
 from . import _core
 
-#: Names of the observation entries, in order (see README "Observation").
-OBS_NAMES = ("z_error", "velocity", "theta_hat", "pitch_rate", "height")
+#: Names of the observation entries, in order (defined in Rust: ``src/rl/observation.rs``).
+OBS_NAMES: tuple[str, ...] = tuple(_core.OBS_NAMES)
 
-CONTROLLERS = ("external", "ode", "none", "ode_residual")
+#: The controller modes and what the action does in each (defined in Rust: ``src/rl/spec.rs``).
+CONTROLLERS: dict[str, str] = dict(_core.CONTROLLERS)
 #: Keys of ``info["board"]``, the board's raw float64 state after the step (see ``SurfEnv``).
-BOARD_KEYS = ("t", "Z", "V", "theta_hat", "omega", "Y")
+BOARD_KEYS: tuple[str, ...] = tuple(_core.BOARD_KEYS)
+#: Upper bounds of the integer arguments (Rust's, so that no call can overflow or hang).
+LIMITS: dict[str, int] = dict(_core.LIMITS)
 #: The default range of what the action sets: T itself ("external"), or the residual added to
 #: the ODE controller's T ("ode_residual"; a = 0 is the paper's controller unchanged).
 DEFAULT_T_RANGE = {"external": (-1.0, 2.0), "ode_residual": (-0.5, 0.5)}
@@ -45,6 +48,27 @@ def default_cache_dir() -> Path:
     xdg = os.environ.get("XDG_CACHE_HOME")
     base = Path(xdg) if xdg else Path.home() / ".cache"
     return base / "surf_env" / build_tag()
+
+
+def check_int(name: str, value: Any, low: int, high: int) -> int:
+    """An int (or numpy integer, not a bool) in [low, high], else a ValueError naming it."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)):
+        raise ValueError(f"{name} must be an int between {low} and {high}, got {value!r}")
+    if not low <= int(value) <= high:
+        raise ValueError(f"{name} must be between {low} and {high}, got {value!r}")
+    return int(value)
+
+
+def check_float(name: str, value: Any) -> float:
+    """A finite real number (not complex, not a bool), else a ValueError naming it."""
+    if isinstance(value, (bool, complex, np.complexfloating)) or not isinstance(
+        value, (int, float, np.integer, np.floating)
+    ):
+        raise ValueError(f"{name} must be a finite real number, got {value!r}")
+    x = float(value)
+    if not math.isfinite(x):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    return x
 
 
 def _pair(name: str, value: Any) -> tuple[float, float]:
@@ -94,16 +118,11 @@ class Settings:
         if not isinstance(scene, str) or not scene:
             raise ValueError(f"scene must be a scene name or a .toml path, got {scene!r}")
         if controller not in CONTROLLERS:
-            raise ValueError(f"controller must be one of {CONTROLLERS}, got {controller!r}")
-        if isinstance(control_interval, bool) or not isinstance(control_interval, (int, np.integer)):
-            raise ValueError(
-                f"control_interval must be an int (SPH steps per action), got {control_interval!r}"
-            )
-        if control_interval < 1:
-            raise ValueError(f"control_interval must be at least 1 SPH step, got {control_interval}")
+            raise ValueError(f"controller must be one of {sorted(CONTROLLERS)}, got {controller!r}")
+        control_interval = check_int("control_interval", control_interval, 1, LIMITS["control_interval"])
         if episode_time is not None:
-            episode_time = float(episode_time)
-            if not (math.isfinite(episode_time) and episode_time > 0):
+            episode_time = check_float("episode_time", episode_time)
+            if not episode_time > 0:
                 raise ValueError(f"episode_time must be a positive number of seconds, got {episode_time!r}")
         if t_range is None:
             t_range = DEFAULT_T_RANGE.get(controller, DEFAULT_T_RANGE["external"])
@@ -111,47 +130,43 @@ class Settings:
         if not hi > lo:
             raise ValueError(f"t_range must have low < high, got {t_range!r}")
         if target_z is not None:
-            target_z = float(target_z)
-            if not math.isfinite(target_z):
-                raise ValueError(f"target_z must be finite, got {target_z!r}")
+            target_z = check_float("target_z", target_z)
         tzr = None if target_z_range is None else _pair("target_z_range", target_z_range)
-        if isinstance(start_jitter_steps, bool) or not isinstance(start_jitter_steps, (int, np.integer)):
-            raise ValueError(f"start_jitter_steps must be an int, got {start_jitter_steps!r}")
-        if start_jitter_steps < 0:
-            raise ValueError(f"start_jitter_steps must be >= 0, got {start_jitter_steps}")
+        start_jitter_steps = check_int("start_jitter_steps", start_jitter_steps, 0, LIMITS["warmup_steps"])
         if isinstance(overrides, str):
             overrides = (overrides,)
         overrides = tuple(str(o) for o in overrides)
-        if num_threads is not None and (not isinstance(num_threads, (int, np.integer)) or num_threads < 1):
-            raise ValueError(f"num_threads must be a positive int or None, got {num_threads!r}")
+        if num_threads is not None:
+            num_threads = check_int("num_threads", num_threads, 1, LIMITS["num_threads"])
         if blowup not in ("terminate", "raise"):
             raise ValueError(f"blowup must be 'terminate' or 'raise', got {blowup!r}")
         return Settings(
             scene=scene,
             controller=controller,
-            control_interval=int(control_interval),
+            control_interval=control_interval,
             episode_time=episode_time,
             t_range=(lo, hi),
             target_z=target_z,
             target_z_range=tzr,
-            start_jitter_steps=int(start_jitter_steps),
+            start_jitter_steps=start_jitter_steps,
             overrides=overrides,
             cache_dir=Path(cache_dir) if cache_dir is not None else default_cache_dir(),
-            num_threads=None if num_threads is None else int(num_threads),
+            num_threads=num_threads,
             record_trace=bool(record_trace),
             blowup=blowup,
         )
 
-    def core_args(self) -> tuple[Any, ...]:
-        return (
+    def core_spec(self) -> Any:
+        """The native ``Spec`` these settings build (the Rust side checks it again)."""
+        return _core.Spec(
             self.scene,
-            list(self.overrides),
-            self.controller,
-            self.control_interval,
-            self.episode_time,
             str(self.cache_dir),
-            self.record_trace,
-            self.num_threads,
+            overrides=list(self.overrides),
+            controller=self.controller,
+            control_interval=self.control_interval,
+            episode_time=self.episode_time,
+            record_trace=self.record_trace,
+            num_threads=self.num_threads,
         )
 
 
@@ -201,11 +216,11 @@ def observation_space() -> spaces.Box:
 def action_to_ratio(action: Any, t_range: tuple[float, float], batch: int | None = None) -> np.ndarray:
     """Checks an action (shape (1,) or (N, 1)) and maps a in [-1, 1] linearly to
     T = T_lo + (a + 1) / 2 (T_hi - T_lo); values outside [-1, 1] are clipped first."""
-    try:
-        a = np.asarray(action, dtype=np.float64)
-    except (TypeError, ValueError):
-        raise ValueError(f"action must be numeric, got {action!r}") from None
     expect = (1,) if batch is None else (batch, 1)
+    raw = np.asarray(action) if action is not None else None
+    if raw is None or raw.dtype.kind not in "biuf":
+        raise ValueError(f"action must be a real number or an array of shape {expect}, got {action!r}")
+    a = raw.astype(np.float64)
     if batch is not None and a.shape == (batch,):
         a = a.reshape(batch, 1)
     if batch is None and a.shape == ():
@@ -254,14 +269,8 @@ def draw_reset(
                     f"flow axis [{facts.z_min}, {facts.z_max}]"
                 )
         if "warmup_steps" in options:
-            w = options["warmup_steps"]
-            if isinstance(w, bool) or not isinstance(w, (int, np.integer)) or w < 0:
-                raise ValueError(f"option warmup_steps must be an int >= 0, got {w!r}")
-            warmup = int(w)
+            warmup = check_int("option warmup_steps", options["warmup_steps"], 0, LIMITS["warmup_steps"])
     return target, warmup
 
 
-def obs_from_bytes(buf: bytes, n: int | None = None) -> np.ndarray:
-    """A fresh, writable float32 array from the Rust observation bytes."""
-    a = np.frombuffer(buf, dtype="<f4").astype(np.float32, copy=True)
-    return a if n is None else a.reshape(n, _core.OBS_DIM)
+

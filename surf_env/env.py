@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import copy
 from typing import Any
 
 import gymnasium as gym
@@ -16,7 +17,6 @@ from ._common import (
     action_space,
     action_to_ratio,
     draw_reset,
-    obs_from_bytes,
     observation_space,
 )
 from .render import HumanWindow, render_frame
@@ -27,58 +27,87 @@ __all__ = ["BOARD_KEYS", "SurfEnv"]
 class SurfEnv(gym.Env):
     """A surfer keeping a board at a target position Z~ on a wave (Septiawan 2018), in Rust SPH.
 
-    Action: a float32 array of shape (1,) in [-1, 1], mapped linearly to the foot-force ratio T
-    of (2.13), ``T = T_lo + (a + 1) / 2 (T_hi - T_lo)`` with ``t_range = (T_lo, T_hi)``
-    (default (-1, 2): a = 0 gives T = 0.5, equal feet, and a = -1, +1 give T = -1, 2; the
-    paper's controller, run in this env, stays well within it). One action holds for
-    ``control_interval`` SPH steps. T is the share of the surfer's weight on the nose foot
-    (the -z, upstream end): T > 0.5 pushes the nose down.
+    ## Description
+    The paper's experiment as an RL task: an SPH flow runs up a slope, a rigid board rides it,
+    and the agent sets the foot-force ratio T of (2.13), the share of the surfer's weight W on
+    the nose foot (the -z, upstream end; T > 0.5 pushes the nose down). The goal is the paper's:
+    keep the board's centre Z at Z~ (positional error (4.1)).
 
-    Observation: float32 array of 5 entries, each divided by a scale read from the scene
-    (``env.obs_scale``, ``env.obs_names``):
-      0 ``z_error``    (Z - Z~) / (half the domain length along the flow)
-      1 ``velocity``   dZ/dt / (the inflow speed)
-      2 ``theta_hat``  theta^ / (pi/2): the observed angle, negative when the nose is up
-      3 ``pitch_rate`` dtheta/dt / pi (rad/s)
-      4 ``height``     (Y - Y_release) / (board thickness): centre-of-mass height above its
-                       height at the release
-    Z, Y are the board's centre of mass along the flow (z) and up (y).
+    ## Action Space
+    ``Box(-1, 1, (1,), float32)``, mapped linearly to ``t_range = (T_lo, T_hi)``:
+    ``T = T_lo + (a + 1) / 2 (T_hi - T_lo)`` (values outside [-1, 1] are clipped first). One
+    action holds for ``control_interval`` SPH steps.
 
-    Reward: minus the mean of |Z - Z~| (metres) over the SPH steps of the interval, so the sum
-    of rewards over an episode is -(number of intervals) x the paper's positional error (4.1)
-    (exactly so when every interval is full). An episode terminated early (left the domain,
-    capsized, blew up) is charged, in its last reward, |Z - Z~| at the end for every interval it
-    did not run (``info["early_end_penalty"]``): the return is then that of the full-length run
-    with the board held at its exit error, and leaving early never pays.
+    | controller      | the action sets                              | default ``t_range`` |
+    |-----------------|----------------------------------------------|---------------------|
+    | ``external``    | T itself (a = 0: T = 0.5, equal feet)        | (-1, 2)             |
+    | ``ode_residual``| dT added to the paper's controller's T       | (-0.5, 0.5)         |
+    | ``ode``         | nothing: the paper's controller (2.7)+(2.13) | -                   |
+    | ``none``        | nothing: T = 0.5                             | -                   |
 
-    Episode: reset restores the relaxed flow at the release time (cached), draws Z~ uniformly
-    from ``target_z_range`` (default the scene's Z~ +- 0.1 m) unless ``target_z`` is fixed, and
-    runs a seed-drawn warm-up of 0..``start_jitter_steps`` SPH steps at T = 0.5 (the start
-    position / state perturbation). ``reset(options={"target_z": z, "warmup_steps": k})`` fixes
-    either. Terminated when the board's centre leaves the domain, capsizes (|theta^| > pi/2) or
-    the flow blows up (``info["reason"]`` = "left_domain", "capsized", "blow_up" and
-    ``info["message"]`` the Rust message); truncated after ``episode_time`` seconds
-    (reason "time_limit"). With ``blowup="raise"`` a blow-up raises ``surf_env.BlowUpError``.
+    ## Observation Space
+    ``Box(-inf, inf, (5,), float32)``; each entry divided by a scale read from the scene
+    (``env.obs_scale``; names in ``env.obs_names``, defined in Rust ``src/rl/observation.rs``):
 
-    ``controller="ode"`` runs the paper's ODE controller (2.7)+(2.13) at every SPH step
-    (actions are then ignored): the reference policy at the paper's own control rate.
-    ``controller="ode_residual"`` runs it too and adds the action's value to its T at every
-    step: the action maps to a residual dT in ``t_range`` (default (-0.5, 0.5), so a = 0 is the
-    paper's controller unchanged), for learned corrections of the paper's law (not the paper's).
+    | idx | name         | quantity                                | divided by                   |
+    |-----|--------------|-----------------------------------------|------------------------------|
+    | 0   | ``z_error``  | Z - Z~ (m)                              | half the domain's flow length|
+    | 1   | ``velocity`` | dZ/dt (m/s)                             | the inflow speed             |
+    | 2   | ``theta_hat``| theta^, negative when the nose is up    | pi/2                         |
+    | 3   | ``pitch_rate``| dtheta/dt (rad/s)                      | pi                           |
+    | 4   | ``height``   | Y - Y at the episode's start (m)        | the board's thickness        |
 
-    ``info["board"]`` (reset and step): the board's unscaled float64 state at the end of the
-    step, for policies that need more than the float32 observation (the ODE policy of
-    ``baselines``): ``t`` (simulation time, s), ``Z``, ``Y`` (centre of mass along the flow and
-    up, m), ``V`` (dZ/dt, m/s), ``theta_hat`` (rad), ``omega`` (pitch rate, rad/s), and
-    ``exact``. With ``exact`` True every entry is the Rust value (the native module provides
-    ``Env.board_state()``). Otherwise (today's native module) t is the Rust value, Z too after a
-    step (exactly with ``record_trace=True``, else to one rounding), theta_hat, Y and Z at reset
-    are computed from the board's float64 outline (round-off, ~1e-16), and V, omega are the
-    float32 observation unscaled (relative error ~6e-8).
+    Z, Y: the board's centre of mass along the flow (z) and up (y). ``info["board"]`` has the
+    exact float64 state (keys ``BOARD_KEYS``: t, Z, V, theta_hat, omega, Y).
 
-    ``render_mode="human"`` shows the ``rgb_array`` frame in a matplotlib window, updated at
-    every reset, step and render call (headless backends such as ``MPLBACKEND=Agg`` draw it
-    off-screen).
+    ## Rewards
+    Minus the mean |Z - Z~| (m) over the SPH steps of the interval: an episode's return is
+    -(number of intervals) x (4.1). An episode terminated early is charged, in its last reward,
+    |Z - Z~| at the end for every interval it did not run (``info["early_end_penalty"]``), so
+    that leaving early never pays.
+
+    ## Starting State
+    ``reset`` restores the relaxed flow at the release time (relaxed once, cached in
+    ``cache_dir``), draws Z~ ~ U(``target_z_range``) (default the scene's Z~ +- 0.1 m) unless
+    ``target_z`` is fixed, and runs a seed-drawn warm-up of U{0..``start_jitter_steps``} SPH
+    steps at T = 0.5 in every mode (the start perturbation); the controller starts after it.
+    ``reset(options={"target_z": z, "warmup_steps": k})`` fixes either.
+
+    ## Episode End
+    | ``info["reason"]`` | when                                       | flag        |
+    |--------------------|--------------------------------------------|-------------|
+    | ``left_domain``    | the board's centre leaves the domain       | terminated  |
+    | ``capsized``       | abs(theta^) > pi/2                         | terminated  |
+    | ``blow_up``        | the flow diverged (``info["message"]``)    | terminated  |
+    | ``time_limit``     | ``episode_time`` seconds of control        | truncated   |
+
+    With ``blowup="raise"`` a blow-up raises ``surf_env.BlowUpError`` instead. Ctrl-C stops a
+    running step (or relaxation) within about 0.1 s with ``KeyboardInterrupt``; the env must
+    then be reset.
+
+    ## Arguments
+    | argument             | default           | meaning                                                  |
+    |----------------------|-------------------|----------------------------------------------------------|
+    | ``scene``            | ``surf_board_2d`` | built-in scene or .toml path with [board] and [control]  |
+    | ``controller``       | ``external``      | see the action table                                     |
+    | ``control_interval`` | 20                | SPH steps per action                                     |
+    | ``episode_time``     | scene's           | seconds of control (time.end - board.release_time)       |
+    | ``t_range``          | see above         | what a = -1 and a = 1 map to                             |
+    | ``target_z``         | None (drawn)      | a fixed Z~                                               |
+    | ``target_z_range``   | scene Z~ +- 0.1   | where Z~ is drawn from                                   |
+    | ``start_jitter_steps``| 40               | the warm-up's upper bound (SPH steps)                    |
+    | ``overrides``        | ()                | ``key=value`` scene overrides (TOML syntax)              |
+    | ``cache_dir``        | see README        | where relaxed snapshots are cached                       |
+    | ``num_threads``      | None (all cores)  | rayon threads of this env (results do not depend on it)  |
+    | ``record_trace``     | False             | ``info["Z_trace"]``: Z after every SPH step              |
+    | ``blowup``           | ``terminate``     | or ``raise``                                             |
+    | ``render_mode``      | None              | ``rgb_array`` or ``human`` (matplotlib window)           |
+
+    Envs pickle and ``copy.copy``/``copy.deepcopy`` by their settings and state: the copy is
+    independent and continues bitwise as the original.
+
+    ## Version History
+    - v0: the paper's scenes (Surf2D, Surf2DStable, Surf3D, SurfPaper3D).
     """
 
     metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 25}
@@ -92,7 +121,7 @@ class SurfEnv(gym.Env):
             )
         self.render_mode = render_mode
         self.settings = Settings.make(**kwargs)
-        self._core = _core.Env(*self.settings.core_args())
+        self._core = _core.Env(self.settings.core_spec())
         self.facts = SceneFacts(self._core.info(), self.settings)
         self.action_space = action_space()
         self.observation_space = observation_space()
@@ -109,10 +138,10 @@ class SurfEnv(gym.Env):
         super().reset(seed=seed)
         self._check_open()
         target, warmup = draw_reset(self.np_random, self.settings, self.facts, options)
-        obs = obs_from_bytes(self._core.reset(target, warmup))
+        obs = self._core.reset(target, warmup)
         self._needs_reset = False
         # Z from the float32 observation would lose digits: the board's float64 state has it.
-        board = self._board_state(obs, None, float(self._core.time), None)
+        board = self._board_state()
         info = {
             "t": board["t"],
             "Z": board["Z"],
@@ -130,18 +159,15 @@ class SurfEnv(gym.Env):
         if self._needs_reset:
             raise gym.error.ResetNeeded("call reset() before step(): the episode has ended or not started")
         ratio = float(action_to_ratio(action, self.settings.t_range)[0])
-        buf, reward, terminated, truncated, info, trace = self._core.step(ratio)
-        obs = obs_from_bytes(buf)
-        info["target_z"] = float(self._core.target_z)
+        obs, reward, terminated, truncated, info, trace = self._core.step(ratio)
         if trace is not None:
-            info["Z_trace"] = np.asarray(trace, dtype=np.float64)
+            info["Z_trace"] = trace
         if not info["reason"]:
             del info["reason"]
         if not info["message"]:
             del info["message"]
         if info.get("reason") != "blow_up":  # a blown-up step leaves no state to read
-            trace_z = info["Z_trace"][-1] if trace else None
-            info["board"] = self._board_state(obs, info["Z"], info["t"], trace_z)
+            info["board"] = self._board_state()
         self._needs_reset = bool(terminated or truncated)
         self._last_info = info
         if info.get("reason") == "blow_up" and self.settings.blowup == "raise":
@@ -173,32 +199,23 @@ class SurfEnv(gym.Env):
         self._closed = True
         self._core = None
 
-    def _board_state(
-        self, obs: np.ndarray, z: float | None, t: float, trace_z: float | None
-    ) -> dict[str, Any]:
-        """``info["board"]``: the Rust float64 state if the native module exposes it, else
-        the closest float64 reconstruction from what it returns (see the class docstring)."""
-        exact = getattr(self._core, "board_state", None)
-        if exact is not None:
-            state = dict(zip(BOARD_KEYS, (float(x) for x in exact()), strict=True))
-            state["exact"] = True
-            return state
-        outline = np.asarray(self._core.points()[2], dtype=np.float64).reshape(4, 2)  # (y, z) corners
-        # Corners 0 -> 1 and 3 -> 2 run along the long axis, oriented to +z (render_frame's order).
-        axis = (outline[1] - outline[0]) + (outline[2] - outline[3])
-        if trace_z is not None:
-            z = float(trace_z)
-        elif z is None:
-            z = float(outline[:, 1].mean())
-        return {
-            "t": float(t),
-            "Z": float(z),
-            "V": float(obs[1]) * float(self.obs_scale[1]),
-            "theta_hat": float(np.arctan2(axis[0], axis[1])),
-            "omega": float(obs[3]) * float(self.obs_scale[3]),
-            "Y": float(outline[:, 0].mean()),
-            "exact": False,
-        }
+    def _board_state(self) -> dict[str, Any]:
+        """``info["board"]``: the board's exact float64 state from Rust (``exact`` is always True;
+        it stays for callers that check it)."""
+        state: dict[str, Any] = dict(zip(BOARD_KEYS, (float(x) for x in self._core.board_state()), strict=True))
+        state["exact"] = True
+        return state
+
+    # -- copies ----------------------------------------------------------------------------
+    def __getstate__(self) -> dict[str, Any]:
+        # The native env pickles by its spec and state; a window does not travel.
+        state = self.__dict__.copy()
+        state["_window"] = None
+        return state
+
+    def __copy__(self) -> SurfEnv:
+        # A shallow copy sharing one simulation would step both envs at once: copy it all.
+        return copy.deepcopy(self)
 
     # -- extras ----------------------------------------------------------------------------
     @property

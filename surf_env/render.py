@@ -93,9 +93,8 @@ def render_frame(points: Any, facts: Any, time: float | None, settings: Any) -> 
 
     if points is None:
         return img
-    xyz_bytes, kind_bytes, outline, target_z = points
-    data = np.frombuffer(xyz_bytes, dtype="<f4").reshape(-1, 3).astype(np.float64)
-    kinds = np.frombuffer(kind_bytes, dtype=np.uint8)
+    xyz, kinds, outline, target_z = points  # (N, 3) float32 y, z, speed; (N,) uint8; (4, 2)
+    data = np.asarray(xyz, dtype=np.float64)
     codes = _core.KINDS
     y, z, speed = data[:, 0], data[:, 1], data[:, 2]
     r = max(1, int(round(0.5 * facts.info["h"] * ppm)))  # half a spacing: the water looks solid

@@ -113,6 +113,7 @@ class SurfSB3VecEnv(VecEnv):
                 "t": float(info["t"][i]),
                 "Z": float(info["Z"][i]),
                 "T": float(info["T"][i]),
+                "early_end_penalty": float(info["early_end_penalty"][i]),
                 "board": board_dict(info["board"][i]),
             }
             if info["reason"][i]:
@@ -120,7 +121,7 @@ class SurfSB3VecEnv(VecEnv):
             if info["message"][i]:
                 d["message"] = info["message"][i]
             if info["traces"] is not None:
-                d["Z_trace"] = np.asarray(info["traces"][i], np.float64)
+                d["Z_trace"] = info["traces"][i]
             if dones[i]:
                 d["terminal_observation"] = obs[i].copy()
                 d["TimeLimit.truncated"] = bool(trunc[i] and not term[i])

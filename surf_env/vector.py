@@ -14,13 +14,14 @@ from gymnasium.vector.utils import batch_space
 from . import _core
 from ._common import (
     BOARD_KEYS,
+    LIMITS,
     OBS_NAMES,
     SceneFacts,
     Settings,
     action_space,
     action_to_ratio,
+    check_int,
     draw_reset,
-    obs_from_bytes,
     observation_space,
 )
 from .render import render_frame
@@ -30,11 +31,9 @@ class _Batch:
     """The native batch and the per-env random generators, shared by the gymnasium and SB3 fronts."""
 
     def __init__(self, num_envs: int, settings: Settings):
-        if isinstance(num_envs, bool) or not isinstance(num_envs, (int, np.integer)) or num_envs < 1:
-            raise ValueError(f"num_envs must be a positive int, got {num_envs!r}")
-        self.n = int(num_envs)
+        self.n = check_int("num_envs", num_envs, 1, LIMITS["num_envs"])
         self.settings = settings
-        self.core = _core.VecEnv(self.n, *settings.core_args())
+        self.core = _core.VecEnv(settings.core_spec(), self.n)
         self.facts = SceneFacts(self.core.info(), settings)
         self.rngs: list[np.random.Generator] = [seeding.np_random(None)[0] for _ in range(self.n)]
         self.options: list[dict[str, Any] | None] = [None] * self.n
@@ -63,26 +62,17 @@ class _Batch:
     ):
         """Steps env i with T = ratios[i], or resets it if resets[i] is given; with ``active``,
         envs whose flag is False and that are not reset are left untouched."""
-        (obs, rew, term, trunc, t, z, T, subs, reasons, messages, traces, targets) = self.core.step(
-            ratios.tolist(), resets, None if active is None else [bool(a) for a in active]
+        r = self.core.step(
+            np.ascontiguousarray(ratios, dtype=np.float64),
+            resets,
+            None if active is None else [bool(a) for a in active],
         )
-        return (
-            obs_from_bytes(obs, self.n),
-            np.array(rew, dtype=np.float64),
-            np.array(term, dtype=np.bool_),
-            np.array(trunc, dtype=np.bool_),
-            dict(
-                t=np.array(t, np.float64),
-                Z=np.array(z, np.float64),
-                T=np.array(T, np.float64),
-                substeps=np.array(subs, np.int64),
-                reason=np.array(reasons, dtype=object),
-                message=np.array(messages, dtype=object),
-                traces=traces,
-                target_z=np.array(targets, np.float64),
-                board=np.asarray(self.core.board_states(), np.float64).reshape(self.n, len(BOARD_KEYS)),
-            ),
-        )
+        info = dict(r.info)
+        info["reason"] = np.array(info["reason"], dtype=object)
+        info["message"] = np.array(info["message"], dtype=object)
+        info["traces"] = r.trace
+        info["board"] = self.core.board_states()
+        return r.obs, r.reward, r.terminated, r.truncated, info
 
     def target_z(self) -> np.ndarray:
         return np.array([self.core.target_z(i) for i in range(self.n)], np.float64)
@@ -102,10 +92,15 @@ class SurfVectorEnv(VectorEnv):
     (``infos["reason"][i] == "reset"``).
 
     ``infos`` holds arrays (with gymnasium's ``_key`` masks): ``t``, ``Z``, ``T`` (mean T of the
-    interval, NaN on an autoreset step), ``target_z``, ``substeps``, ``reason``, ``message``, and
+    interval, NaN on an autoreset step), ``target_z``, ``substeps``, ``early_end_penalty``,
+    ``reason`` and ``message`` (masked True only where an env has one, as ``SurfEnv`` puts them
+    in ``info`` only then), and
     ``Z_trace`` (an object array of per-substep Z) with ``record_trace=True``, and ``board``: a
     dict of float64 arrays, one per key of ``BOARD_KEYS`` (the exact Rust state of each board
     after the step, as ``SurfEnv``'s ``info["board"]``).
+
+    ``max_episode_steps`` (as ``gymnasium.make_vec`` passes it) truncates each env after that
+    many actions, as gymnasium's ``TimeLimit`` does for ``SurfEnv`` (reason ``time_limit``).
     """
 
     metadata = {"render_modes": ["rgb_array"], "autoreset_mode": AutoresetMode.NEXT_STEP, "render_fps": 25}
@@ -117,7 +112,8 @@ class SurfVectorEnv(VectorEnv):
             raise ValueError(
                 f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}"
             )
-        kwargs.pop("max_episode_steps", None)  # set by gymnasium.make_vec only for specs that define it
+        limit = kwargs.pop("max_episode_steps", None)
+        self.max_episode_steps = None if limit is None else check_int("max_episode_steps", limit, 1, 2**62)
         self.settings = Settings.make(**kwargs)
         self._batch = _Batch(num_envs, self.settings)
         self.num_envs = self._batch.n
@@ -132,6 +128,7 @@ class SurfVectorEnv(VectorEnv):
         self.metadata = dict(self.metadata)
         self._started = False
         self._autoreset = np.zeros(self.num_envs, dtype=np.bool_)
+        self._elapsed = np.zeros(self.num_envs, dtype=np.int64)  # actions since each env's reset
 
     def reset(self, *, seed: int | Sequence[int | None] | None = None, options: dict[str, Any] | None = None):
         self._check_open()
@@ -143,6 +140,7 @@ class SurfVectorEnv(VectorEnv):
         obs, _, _, _, info = self._batch.call(np.zeros(self.num_envs), list(draws))
         self._started = True
         self._autoreset[:] = False
+        self._elapsed[:] = 0
         infos = self._infos(info, reset=True)
         infos["warmup_steps"] = np.array([w for _, w in draws], np.int64)
         infos["_warmup_steps"] = np.ones(self.num_envs, np.bool_)
@@ -157,6 +155,12 @@ class SurfVectorEnv(VectorEnv):
             self._batch.draw(i, None) if self._autoreset[i] else None for i in range(self.num_envs)
         ]
         obs, rew, term, trunc, info = self._batch.call(ratios, resets)
+        stepped = ~self._autoreset
+        self._elapsed = np.where(stepped, self._elapsed + 1, 0)
+        if self.max_episode_steps is not None:
+            cut = stepped & ~term & ~trunc & (self._elapsed >= self.max_episode_steps)
+            trunc = trunc | cut
+            info["reason"][cut] = "time_limit"
         self._autoreset = term | trunc
         blown = info["reason"] == "blow_up"
         if self.settings.blowup == "raise" and blown.any():
@@ -167,12 +171,14 @@ class SurfVectorEnv(VectorEnv):
     def _infos(self, info: dict[str, Any], reset: bool = False) -> dict[str, Any]:
         out: dict[str, Any] = {}
         ones = np.ones(self.num_envs, np.bool_)
-        keys = (
-            ["t", "Z", "target_z"] if reset else ["t", "Z", "T", "target_z", "substeps", "reason", "message"]
-        )
+        keys = ["t", "Z", "target_z"] if reset else ["t", "Z", "T", "target_z", "substeps", "early_end_penalty"]
         for k in keys:
             out[k] = info[k]
             out["_" + k] = ones.copy()
+        if not reset:
+            for k in ("reason", "message"):
+                out[k] = info[k]
+                out["_" + k] = info[k] != ""
         out["board"] = {k: info["board"][:, j].copy() for j, k in enumerate(BOARD_KEYS)}
         out["_board"] = ones.copy()
         if not reset and info["traces"] is not None:
@@ -193,8 +199,9 @@ class SurfVectorEnv(VectorEnv):
     def render_env(self, i: int) -> np.ndarray:
         """The side-view frame of env i."""
         self._check_open()
-        pts = self._batch.core.points(int(i))
-        t = self._batch.core.time(int(i))
+        i = check_int("render_env index", i, 0, self.num_envs - 1)
+        pts = self._batch.core.points(i)
+        t = self._batch.core.time(i)
         return render_frame(pts, self.facts, t, self.settings)
 
     def set_record_trace(self, on: bool) -> None:

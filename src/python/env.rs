@@ -1,0 +1,214 @@
+//! `Env`: one env (`surf_env.SurfEnv` wraps it).
+
+use super::errors::guarded;
+use super::spec::{int_arg, pool, PySpec};
+use crate::rl::spec::limits;
+use crate::rl::{self, StepResult};
+use numpy::{PyArray1, PyArray2, PyArrayMethods};
+use pyo3::prelude::*;
+use pyo3::types::{PyBytes, PyDict, PyTuple};
+use std::sync::Arc;
+
+/// The side view of an env for rendering: (points (N, 3) float32 y, z, speed; kinds (N,)
+/// uint8; the board's outline (4, 2) float64; Z~).
+pub(crate) type SideView<'py> = (
+    Bound<'py, PyArray2<f32>>,
+    Bound<'py, PyArray1<u8>>,
+    Bound<'py, PyArray2<f64>>,
+    f64,
+);
+
+pub(crate) fn obs_array<'py>(
+    py: Python<'py>,
+    obs: &[rl::observation::RawObs],
+) -> PyResult<Bound<'py, PyArray2<f32>>> {
+    let flat: Vec<f32> = obs.iter().flatten().map(|x| *x as f32).collect();
+    PyArray1::from_vec(py, flat).reshape([obs.len(), rl::OBS_DIM])
+}
+
+pub(crate) fn side_view<'py>(py: Python<'py>, env: &rl::Env) -> PyResult<Option<SideView<'py>>> {
+    let (Some((xyz, kinds)), Some(outline)) = (env.side_view(), env.board_outline()) else {
+        return Ok(None);
+    };
+    let n = xyz.len();
+    let xyz = PyArray1::from_vec(py, xyz.into_iter().flatten().collect()).reshape([n, 3])?;
+    let outline =
+        PyArray1::from_vec(py, outline.into_iter().flatten().collect()).reshape([4, 2])?;
+    Ok(Some((
+        xyz,
+        PyArray1::from_vec(py, kinds),
+        outline,
+        env.target_z(),
+    )))
+}
+
+/// The per-step info entries that both the single and the vector env report.
+fn step_info<'py>(py: Python<'py>, o: &StepResult, target_z: f64) -> PyResult<Bound<'py, PyDict>> {
+    let d = PyDict::new(py);
+    d.set_item("t", o.time)?;
+    d.set_item("Z", o.z)?;
+    d.set_item("T", o.ratio)?;
+    d.set_item("target_z", target_z)?;
+    d.set_item("substeps", o.substeps)?;
+    d.set_item("early_end_penalty", o.penalty)?;
+    d.set_item("reason", o.end.name())?;
+    d.set_item("message", &o.message)?;
+    Ok(d)
+}
+
+/// One environment.
+#[pyclass(module = "surf_env._core", name = "Env")]
+pub struct PyEnv {
+    pub(crate) env: rl::Env,
+    pool: Option<Arc<rayon::ThreadPool>>,
+}
+
+impl PyEnv {
+    pub(crate) fn build(py: Python<'_>, spec: &PySpec) -> PyResult<Self> {
+        let s = spec.inner.clone();
+        let threads = s.num_threads;
+        let env = guarded(py, None, move |_| rl::Env::new(s))?;
+        Ok(Self {
+            env,
+            pool: pool(threads)?,
+        })
+    }
+}
+
+#[pymethods]
+impl PyEnv {
+    #[new]
+    fn new(py: Python<'_>, spec: &PySpec) -> PyResult<Self> {
+        Self::build(py, spec)
+    }
+
+    /// Scene facts the Python side needs (spaces, rendering, defaults).
+    fn info<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        super::scene_info(py, &self.env)
+    }
+
+    /// Relaxes (or loads the cached relaxation) now.
+    fn prepare(&mut self, py: Python<'_>) -> PyResult<()> {
+        let env = &mut self.env;
+        guarded(py, self.pool.as_deref(), |c| {
+            env.ensure_relaxed(c).map(|_| ())
+        })
+    }
+
+    #[setter]
+    fn set_record_trace(&mut self, on: bool) {
+        self.env.spec.record_trace = on;
+    }
+
+    /// Starts an episode at Z~ = `target_z` after `warmup_steps` SPH steps at equal feet;
+    /// returns the observation (5,) float32.
+    fn reset<'py>(
+        &mut self,
+        py: Python<'py>,
+        target_z: f64,
+        warmup_steps: &Bound<'py, PyAny>,
+    ) -> PyResult<Bound<'py, PyArray1<f32>>> {
+        let warmup = int_arg(
+            warmup_steps,
+            "warmup_steps",
+            0,
+            limits::MAX_WARMUP_STEPS as u64,
+        )? as u32;
+        let env = &mut self.env;
+        let obs = guarded(py, self.pool.as_deref(), |c| env.reset(target_z, warmup, c))?;
+        Ok(obs_array(py, &[obs])?.reshape([rl::OBS_DIM])?)
+    }
+
+    /// One action (T, or dT in ode_residual mode): (obs, reward, terminated, truncated, info,
+    /// Z after every SPH step or None).
+    fn step<'py>(&mut self, py: Python<'py>, action: f64) -> PyResult<Bound<'py, PyTuple>> {
+        let env = &mut self.env;
+        let o = guarded(py, self.pool.as_deref(), |c| env.step(action, c))?;
+        let trace = self
+            .env
+            .spec
+            .record_trace
+            .then(|| PyArray1::from_slice(py, &o.trace));
+        (
+            obs_array(py, &[o.obs])?.reshape([rl::OBS_DIM])?,
+            o.reward,
+            o.terminated(),
+            o.truncated(),
+            step_info(py, &o, self.env.target_z())?,
+            trace,
+        )
+            .into_pyobject(py)
+    }
+
+    /// The side view for rendering, or None without a state.
+    fn points<'py>(&self, py: Python<'py>) -> PyResult<Option<SideView<'py>>> {
+        side_view(py, &self.env)
+    }
+
+    #[getter]
+    fn time(&self) -> Option<f64> {
+        self.env.time()
+    }
+
+    /// (t, Z, V, theta_hat, omega, Y) of the board in float64, or None without a state.
+    fn board_state<'py>(&self, py: Python<'py>) -> Option<Bound<'py, PyArray1<f64>>> {
+        self.env.board_state().map(|s| PyArray1::from_slice(py, &s))
+    }
+
+    #[getter]
+    fn target_z(&self) -> f64 {
+        self.env.target_z()
+    }
+
+    /// The env's state (simulation snapshot and episode counters) as bytes.
+    fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyBytes>> {
+        let bytes = guarded(py, None, |_| self.env.state_bytes())?;
+        Ok(PyBytes::new(py, &bytes))
+    }
+
+    /// Puts back a state of `state()` taken from an env of the same spec.
+    fn restore(&mut self, py: Python<'_>, state: &[u8]) -> PyResult<()> {
+        let env = &mut self.env;
+        guarded(py, None, |_| env.restore(state))
+    }
+
+    /// Pickles as (spec, state): the copy is independent and continues bitwise as this env.
+    fn __reduce__<'py>(
+        slf: &Bound<'py, Self>,
+    ) -> PyResult<(Bound<'py, PyAny>, Bound<'py, PyTuple>)> {
+        let py = slf.py();
+        let this = slf.borrow();
+        let spec = PySpec {
+            inner: this.env.spec.clone(),
+        };
+        let state = this.state(py)?;
+        let restore = py.import("surf_env._core")?.getattr("_restore_env")?;
+        Ok((restore, (spec, state).into_pyobject(py)?))
+    }
+
+    fn __copy__(slf: &Bound<'_, Self>) -> PyResult<Self> {
+        let py = slf.py();
+        let this = slf.borrow();
+        let mut copy = Self::build(
+            py,
+            &PySpec {
+                inner: this.env.spec.clone(),
+            },
+        )?;
+        let state = this.env.state_bytes()?;
+        copy.restore(py, &state)?;
+        Ok(copy)
+    }
+
+    fn __deepcopy__(slf: &Bound<'_, Self>, _memo: &Bound<'_, PyAny>) -> PyResult<Self> {
+        Self::__copy__(slf)
+    }
+}
+
+/// Rebuilds a pickled `Env`.
+#[pyfunction]
+pub(crate) fn _restore_env(py: Python<'_>, spec: &PySpec, state: &[u8]) -> PyResult<PyEnv> {
+    let mut env = PyEnv::build(py, spec)?;
+    env.restore(py, state)?;
+    Ok(env)
+}

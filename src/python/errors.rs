@@ -1,0 +1,118 @@
+//! Rust errors as Python exceptions, and the guard every call into Rust runs under: no GIL,
+//! no panic crossing into Python, and Ctrl-C honoured while the call runs.
+
+use crate::cancel::Cancel;
+use crate::episode::StopReason;
+use crate::error::SimError;
+use pyo3::exceptions::{PyException, PyKeyboardInterrupt, PyValueError};
+use pyo3::prelude::*;
+use std::panic::{catch_unwind, AssertUnwindSafe};
+use std::sync::mpsc;
+use std::time::Duration;
+
+pyo3::create_exception!(
+    _core,
+    SurfEnvError,
+    PyException,
+    "An error of the surf_env simulator."
+);
+pyo3::create_exception!(
+    _core,
+    BlowUpError,
+    SurfEnvError,
+    "The flow or the board diverged numerically (the Rust message says where and why)."
+);
+
+/// The one conversion: each error kind to its exception, with the Rust message unchanged.
+impl From<SimError> for PyErr {
+    fn from(e: SimError) -> PyErr {
+        let msg = e.to_string();
+        match e {
+            SimError::Scene { .. }
+            | SimError::Parse(_)
+            | SimError::UnknownScene { .. }
+            | SimError::Argument { .. }
+            | SimError::Control(_) => PyValueError::new_err(msg),
+            SimError::Interrupted { .. } => PyKeyboardInterrupt::new_err(msg),
+            e if StopReason::is_numerical(&e) => BlowUpError::new_err(msg),
+            _ => SurfEnvError::new_err(msg),
+        }
+    }
+}
+
+/// A `ValueError` naming the argument.
+pub(crate) fn argument(name: &str, message: impl std::fmt::Display) -> PyErr {
+    PyValueError::new_err(format!("invalid argument `{name}`: {message}"))
+}
+
+fn panic_message(payload: Box<dyn std::any::Any + Send>) -> String {
+    if let Some(s) = payload.downcast_ref::<&str>() {
+        s.to_string()
+    } else if let Some(s) = payload.downcast_ref::<String>() {
+        s.clone()
+    } else {
+        "unknown panic payload".into()
+    }
+}
+
+/// Spawns `job` on the scope's pool and waits for it, looking at Python's signal handlers
+/// every [`SIGNAL_POLL`]; on a signal, requests `cancel` and keeps waiting. Returns the
+/// signal's exception, if any.
+fn run_polling_signals<'scope>(
+    s: &rayon::Scope<'scope>,
+    job: impl FnOnce() + Send + 'scope,
+    cancel: &Cancel,
+) -> Option<PyErr> {
+    let (done_tx, done_rx) = mpsc::channel::<()>();
+    s.spawn(move |_| {
+        job();
+        let _ = done_tx.send(());
+    });
+    let mut signal = None;
+    while let Err(mpsc::RecvTimeoutError::Timeout) = done_rx.recv_timeout(SIGNAL_POLL) {
+        if signal.is_none() {
+            if let Err(e) = Python::attach(|py| py.check_signals()) {
+                signal = Some(e);
+                cancel.request();
+            }
+        }
+    }
+    signal
+}
+
+/// How often a waiting call looks at Python's signal handlers.
+const SIGNAL_POLL: Duration = Duration::from_millis(50);
+
+/// Runs `f` without the GIL on `pool` (or the global pool). The calling thread waits, looking
+/// at Python's signal handlers every [`SIGNAL_POLL`]: on Ctrl-C it asks `f` to stop at its
+/// next SPH step (through the [`Cancel`] flag `f` polls) and raises `KeyboardInterrupt` once
+/// it has. A panic in `f` becomes `SurfEnvError`.
+pub(crate) fn guarded<T: Send>(
+    py: Python<'_>,
+    pool: Option<&rayon::ThreadPool>,
+    f: impl FnOnce(&Cancel) -> Result<T, SimError> + Send,
+) -> PyResult<T> {
+    let cancel = Cancel::new();
+    let mut outcome = None;
+    let signal = py.detach(|| {
+        let job = || outcome = Some(catch_unwind(AssertUnwindSafe(|| f(&cancel))));
+        match pool {
+            Some(p) => p.in_place_scope(|s| run_polling_signals(s, job, &cancel)),
+            None => rayon::in_place_scope(|s| run_polling_signals(s, job, &cancel)),
+        }
+    });
+    match outcome.expect("the scope ran the job") {
+        Ok(Err(SimError::Interrupted { .. })) if signal.is_some() => Err(signal.expect("checked")),
+        Ok(r) => {
+            if let Some(e) = signal {
+                // The run finished before it saw the request: still honour the signal.
+                return Err(e);
+            }
+            r.map_err(PyErr::from)
+        }
+        Err(payload) => Err(SurfEnvError::new_err(format!(
+            "internal error (Rust panic, the environment must be reset): {}",
+            panic_message(payload)
+        ))),
+    }
+}

@@ -1,0 +1,421 @@
+//! One RL episode over a board scene: restored from the relaxed snapshot at each reset,
+//! warmed up at equal feet, then stepped `control_interval` SPH steps per action.
+
+use super::observation::{self, scaled, RawObs};
+use super::relaxed;
+use super::reward::{early_end_penalty, interval_reward};
+use super::spec::EnvSpec;
+use crate::any_sim::{dispatch, AnySimulation};
+use crate::cancel::Cancel;
+use crate::dim::Dim;
+use crate::episode::{board_stop, StopReason};
+use crate::error::{Result, SimError};
+use crate::scene::SceneConfig;
+use crate::sim::Simulation;
+use serde::{Deserialize, Serialize};
+use std::sync::Arc;
+
+/// Why a step's episode is over, or that it goes on.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum EpisodeEnd {
+    Running,
+    /// Terminated early.
+    Stopped(StopReason),
+    /// Truncated at the episode's length.
+    TimeLimit,
+}
+
+impl EpisodeEnd {
+    /// "" while running, else the name Python shows in `info["reason"]`.
+    pub fn name(self) -> &'static str {
+        match self {
+            EpisodeEnd::Running => "",
+            EpisodeEnd::Stopped(r) => r.name(),
+            EpisodeEnd::TimeLimit => "time_limit",
+        }
+    }
+}
+
+/// The result of one action.
+#[derive(Clone, Debug)]
+pub struct StepResult {
+    pub obs: RawObs,
+    /// The interval's reward, the early-end penalty included.
+    pub reward: f64,
+    pub end: EpisodeEnd,
+    /// The blow-up's message, if any.
+    pub message: String,
+    /// Simulation time after the step (for a blow-up: where the last good step ended).
+    pub time: f64,
+    pub z: f64,
+    /// Mean T over the interval's steps.
+    pub ratio: f64,
+    /// SPH steps taken (fewer than the interval at the time limit or an early end).
+    pub substeps: u32,
+    /// Z after every SPH step, if the env records traces.
+    pub trace: Vec<f64>,
+    /// The early-end penalty included in `reward` (0 unless terminated).
+    pub penalty: f64,
+}
+
+impl StepResult {
+    pub fn terminated(&self) -> bool {
+        matches!(self.end, EpisodeEnd::Stopped(_))
+    }
+
+    pub fn truncated(&self) -> bool {
+        self.end == EpisodeEnd::TimeLimit
+    }
+}
+
+/// What one run of SPH steps did.
+struct Interval {
+    steps: u32,
+    abs_error_sum: f64,
+    ratio_sum: f64,
+    trace: Vec<f64>,
+    stop: Option<StopReason>,
+    message: String,
+}
+
+/// The episode's counters, kept apart from the simulation so that a pickled env restores them.
+#[derive(Clone, Debug, Default, Serialize, Deserialize)]
+struct Progress {
+    target_z: f64,
+    y_rest: f64,
+    episode_steps: u64,
+    episode_start: f64,
+    last_obs: RawObs,
+    finished: bool,
+}
+
+/// One environment.
+pub struct Env {
+    pub spec: EnvSpec,
+    config: SceneConfig,
+    relaxed: Option<Arc<Vec<u8>>>,
+    sim: Option<AnySimulation>,
+    max_steps: u64,
+    scale: RawObs,
+    progress: Progress,
+}
+
+impl Env {
+    pub fn new(spec: EnvSpec) -> Result<Self> {
+        let config = spec.scene_config()?;
+        let max_steps = spec.max_steps(&config);
+        let scale = observation::obs_scale(&config);
+        let target_z = config.control.as_ref().map_or(0.0, |c| c.target_z);
+        Ok(Self {
+            spec,
+            config,
+            relaxed: None,
+            sim: None,
+            max_steps,
+            scale,
+            progress: Progress {
+                target_z,
+                finished: true,
+                ..Default::default()
+            },
+        })
+    }
+
+    pub fn config(&self) -> &SceneConfig {
+        &self.config
+    }
+
+    pub fn max_steps(&self) -> u64 {
+        self.max_steps
+    }
+
+    pub fn obs_scale(&self) -> RawObs {
+        self.scale
+    }
+
+    pub fn target_z(&self) -> f64 {
+        self.progress.target_z
+    }
+
+    pub fn sim(&self) -> Option<&AnySimulation> {
+        self.sim.as_ref()
+    }
+
+    /// Simulation time now (None before the first reset or after a blow-up).
+    pub fn time(&self) -> Option<f64> {
+        self.sim.as_ref().map(|s| s.time())
+    }
+
+    /// The scaled observation of the current state.
+    pub fn observation(&self) -> RawObs {
+        scaled(&self.progress.last_obs, &self.scale)
+    }
+
+    /// Z where the board last stood (after the last good step).
+    pub fn last_z(&self) -> f64 {
+        self.progress.last_obs[0] + self.progress.target_z
+    }
+
+    /// Simulation time at the episode's start (after the warm-up).
+    pub fn episode_start(&self) -> f64 {
+        self.progress.episode_start
+    }
+
+    /// The relaxed snapshot (relaxing the scene, or reading the cache, the first time).
+    pub fn ensure_relaxed(&mut self, cancel: &Cancel) -> Result<Arc<Vec<u8>>> {
+        if let Some(b) = &self.relaxed {
+            return Ok(b.clone());
+        }
+        let b = relaxed::relaxed_bytes(&self.config, &self.spec.cache_dir, cancel)?;
+        self.relaxed = Some(b.clone());
+        Ok(b)
+    }
+
+    /// Shares a relaxed snapshot already made (every env of a batch uses one copy).
+    pub fn share_relaxed(&mut self, bytes: Arc<Vec<u8>>) {
+        self.relaxed = Some(bytes);
+    }
+
+    /// Restores the relaxed state with target Z~ = `target_z`, then runs `warmup` SPH steps at
+    /// T = 0.5 (equal feet, whatever the mode) before the episode starts; the controller
+    /// starts after it, from theta(0) = theta^. Returns the scaled observation.
+    pub fn reset(&mut self, target_z: f64, warmup: u32, cancel: &Cancel) -> Result<RawObs> {
+        if !target_z.is_finite() {
+            return Err(SimError::argument(
+                "target_z",
+                format!("must be finite, got {target_z}"),
+            ));
+        }
+        if warmup > super::spec::limits::MAX_WARMUP_STEPS {
+            return Err(SimError::argument(
+                "warmup_steps",
+                format!(
+                    "must be at most {} SPH steps, got {warmup}",
+                    super::spec::limits::MAX_WARMUP_STEPS
+                ),
+            ));
+        }
+        let bytes = self.ensure_relaxed(cancel)?;
+        let mut config = self.config.clone();
+        config
+            .control
+            .as_mut()
+            .expect("checked by the spec")
+            .target_z = target_z;
+        let mut sim = AnySimulation::from_snapshot_bytes(config, &bytes)?;
+        self.sim = None;
+        self.progress.finished = true;
+        self.progress.target_z = target_z;
+        let (obs, w, start) = dispatch!(&mut sim, s => {
+            let y_rest = s.board.as_ref().expect("board").body_position_y();
+            self.progress.y_rest = y_rest;
+            let mut obs = observation::observe(s, target_z, y_rest);
+            board_mut(s).hold_ratio(Some(0.5));
+            let w = advance(s, warmup, target_z, y_rest, false, &mut obs, cancel)?;
+            board_mut(s).hold_ratio(None);
+            (obs, w, s.time)
+        });
+        if let Some(stop) = w.stop {
+            return Err(SimError::argument(
+                "warmup_steps",
+                format!(
+                    "the start perturbation of {warmup} steps already ended the episode ({}{}); use fewer warm-up steps",
+                    stop.name(),
+                    if w.message.is_empty() { String::new() } else { format!(": {}", w.message) }
+                ),
+            ));
+        }
+        self.progress.episode_start = start;
+        self.sim = Some(sim);
+        self.progress.episode_steps = 0;
+        self.progress.last_obs = obs;
+        self.progress.finished = false;
+        Ok(scaled(&obs, &self.scale))
+    }
+
+    /// One action: `control_interval` SPH steps (fewer at the time limit or when the episode
+    /// ends). `action` is T in `external` mode, the residual dT in `ode_residual`, ignored
+    /// otherwise.
+    pub fn step(&mut self, action: f64, cancel: &Cancel) -> Result<StepResult> {
+        if self.progress.finished || self.sim.is_none() {
+            return Err(SimError::argument(
+                "step",
+                "the episode has ended (or never started): call reset() first",
+            ));
+        }
+        if !action.is_finite() {
+            return Err(SimError::argument(
+                "action",
+                format!("must be finite, got {action}"),
+            ));
+        }
+        let n = (self.max_steps - self.progress.episode_steps)
+            .min(self.spec.control_interval as u64) as u32;
+        let p = &mut self.progress;
+        let (target, y_rest, trace) = (p.target_z, p.y_rest, self.spec.record_trace);
+        let prev_z = p.last_obs[0] + target;
+        let mut last = p.last_obs;
+        let takes_action = self.spec.takes_action();
+        let sim = self.sim.as_mut().expect("checked");
+        let iv = dispatch!(sim, s => {
+            if takes_action {
+                board_mut(s).set_external_ratio(action)?;
+            }
+            advance(s, n, target, y_rest, trace, &mut last, cancel)
+        });
+        let iv = match iv {
+            Ok(iv) => iv,
+            Err(e) => {
+                p.finished = true;
+                self.sim = None;
+                return Err(e);
+            }
+        };
+        p.last_obs = last;
+        p.episode_steps += iv.steps as u64;
+        let end = match iv.stop {
+            Some(r) => EpisodeEnd::Stopped(r),
+            None if p.episode_steps >= self.max_steps => EpisodeEnd::TimeLimit,
+            None => EpisodeEnd::Running,
+        };
+        p.finished = end != EpisodeEnd::Running;
+        let mut reward = interval_reward(iv.abs_error_sum, iv.steps, prev_z - target);
+        let penalty = if iv.stop.is_some() {
+            let left = self.max_steps.saturating_sub(p.episode_steps);
+            early_end_penalty(left, self.spec.control_interval, last[0])
+        } else {
+            0.0
+        };
+        reward += penalty;
+        let sim = self.sim.as_ref().expect("checked");
+        let blew_up = iv.stop == Some(StopReason::BlowUp);
+        let out = StepResult {
+            obs: scaled(&last, &self.scale),
+            reward,
+            end,
+            message: iv.message,
+            time: if blew_up {
+                p.episode_start + p.episode_steps as f64 * self.config.time.dt
+            } else {
+                sim.time()
+            },
+            z: last[0] + target,
+            ratio: if iv.steps > 0 {
+                iv.ratio_sum / iv.steps as f64
+            } else {
+                dispatch!(sim, s => s.board.as_ref().expect("board").record.ratio)
+            },
+            substeps: iv.steps,
+            trace: iv.trace,
+            penalty,
+        };
+        if blew_up {
+            // The state of the failed step is not trustworthy: drop it.
+            self.sim = None;
+        }
+        Ok(out)
+    }
+
+    /// (t, Z, V, theta^, omega, Y) of the board now, None without a state.
+    pub fn board_state(&self) -> Option<[f64; 6]> {
+        dispatch!(self.sim.as_ref()?, s => observation::board_state(s))
+    }
+
+    /// The board's outline in the side view, None without a state.
+    pub fn board_outline(&self) -> Option<[[f64; 2]; 4]> {
+        dispatch!(self.sim.as_ref()?, s => observation::board_outline(s))
+    }
+
+    /// Every point in the side view (y, z, speed) and its kind, None without a state.
+    pub fn side_view(&self) -> Option<(Vec<[f32; 3]>, Vec<u8>)> {
+        Some(dispatch!(self.sim.as_ref()?, s => observation::side_view(s)))
+    }
+
+    /// The env's state: the simulation's snapshot and the episode's counters, from which
+    /// [`Env::restore`] continues bitwise as this env would.
+    pub fn state_bytes(&self) -> Result<Vec<u8>> {
+        let sim = self.sim.as_ref().map(|s| s.snapshot_bytes()).transpose()?;
+        postcard::to_stdvec(&(&self.progress, sim))
+            .map_err(|e| SimError::Snapshot(format!("encoding the env's state failed: {e}")))
+    }
+
+    /// Puts back a state of [`Env::state_bytes`] taken from an env of the same spec.
+    pub fn restore(&mut self, state: &[u8]) -> Result<()> {
+        let (progress, sim): (Progress, Option<Vec<u8>>) = postcard::from_bytes(state)
+            .map_err(|e| SimError::Snapshot(format!("the env's state is damaged: {e}")))?;
+        self.sim = match sim {
+            Some(bytes) => {
+                let mut config = self.config.clone();
+                config
+                    .control
+                    .as_mut()
+                    .expect("checked by the spec")
+                    .target_z = progress.target_z;
+                Some(AnySimulation::from_snapshot_bytes(config, &bytes)?)
+            }
+            None => None,
+        };
+        self.progress = progress;
+        Ok(())
+    }
+}
+
+fn board_mut<D: Dim>(s: &mut Simulation<D>) -> &mut crate::coupling::Board<D> {
+    s.board.as_mut().expect("board scenes only")
+}
+
+/// Advances up to `n` SPH steps, stopping when the board leaves the domain, capsizes or the
+/// flow blows up. `last_obs` is updated after every good step, so it never holds the state
+/// of a step that blew up.
+fn advance<D: Dim>(
+    sim: &mut Simulation<D>,
+    n: u32,
+    target_z: f64,
+    y_rest: f64,
+    trace: bool,
+    last_obs: &mut RawObs,
+    cancel: &Cancel,
+) -> Result<Interval> {
+    let mut out = Interval {
+        steps: 0,
+        abs_error_sum: 0.0,
+        ratio_sum: 0.0,
+        trace: Vec::new(),
+        stop: None,
+        message: String::new(),
+    };
+    for _ in 0..n {
+        cancel.check("the env step")?;
+        match sim.step() {
+            Ok(()) => {}
+            Err(e) if StopReason::is_numerical(&e) => {
+                out.stop = Some(StopReason::BlowUp);
+                out.message = e.to_string();
+                break;
+            }
+            Err(e) => return Err(e),
+        }
+        let obs = observation::observe(sim, target_z, y_rest);
+        if !obs.iter().all(|x| x.is_finite()) {
+            out.stop = Some(StopReason::BlowUp);
+            out.message = format!(
+                "non-finite board state at step {} (t = {:.6} s)",
+                sim.step, sim.time
+            );
+            break;
+        }
+        *last_obs = obs;
+        let b = sim.board.as_ref().expect("board scenes only");
+        out.steps += 1;
+        out.abs_error_sum += (b.z() - target_z).abs();
+        out.ratio_sum += b.record.ratio;
+        if trace {
+            out.trace.push(b.z());
+        }
+        if let Some(stop) = board_stop(sim) {
+            out.stop = Some(stop);
+            break;
+        }
+    }
+    Ok(out)
+}
