@@ -21,6 +21,7 @@ pub mod neighbours;
 pub mod output;
 pub mod particles;
 pub mod relax;
+pub mod report;
 pub mod rigid;
 pub mod scene;
 pub mod sim;

@@ -1,0 +1,51 @@
+//! `scenes`, `show` and `check`: list the built-in scenes, print one with its defaults, count
+//! the points of one.
+
+use clap::Args;
+use surf_env::scene::{builtin_names, SceneConfig};
+use surf_env::{AnySimulation, SimError};
+
+#[derive(Args)]
+pub struct ShowArgs {
+    scene: String,
+}
+
+#[derive(Args)]
+pub struct CheckArgs {
+    scene: String,
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    set: Vec<String>,
+}
+
+pub fn scenes() -> Result<(), SimError> {
+    for name in builtin_names() {
+        let s = SceneConfig::load(name)?;
+        println!("{name:<18} {}D  {}", s.dimension, s.description);
+    }
+    Ok(())
+}
+
+pub fn show(args: ShowArgs) -> Result<(), SimError> {
+    print!("{}", SceneConfig::load(&args.scene)?.to_toml());
+    Ok(())
+}
+
+pub fn check(args: CheckArgs) -> Result<(), SimError> {
+    let sim = AnySimulation::new(SceneConfig::load_with(&args.scene, &args.set)?)?;
+    let d = sim.diagnostics();
+    let c = sim.config();
+    println!(
+        "{}: {}D, {} points (fluid {}, wall {}, inflow ghosts {}), dt {} (CFL limit {:.3e}), {} steps to t = {}",
+        c.name,
+        c.dimension,
+        sim.point_count(),
+        d.fluid,
+        d.wall,
+        d.inflow_ghost,
+        c.time.dt,
+        c.cfl_dt(),
+        (c.time.end / c.time.dt).round(),
+        c.time.end
+    );
+    Ok(())
+}
