@@ -22,6 +22,7 @@ pub mod neighbours;
 pub mod output;
 pub mod particles;
 pub mod relax;
+pub mod report;
 pub mod rigid;
 pub mod rl;
 pub mod scene;
