@@ -1,0 +1,229 @@
+"""The env's edges: argument errors name the argument and its limit, Ctrl-C stops a long call,
+envs pickle and copy into independent envs that continue bitwise, the vector env honours
+``max_episode_steps`` and reports the same infos as the single env.
+
+Needs `pip install -e .` (or `pip install .` run from outside the tree) first; 2D scene only.
+"""
+
+from __future__ import annotations
+
+import copy
+import os
+import pickle
+import signal
+import subprocess
+import sys
+import textwrap
+import time
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import surf_env
+from surf_env import SurfEnv, SurfVectorEnv
+
+SHORT = dict(episode_time=0.05, control_interval=10, start_jitter_steps=10)
+
+
+@pytest.fixture(scope="module")
+def cache(tmp_path_factory):
+    return str(tmp_path_factory.mktemp("surf_cache"))
+
+
+def a(x: float) -> np.ndarray:
+    return np.array([x], np.float32)
+
+
+# -- argument errors ----------------------------------------------------------------------------
+@pytest.mark.parametrize(
+    "kwargs, words",
+    [
+        (dict(num_threads=1000), ["num_threads", "between 1 and"]),
+        (dict(num_threads=10**6), ["num_threads", "between 1 and"]),
+        (dict(control_interval=2**40), ["control_interval", "between 1 and 1000000"]),
+        (dict(control_interval=0), ["control_interval"]),
+        (dict(start_jitter_steps=10**12), ["start_jitter_steps", "between 0 and"]),
+        (dict(controller="pid"), ["controller", "external", "ode_residual"]),
+        (dict(episode_time=complex(1, 1)), ["episode_time", "real"]),
+        (dict(target_z=float("nan")), ["target_z", "finite"]),
+    ],
+)
+def test_constructor_arguments_are_refused_by_name_with_their_limit(cache, kwargs, words):
+    with pytest.raises(ValueError) as e:
+        SurfEnv(cache_dir=cache, **kwargs)
+    for w in words:
+        assert w in str(e.value), str(e.value)
+
+
+def test_num_envs_is_bounded(cache):
+    limit = surf_env.LIMITS["num_envs"]
+    with pytest.raises(ValueError, match=f"num_envs must be between 1 and {limit}"):
+        SurfVectorEnv(20000, cache_dir=cache)
+    with pytest.raises(ValueError, match="num_envs"):
+        SurfVectorEnv(0, cache_dir=cache)
+
+
+def test_the_native_layer_checks_its_own_arguments(cache):
+    # Past the Python checks, the Rust side names the argument too (no OverflowError).
+    with pytest.raises(ValueError, match="`num_threads`: must be an int between 1 and"):
+        surf_env._core.Spec("surf_board_2d", cache, num_threads=10**30)
+    with pytest.raises(ValueError, match="`controller`: `pid` is not one of"):
+        surf_env._core.Spec("surf_board_2d", cache, controller="pid")
+    env = surf_env._core.Env(surf_env._core.Spec("surf_board_2d", cache))
+    with pytest.raises(ValueError, match="`warmup_steps`: must be an int between 0 and 1000000"):
+        env.reset(-0.2, 10**12)
+
+
+def test_step_and_reset_arguments(cache):
+    env = SurfEnv(cache_dir=cache, **SHORT)
+    env.reset(seed=0)
+    for bad in (None, "x", complex(0.1, 0.2), np.array([1j]), [[0.1, 0.2]]):
+        with pytest.raises(ValueError, match="action"):
+            env.step(bad)
+    with pytest.raises(ValueError) as e:
+        env.step(a(float("nan")))
+    assert str(e.value).count("finite") == 1 and "control: control" not in str(e.value)
+    with pytest.raises(ValueError, match="option warmup_steps must be between 0 and"):
+        env.reset(options={"warmup_steps": 10**12})
+    vec = SurfVectorEnv(2, cache_dir=cache, render_mode="rgb_array", **SHORT)
+    vec.reset(seed=0)
+    with pytest.raises(ValueError, match="render_env index must be between 0 and 1"):
+        vec.render_env(-1)
+
+
+# -- Ctrl-C -------------------------------------------------------------------------------------
+def _run_child_and_interrupt(cache: str, body: str, wait_marker: str) -> tuple[float, str]:
+    """Starts a Python child that prints `wait_marker` and then makes a long Rust call; sends
+    SIGINT 1 s after the marker and returns (seconds from the signal to the child's exit, its
+    output)."""
+    code = textwrap.dedent(body).format(cache=cache)
+    child = subprocess.Popen(
+        [sys.executable, "-c", code],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.STDOUT,
+        text=True,
+        cwd=os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
+    )
+    line = child.stdout.readline()
+    assert wait_marker in line, line + child.stdout.read()
+    time.sleep(1.0)
+    sent = time.monotonic()
+    child.send_signal(signal.SIGINT)
+    out, _ = child.communicate(timeout=60)
+    return time.monotonic() - sent, out
+
+
+def test_ctrl_c_stops_a_long_step_within_a_second(cache):
+    # One action of 200,000 SPH steps would run for minutes.
+    elapsed, out = _run_child_and_interrupt(
+        cache,
+        """
+        import numpy as np, surf_env
+        env = surf_env.SurfEnv(cache_dir={cache!r}, control_interval=200000, episode_time=1000.0)
+        env.reset(seed=0)
+        print("stepping", flush=True)
+        try:
+            env.step(np.array([0.0], np.float32))
+            print("finished")
+        except KeyboardInterrupt as e:
+            print("KeyboardInterrupt", e)
+        """,
+        "stepping",
+    )
+    assert "KeyboardInterrupt" in out, out
+    assert elapsed < 2.0, (elapsed, out)
+
+
+def test_ctrl_c_stops_a_relaxation(tmp_path):
+    elapsed, out = _run_child_and_interrupt(
+        str(tmp_path),
+        """
+        import surf_env
+        env = surf_env.SurfEnv(cache_dir={cache!r}, scene="surf_board_3d")
+        print("relaxing", flush=True)
+        try:
+            env.prepare()
+            print("finished")
+        except KeyboardInterrupt as e:
+            print("KeyboardInterrupt", e)
+        """,
+        "relaxing",
+    )
+    assert "KeyboardInterrupt" in out, out
+    assert elapsed < 2.0, (elapsed, out)
+    assert not list(tmp_path.glob("*.snap")), "an interrupted relaxation must cache nothing"
+
+
+def test_the_cancel_flag_reaches_a_running_call():
+    # The guard's own path, without SPH: a call that would sleep 30 s is interrupted.
+    elapsed, out = _run_child_and_interrupt(
+        "",
+        """
+        import surf_env
+        print("sleeping", flush=True)
+        try:
+            surf_env._core._sleep_for_test(30.0)
+        except KeyboardInterrupt:
+            print("KeyboardInterrupt")
+        """,
+        "sleeping",
+    )
+    assert "KeyboardInterrupt" in out and elapsed < 1.0, (elapsed, out)
+
+
+# -- copies -------------------------------------------------------------------------------------
+@pytest.mark.parametrize("how", ["pickle", "deepcopy", "copy"])
+def test_a_copy_is_independent_and_continues_bitwise(cache, how):
+    env = SurfEnv(cache_dir=cache, controller="ode_residual", control_interval=5, start_jitter_steps=10)
+    env.reset(seed=3)
+    for x in (0.2, -0.4):
+        env.step(a(x))
+    twin = {"pickle": lambda e: pickle.loads(pickle.dumps(e)), "deepcopy": copy.deepcopy, "copy": copy.copy}[
+        how
+    ](env)
+    assert twin._core is not env._core
+    actions = [a(x) for x in (0.5, -0.1, 0.9, 0.0)]
+    ours = [env.step(x) for x in actions]
+    theirs = [twin.step(x) for x in actions]
+    for o, t in zip(ours, theirs, strict=True):
+        assert np.array_equal(o[0], t[0]) and o[1] == t[1] and o[4]["board"] == t[4]["board"]
+    # The original's next reset does not touch the copy.
+    env.reset(seed=5)
+    assert twin.step(a(0.0))[4]["t"] > ours[-1][4]["t"]
+
+
+def test_an_env_before_its_first_reset_pickles(cache):
+    env = pickle.loads(pickle.dumps(SurfEnv(cache_dir=cache, **SHORT)))
+    obs, _ = env.reset(seed=1)
+    assert obs.shape == (5,)
+
+
+# -- vector env ---------------------------------------------------------------------------------
+def test_make_vec_honours_max_episode_steps(cache):
+    vec = gym.make_vec(
+        "surf_env/Surf2D-v0", num_envs=2, max_episode_steps=3, cache_dir=cache, control_interval=5
+    )
+    vec.reset(seed=0)
+    flags = []
+    for _ in range(3):
+        _, _, term, trunc, info = vec.step(np.zeros((2, 1), np.float32))
+        flags.append(trunc.copy())
+    assert not flags[0].any() and not flags[1].any() and flags[2].all()
+    assert list(info["reason"]) == ["time_limit", "time_limit"]
+    _, _, _, trunc, info = vec.step(np.zeros((2, 1), np.float32))  # the autoreset step
+    assert not trunc.any() and list(info["reason"]) == ["reset", "reset"]
+
+
+def test_vector_infos_match_the_single_env_keys_and_masks(cache):
+    single = SurfEnv(cache_dir=cache, **SHORT)
+    single.reset(seed=0)
+    _, _, _, _, sinfo = single.step(a(0.0))
+    vec = SurfVectorEnv(2, cache_dir=cache, **SHORT)
+    vec.reset(seed=0)
+    _, _, _, _, vinfo = vec.step(np.zeros((2, 1), np.float32))
+    for k in sinfo:
+        assert k in vinfo, k
+    assert "early_end_penalty" in vinfo and "early_end_penalty" in sinfo
+    # No env ended: no reason, and the masks say so (as the single env omits the key).
+    assert "reason" not in sinfo and not vinfo["_reason"].any() and not vinfo["_message"].any()
