@@ -13,7 +13,6 @@ import pickle
 import signal
 import subprocess
 import sys
-import textwrap
 import time
 
 import gymnasium as gym
@@ -93,20 +92,30 @@ def test_step_and_reset_arguments(cache):
 
 
 # -- Ctrl-C -------------------------------------------------------------------------------------
-def _run_child_and_interrupt(cache: str, body: str, wait_marker: str) -> tuple[float, str]:
-    """Starts a Python child that prints `wait_marker` and then makes a long Rust call; sends
-    SIGINT 1 s after the marker and returns (seconds from the signal to the child's exit, its
-    output)."""
-    code = textwrap.dedent(body).format(cache=cache)
+_CHILD = """
+import numpy as np, surf_env
+{setup}
+print("started", flush=True)
+try:
+    {call}
+    print("finished")
+except KeyboardInterrupt as e:
+    print("KeyboardInterrupt", e)
+"""
+
+
+def _interrupt_child(setup: str, call: str) -> tuple[float, str]:
+    """Runs `setup`, then the long Rust call `call` in a Python child; sends SIGINT 1 s into
+    the call and returns (seconds from the signal to the child's exit, its output)."""
     child = subprocess.Popen(
-        [sys.executable, "-c", code],
+        [sys.executable, "-c", _CHILD.format(setup=setup, call=call)],
         stdout=subprocess.PIPE,
         stderr=subprocess.STDOUT,
         text=True,
         cwd=os.path.dirname(os.path.dirname(os.path.abspath(__file__))),
     )
     line = child.stdout.readline()
-    assert wait_marker in line, line + child.stdout.read()
+    assert "started" in line, line + child.stdout.read()
     time.sleep(1.0)
     sent = time.monotonic()
     child.send_signal(signal.SIGINT)
@@ -116,60 +125,29 @@ def _run_child_and_interrupt(cache: str, body: str, wait_marker: str) -> tuple[f
 
 def test_ctrl_c_stops_a_long_step_within_a_second(cache):
     # One action of 200,000 SPH steps would run for minutes.
-    elapsed, out = _run_child_and_interrupt(
-        cache,
-        """
-        import numpy as np, surf_env
-        env = surf_env.SurfEnv(cache_dir={cache!r}, control_interval=200000, episode_time=1000.0)
-        env.reset(seed=0)
-        print("stepping", flush=True)
-        try:
-            env.step(np.array([0.0], np.float32))
-            print("finished")
-        except KeyboardInterrupt as e:
-            print("KeyboardInterrupt", e)
-        """,
-        "stepping",
+    elapsed, out = _interrupt_child(
+        f"env = surf_env.SurfEnv(cache_dir={cache!r}, control_interval=200000, episode_time=1000.0)\n"
+        "env.reset(seed=0)",
+        "env.step(np.array([0.0], np.float32))",
     )
-    assert "KeyboardInterrupt" in out, out
+    assert "KeyboardInterrupt" in out and "finished" not in out, out
     assert elapsed < 2.0, (elapsed, out)
 
 
 def test_ctrl_c_stops_a_relaxation(tmp_path):
-    elapsed, out = _run_child_and_interrupt(
-        str(tmp_path),
-        """
-        import surf_env
-        env = surf_env.SurfEnv(cache_dir={cache!r}, scene="surf_board_3d")
-        print("relaxing", flush=True)
-        try:
-            env.prepare()
-            print("finished")
-        except KeyboardInterrupt as e:
-            print("KeyboardInterrupt", e)
-        """,
-        "relaxing",
+    elapsed, out = _interrupt_child(
+        f"env = surf_env.SurfEnv(cache_dir={str(tmp_path)!r}, scene='surf_board_3d')", "env.prepare()"
     )
-    assert "KeyboardInterrupt" in out, out
+    assert "KeyboardInterrupt" in out and "finished" not in out, out
     assert elapsed < 2.0, (elapsed, out)
     assert not list(tmp_path.glob("*.snap")), "an interrupted relaxation must cache nothing"
 
 
 def test_the_cancel_flag_reaches_a_running_call():
     # The guard's own path, without SPH: a call that would sleep 30 s is interrupted.
-    elapsed, out = _run_child_and_interrupt(
-        "",
-        """
-        import surf_env
-        print("sleeping", flush=True)
-        try:
-            surf_env._core._sleep_for_test(30.0)
-        except KeyboardInterrupt:
-            print("KeyboardInterrupt")
-        """,
-        "sleeping",
-    )
-    assert "KeyboardInterrupt" in out and elapsed < 1.0, (elapsed, out)
+    elapsed, out = _interrupt_child("", "surf_env._core._sleep_for_test(30.0)")
+    assert "KeyboardInterrupt" in out and "finished" not in out, out
+    assert elapsed < 1.0, (elapsed, out)
 
 
 # -- copies -------------------------------------------------------------------------------------
