@@ -18,12 +18,38 @@ pub(crate) type SideView<'py> = (
     f64,
 );
 
+/// Observations as a fresh (N, 5) float32 array that owns its memory (numpy's own buffer, so
+/// that agents may keep or write it).
 pub(crate) fn obs_array<'py>(
     py: Python<'py>,
     obs: &[rl::observation::RawObs],
 ) -> PyResult<Bound<'py, PyArray2<f32>>> {
-    let flat: Vec<f32> = obs.iter().flatten().map(|x| *x as f32).collect();
-    PyArray1::from_vec(py, flat).reshape([obs.len(), rl::OBS_DIM])
+    let out = PyArray2::<f32>::zeros(py, [obs.len(), rl::OBS_DIM], false);
+    fill_f32(&out, obs.iter().flatten())?;
+    Ok(out)
+}
+
+/// One observation as a fresh (5,) float32 array that owns its memory.
+fn obs_vector<'py>(
+    py: Python<'py>,
+    obs: &rl::observation::RawObs,
+) -> PyResult<Bound<'py, PyArray1<f32>>> {
+    let out = PyArray1::<f32>::zeros(py, rl::OBS_DIM, false);
+    fill_f32(&out, obs.iter())?;
+    Ok(out)
+}
+
+/// Writes `values` as float32 into an array just made by the caller.
+fn fill_f32<'a, D: numpy::ndarray::Dimension>(
+    out: &Bound<'_, numpy::PyArray<f32, D>>,
+    values: impl Iterator<Item = &'a f64>,
+) -> PyResult<()> {
+    // SAFETY: `out` was just created by the caller, is contiguous and nothing else refers to it.
+    let dst = unsafe { out.as_slice_mut()? };
+    for (d, x) in dst.iter_mut().zip(values) {
+        *d = *x as f32;
+    }
+    Ok(())
 }
 
 pub(crate) fn side_view<'py>(py: Python<'py>, env: &rl::Env) -> PyResult<Option<SideView<'py>>> {
@@ -116,7 +142,7 @@ impl PyEnv {
         )? as u32;
         let env = &mut self.env;
         let obs = guarded(py, self.pool.as_deref(), |c| env.reset(target_z, warmup, c))?;
-        Ok(obs_array(py, &[obs])?.reshape([rl::OBS_DIM])?)
+        obs_vector(py, &obs)
     }
 
     /// One action (T, or dT in ode_residual mode): (obs, reward, terminated, truncated, info,
@@ -130,7 +156,7 @@ impl PyEnv {
             .record_trace
             .then(|| PyArray1::from_slice(py, &o.trace));
         (
-            obs_array(py, &[o.obs])?.reshape([rl::OBS_DIM])?,
+            obs_vector(py, &o.obs)?,
             o.reward,
             o.terminated(),
             o.truncated(),
