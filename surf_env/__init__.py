@@ -13,7 +13,6 @@ from __future__ import annotations
 
 from gymnasium.envs.registration import register, registry
 
-
 try:
     from . import _core
 except ImportError as e:  # pragma: no cover - only without a built module

@@ -219,7 +219,9 @@ def action_to_ratio(action: Any, t_range: tuple[float, float], batch: int | None
     expect = (1,) if batch is None else (batch, 1)
     raw = np.asarray(action) if action is not None else None
     if raw is None or raw.dtype.kind not in "biuf":
-        raise ValueError(f"action must be numeric (a real number or an array of shape {expect}), got {action!r}")
+        raise ValueError(
+            f"action must be numeric (a real number or an array of shape {expect}), got {action!r}"
+        )
     a = raw.astype(np.float64)
     if batch is not None and a.shape == (batch,):
         a = a.reshape(batch, 1)

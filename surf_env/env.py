@@ -6,7 +6,6 @@ import copy
 from typing import Any
 
 import gymnasium as gym
-import numpy as np
 
 from . import _core
 from ._common import (
@@ -202,7 +201,8 @@ class SurfEnv(gym.Env):
     def _board_state(self) -> dict[str, Any]:
         """``info["board"]``: the board's exact float64 state from Rust (``exact`` is always True;
         it stays for callers that check it)."""
-        state: dict[str, Any] = dict(zip(BOARD_KEYS, (float(x) for x in self._core.board_state()), strict=True))
+        values = (float(x) for x in self._core.board_state())
+        state: dict[str, Any] = dict(zip(BOARD_KEYS, values, strict=True))
         state["exact"] = True
         return state
 

@@ -171,7 +171,9 @@ class SurfVectorEnv(VectorEnv):
     def _infos(self, info: dict[str, Any], reset: bool = False) -> dict[str, Any]:
         out: dict[str, Any] = {}
         ones = np.ones(self.num_envs, np.bool_)
-        keys = ["t", "Z", "target_z"] if reset else ["t", "Z", "T", "target_z", "substeps", "early_end_penalty"]
+        keys = ["t", "Z", "target_z"]
+        if not reset:
+            keys += ["T", "substeps", "early_end_penalty"]
         for k in keys:
             out[k] = info[k]
             out["_" + k] = ones.copy()
