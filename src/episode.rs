@@ -1,9 +1,11 @@
 //! One controlled run of the paper's experiment: from the released board to the end time,
 //! recording Z at every SPH step for (4.1) and the board's per-step row.
 
+use crate::checks::Limit;
 use crate::dim::Dim;
 use crate::error::{Result, SimError};
 use crate::metrics::average_positional_error;
+use crate::scene::steps_for;
 use crate::sim::Simulation;
 use serde::Serialize;
 
@@ -40,6 +42,9 @@ pub fn run_controlled<D: Dim>(
     duration: f64,
     mut progress: impl FnMut(&Simulation<D>),
 ) -> Result<EpisodeResult> {
+    Limit::NonNegative
+        .check(duration)
+        .map_err(|e| SimError::argument("duration", e.to_string()))?;
     let board = sim.board.as_ref().ok_or_else(|| {
         SimError::argument(
             "scene",
@@ -58,7 +63,7 @@ pub fn run_controlled<D: Dim>(
     let target_z = sim.config.control.as_ref().map(|c| c.target_z);
     let start = sim.time;
     let started = std::time::Instant::now();
-    let steps = (duration / sim.dt()).round() as u64;
+    let steps = steps_for(duration, sim.dt());
     let mut z = vec![board.z()];
     let mut rows = Vec::with_capacity(steps as usize + 1);
     let mut outcome = Outcome::Completed;

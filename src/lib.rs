@@ -7,6 +7,7 @@
 
 pub mod any_sim;
 pub mod boundary;
+pub mod checks;
 pub mod control;
 pub mod coupling;
 pub mod diagnostics;

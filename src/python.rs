@@ -355,7 +355,7 @@ impl EnvCore {
                 format!("must be a positive number of seconds, got {episode_time} (the scene's time.end - board.release_time if not given)"),
             ));
         }
-        let max_steps = ((episode_time / dt).round() as u64).max(1);
+        let max_steps = crate::scene::steps_for(episode_time, dt);
         let n = config.dimension;
         let (zmin, zmax) = (config.domain.min[n - 1], config.domain.max[n - 1]);
         let speed = config
@@ -633,10 +633,10 @@ fn scene_info<'py>(py: Python<'py>, core: &EnvCore) -> PyResult<Bound<'py, PyDic
     d.set_item("dt", c.time.dt)?;
     d.set_item("release_time", b.release_time)?;
     d.set_item("end_time", c.time.end)?;
-    d.set_item("domain_min", c.domain.min.clone())?;
-    d.set_item("domain_max", c.domain.max.clone())?;
-    d.set_item("board_size", b.size.clone())?;
-    d.set_item("board_centre", b.centre.clone())?;
+    d.set_item("domain_min", c.domain.min.to_vec())?;
+    d.set_item("domain_max", c.domain.max.to_vec())?;
+    d.set_item("board_size", b.size.to_vec())?;
+    d.set_item("board_centre", b.centre.to_vec())?;
     d.set_item("target_z", ctl.target_z)?;
     d.set_item("sigma", ctl.sigma)?;
     d.set_item("theta_max", ctl.theta_max)?;

@@ -3,7 +3,7 @@
 
 use crate::dim::Dim;
 use crate::error::Result;
-use crate::scene::SceneConfig;
+use crate::scene::{steps_for, SceneConfig};
 use crate::sim::Simulation;
 use std::path::{Path, PathBuf};
 
@@ -31,7 +31,7 @@ pub fn relaxed<D: Dim>(
         .map(|b| b.release_time)
         .unwrap_or(config.time.end);
     // The first step at or after the release time (dt need not divide it).
-    let total = ((release / config.time.dt) - 1e-9).ceil().max(0.0) as u64;
+    let total = steps_for(release, config.time.dt);
     if path.exists() {
         if let Ok(sim) = Simulation::<D>::load_snapshot(config.clone(), &path) {
             if sim.step == total {

@@ -11,11 +11,10 @@ use crate::fluid::{continuity, momentum, Tait};
 use crate::kernel::CubicSpline;
 use crate::leapfrog::{self, DensityUpdate};
 use crate::neighbours::{CellGrid, GridAxis, NeighbourLists};
-use crate::particles::{Kind, Particles, PermuteScratch};
+use crate::particles::{Particles, PermuteScratch};
 use crate::rigid::Body;
-use crate::scene::{lattice_points, BoundaryDensity, Face, SceneConfig};
+use crate::scene::{initial_points, BoundaryDensity, InitialPoints, SceneConfig};
 use crate::stability;
-use std::collections::HashSet;
 use std::time::{Duration, Instant};
 
 /// Wall-clock time spent in each phase of the step, summed over steps.
@@ -90,74 +89,12 @@ impl<D: Dim> Simulation<D> {
             ));
         }
         let f = &config.fluid;
-        let dx = f.spacing;
         let rho0 = f.rho0;
-        let mass = config.particle_mass();
-        let mut particles = Particles::<D>::default();
-
-        for block in &config.fluid_blocks {
-            let vel = block
-                .velocity
-                .as_deref()
-                .map(vector::<D>)
-                .unwrap_or(D::V::ZERO);
-            for p in lattice_points(&block.min, &block.max, dx) {
-                particles.push(Kind::Fluid, vector::<D>(&p), vel, rho0, mass, 0);
-            }
-        }
-        // Overlapping wall boxes (corners) must not stack two points on one lattice site.
-        let mut seen = HashSet::new();
-        for wall in &config.walls {
-            let vel = wall
-                .velocity
-                .as_deref()
-                .map(vector::<D>)
-                .unwrap_or(D::V::ZERO);
-            for p in lattice_points(&wall.min, &wall.max, dx) {
-                let key: Vec<i64> = p.iter().map(|x| (x / dx * 2.0).round() as i64).collect();
-                if seen.insert(key) {
-                    particles.push(Kind::Wall, vector::<D>(&p), vel, rho0, mass, 0);
-                }
-            }
-        }
-        let mut inflows = Vec::new();
-        for (id, cfg) in config.inflows.iter().enumerate() {
-            let face = Face::parse(&cfg.face, D::N, config.plane).expect("validated");
-            let layers = config.inflow_layers(cfg);
-            let depth = layers as f64 * dx;
-            let sign = face.inward_sign();
-            let plane = cfg.min[face.axis];
-            let mut min = cfg.min.clone();
-            let mut max = cfg.max.clone();
-            // The buffer lies outside the domain, behind the window.
-            if sign > 0.0 {
-                min[face.axis] = plane - depth;
-                max[face.axis] = plane;
-            } else {
-                min[face.axis] = plane;
-                max[face.axis] = plane + depth;
-            }
-            let velocity = vector::<D>(&cfg.velocity);
-            for p in lattice_points(&min, &max, dx) {
-                particles.push(
-                    Kind::InflowGhost,
-                    vector::<D>(&p),
-                    velocity,
-                    rho0,
-                    mass,
-                    id as u32,
-                );
-            }
-            inflows.push(Inflow {
-                id: id as u32,
-                face,
-                plane,
-                velocity,
-                depth,
-            });
-        }
-
-        let board = Board::from_scene(&config, &mut particles)?;
+        let InitialPoints {
+            mut particles,
+            inflows,
+            board,
+        } = initial_points::<D>(&config)?;
 
         let n = D::N;
         let d = &config.domain;
@@ -177,7 +114,7 @@ impl<D: Dim> Simulation<D> {
             }
         }
         let mut open = [[false; 2]; 3];
-        for face in config.open_faces() {
+        for face in config.open_faces()? {
             open[face.axis][face.upper as usize] = true;
         }
         let free = FreeBoundary {

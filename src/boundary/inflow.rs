@@ -5,12 +5,12 @@
 use super::BoundaryCounters;
 use crate::dim::{Dim, Vector};
 use crate::particles::{Kind, Particles};
-use crate::scene::Face;
+use crate::scene::DomainFace;
 
 #[derive(Clone, Debug)]
 pub struct Inflow<D: Dim> {
     pub id: u32,
-    pub face: Face,
+    pub face: DomainFace,
     /// Coordinate of the face on its axis.
     pub plane: f64,
     pub velocity: D::V,

@@ -1,26 +1,40 @@
-//! Scenes: every parameter of a run as serde TOML, validated before anything is built.
+//! Scenes: every parameter of a run as serde TOML, typed when read and validated before
+//! anything is built.
+//!
+//! - `schema`: the keys and their defaults; `faces` and `components`: the typed values they hold.
+//! - `validate`: each value against its limit and the rest of the scene.
+//! - `derived`: what a scene implies (point mass, CFL limit, its faces on its axes).
+//! - `build`: the initial points of a validated scene; `time`: durations as step counts.
 
+mod build;
 mod builtin;
-mod config;
+mod components;
+mod derived;
+mod faces;
 mod lattice;
+mod schema;
+mod time;
+mod validate;
 
+pub use build::{initial_points, InitialPoints};
 pub use builtin::{builtin_names, builtin_scene_toml, BUILTIN_SCENES};
-pub use config::{
-    axis_names, BoardConfig, BoardHold, BoundaryDensity, BoxConfig, ControlConfig, ControlMode,
-    DomainConfig, Face, FluidBlockConfig, FluidConfig, FootDirection, InflowConfig, NumericsConfig,
-    OutputConfig, Plane, SceneConfig, TimeConfig,
-};
+pub use components::{Components, NonFiniteComponent};
+pub use faces::{scene_axes, Axis, DomainFace, Face, Plane, UnknownFace};
 pub use lattice::lattice_points;
+pub use schema::{
+    BoardConfig, BoardHold, BoundaryDensity, BoxConfig, ControlConfig, ControlMode, DomainConfig,
+    FluidBlockConfig, FluidConfig, FootDirection, InflowConfig, NumericsConfig, OutputConfig,
+    SceneConfig, TimeConfig,
+};
+pub use time::steps_for;
 
 use crate::error::{Result, SimError};
 
 impl SceneConfig {
     /// Parses and validates a scene from TOML text.
     pub fn from_toml(text: &str) -> Result<Self> {
-        let scene: SceneConfig =
-            toml::from_str(text).map_err(|e| SimError::Parse(e.to_string()))?;
-        scene.validate()?;
-        Ok(scene)
+        let doc: toml::Table = toml::from_str(text).map_err(|e| SimError::Parse(e.to_string()))?;
+        Self::from_table(doc)
     }
 
     /// A built-in scene by name, or a scene file by path.
@@ -37,9 +51,20 @@ impl SceneConfig {
         for item in overrides {
             apply_override(&mut doc, item)?;
         }
-        let scene: SceneConfig = doc
-            .try_into()
-            .map_err(|e: toml::de::Error| SimError::Parse(e.to_string()))?;
+        Self::from_table(doc)
+    }
+
+    /// Reads the typed scene from parsed TOML and validates it. A value that does not fit its
+    /// type (an unknown key or face, a non-finite component) is refused with its key path,
+    /// e.g. `domain.open_faces[0]`.
+    fn from_table(doc: toml::Table) -> Result<Self> {
+        let scene: SceneConfig = serde_path_to_error::deserialize(doc).map_err(|e| {
+            let message = e.inner().message().to_string();
+            match e.path().iter().next() {
+                Some(_) => SimError::scene(e.path().to_string(), message),
+                None => SimError::Parse(message),
+            }
+        })?;
         scene.validate()?;
         Ok(scene)
     }

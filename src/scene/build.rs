@@ -1,0 +1,110 @@
+//! The initial points of a validated scene, on the lattice of the fluid spacing: the fluid
+//! blocks, the walls, the inflow buffers and the board, in that order.
+
+use super::{lattice_points, Components, SceneConfig};
+use crate::boundary::Inflow;
+use crate::coupling::Board;
+use crate::dim::{Dim, Vector};
+use crate::error::Result;
+use crate::particles::{Kind, Particles};
+use std::collections::HashSet;
+
+/// What a scene starts with: its points, the inflows that feed it and its board.
+pub struct InitialPoints<D: Dim> {
+    pub particles: Particles<D>,
+    pub inflows: Vec<Inflow<D>>,
+    pub board: Option<Board<D>>,
+}
+
+/// The initial points of `config`, which must be validated and `D::N`-dimensional.
+pub fn initial_points<D: Dim>(config: &SceneConfig) -> Result<InitialPoints<D>> {
+    let mut particles = Particles::<D>::default();
+    push_fluid(config, &mut particles);
+    push_walls(config, &mut particles);
+    let inflows = push_inflows(config, &mut particles)?;
+    let board = Board::from_scene(config, &mut particles)?;
+    Ok(InitialPoints {
+        particles,
+        inflows,
+        board,
+    })
+}
+
+/// A block's or a wall's velocity; zero if the scene gives none.
+fn velocity_or_zero<D: Dim>(velocity: Option<&Components>) -> D::V {
+    velocity.map_or(D::V::ZERO, |v| D::V::from_slice(v))
+}
+
+fn push_fluid<D: Dim>(config: &SceneConfig, particles: &mut Particles<D>) {
+    let (dx, rho0, mass) = (
+        config.fluid.spacing,
+        config.fluid.rho0,
+        config.particle_mass(),
+    );
+    for block in &config.fluid_blocks {
+        let vel = velocity_or_zero::<D>(block.velocity.as_ref());
+        for p in lattice_points(&block.min, &block.max, dx) {
+            particles.push(Kind::Fluid, D::V::from_slice(&p), vel, rho0, mass, 0);
+        }
+    }
+}
+
+fn push_walls<D: Dim>(config: &SceneConfig, particles: &mut Particles<D>) {
+    let (dx, rho0, mass) = (
+        config.fluid.spacing,
+        config.fluid.rho0,
+        config.particle_mass(),
+    );
+    // Overlapping wall boxes (corners) must not stack two points on one lattice site.
+    let mut seen = HashSet::new();
+    for wall in &config.walls {
+        let vel = velocity_or_zero::<D>(wall.velocity.as_ref());
+        for p in lattice_points(&wall.min, &wall.max, dx) {
+            let key: Vec<i64> = p.iter().map(|x| (x / dx * 2.0).round() as i64).collect();
+            if seen.insert(key) {
+                particles.push(Kind::Wall, D::V::from_slice(&p), vel, rho0, mass, 0);
+            }
+        }
+    }
+}
+
+/// Fills each inflow's ghost buffer, which lies outside the domain behind its window.
+fn push_inflows<D: Dim>(
+    config: &SceneConfig,
+    particles: &mut Particles<D>,
+) -> Result<Vec<Inflow<D>>> {
+    let (dx, rho0, mass) = (
+        config.fluid.spacing,
+        config.fluid.rho0,
+        config.particle_mass(),
+    );
+    let mut inflows = Vec::new();
+    let faces = config.inflow_faces()?;
+    for (id, (cfg, face)) in config.inflows.iter().zip(faces).enumerate() {
+        let layers = config.inflow_layers(cfg);
+        let depth = layers as f64 * dx;
+        let plane = cfg.min[face.axis];
+        let mut min = cfg.min.to_vec();
+        let mut max = cfg.max.to_vec();
+        if face.inward_sign() > 0.0 {
+            min[face.axis] = plane - depth;
+            max[face.axis] = plane;
+        } else {
+            min[face.axis] = plane;
+            max[face.axis] = plane + depth;
+        }
+        let velocity = D::V::from_slice(&cfg.velocity);
+        for p in lattice_points(&min, &max, dx) {
+            let pos = D::V::from_slice(&p);
+            particles.push(Kind::InflowGhost, pos, velocity, rho0, mass, id as u32);
+        }
+        inflows.push(Inflow {
+            id: id as u32,
+            face,
+            plane,
+            velocity,
+            depth,
+        });
+    }
+    Ok(inflows)
+}

@@ -1,0 +1,78 @@
+//! What a scene implies beyond its keys: point mass, buffer depth, the CFL limit, its faces on
+//! its own axes.
+
+use super::{DomainFace, Face, InflowConfig, SceneConfig};
+use crate::error::{Result, SimError};
+
+impl SceneConfig {
+    pub fn is_periodic(&self, axis: usize) -> bool {
+        self.domain.periodic.get(axis).copied().unwrap_or(false)
+    }
+
+    pub fn particle_mass(&self) -> f64 {
+        self.fluid
+            .mass
+            .unwrap_or_else(|| self.fluid.rho0 * self.fluid.spacing.powi(self.dimension as i32))
+    }
+
+    /// Lattice layers that cover the kernel support 2h: ceil(2h / spacing).
+    pub fn support_layers(&self) -> usize {
+        ((2.0 * self.fluid.h / self.fluid.spacing) - 1e-9).ceil() as usize
+    }
+
+    pub fn inflow_layers(&self, inflow: &InflowConfig) -> usize {
+        inflow.layers.unwrap_or_else(|| self.support_layers())
+    }
+
+    /// The largest speed the scene starts with or feeds in.
+    pub fn max_initial_speed(&self) -> f64 {
+        let norm = |v: &[f64]| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+        let blocks = self
+            .fluid_blocks
+            .iter()
+            .filter_map(|b| b.velocity.as_deref())
+            .map(norm);
+        let inflows = self.inflows.iter().map(|i| norm(&i.velocity));
+        blocks.chain(inflows).fold(0.0, f64::max)
+    }
+
+    /// The time-step limit 0.25 h / (c + |u|max).
+    pub fn cfl_dt(&self) -> f64 {
+        0.25 * self.fluid.h / (self.fluid.speed_of_sound + self.max_initial_speed())
+    }
+
+    /// The faces of this scene's domain: those on its axes.
+    pub fn domain_faces(&self) -> impl Iterator<Item = Face> + '_ {
+        Face::ALL
+            .into_iter()
+            .filter(|f| f.on(self.dimension, self.plane).is_some())
+    }
+
+    /// `domain.open_faces` on the scene's axes; the error names a face off them.
+    pub fn open_faces(&self) -> Result<Vec<DomainFace>> {
+        let faces = self.domain.open_faces.iter().enumerate();
+        faces
+            .map(|(k, &f)| self.on_axes(f, format!("domain.open_faces[{k}]")))
+            .collect()
+    }
+
+    /// The face of every inflow on the scene's axes; the error names a face off them.
+    pub fn inflow_faces(&self) -> Result<Vec<DomainFace>> {
+        let faces = self.inflows.iter().enumerate();
+        faces
+            .map(|(k, i)| self.on_axes(i.face, format!("inflows[{k}].face")))
+            .collect()
+    }
+
+    fn on_axes(&self, face: Face, key: String) -> Result<DomainFace> {
+        face.on(self.dimension, self.plane).ok_or_else(|| {
+            SimError::scene(
+                key,
+                format!(
+                    "face `{face}` is not on the axes of this scene; its faces are {}",
+                    Face::list(self.domain_faces())
+                ),
+            )
+        })
+    }
+}

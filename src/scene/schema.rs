@@ -1,0 +1,335 @@
+//! The scene schema: every key a scene file may hold, with its default. Unknown keys are
+//! rejected; faces and vectors are typed when the scene is read ([`Face`], [`Components`]);
+//! [`SceneConfig::validate`] checks the values against each other and their limits.
+
+use super::{Components, Face, Plane};
+use serde::{Deserialize, Serialize};
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct SceneConfig {
+    pub name: String,
+    #[serde(default)]
+    pub description: String,
+    /// 2 or 3.
+    pub dimension: usize,
+    /// How a 2D scene sits in 3D space for output and for the board: "xy" maps (a, b) to
+    /// (a, b, 0); "yz" maps (a, b) to (0, a, b), the paper's y-z slice.
+    #[serde(default)]
+    pub plane: Plane,
+    pub fluid: FluidConfig,
+    pub time: TimeConfig,
+    pub domain: DomainConfig,
+    #[serde(default)]
+    pub fluid_blocks: Vec<FluidBlockConfig>,
+    #[serde(default)]
+    pub walls: Vec<BoxConfig>,
+    #[serde(default)]
+    pub inflows: Vec<InflowConfig>,
+    #[serde(default)]
+    pub numerics: NumericsConfig,
+    #[serde(default)]
+    pub output: OutputConfig,
+    /// The surfboard (paper Section 4); absent: no board.
+    #[serde(default)]
+    pub board: Option<BoardConfig>,
+    /// The surfer's control of the board; absent: no control (equal feet).
+    #[serde(default)]
+    pub control: Option<ControlConfig>,
+}
+
+/// The rigid board: a box of points at the lattice spacing.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct BoardConfig {
+    /// Box size: (x width, y thickness, z length) in 3D, (y thickness, z length) in 2D.
+    pub size: Components,
+    /// Initial centre of mass.
+    pub centre: Components,
+    /// rho_b, the board's density (not the density of its SPH points, which is rho0).
+    pub density: f64,
+    /// The board is held still (velocity zero, not integrated) until this time: the paper's
+    /// relaxation. Control starts when it is released.
+    #[serde(default)]
+    pub release_time: f64,
+    /// What the board does before `release_time` (the paper leaves it open).
+    #[serde(default)]
+    pub hold: BoardHold,
+    /// Omelyan's iteration (3.18): stop when the change is below this (rad/s).
+    #[serde(default = "default_rigid_tolerance")]
+    pub tolerance: f64,
+    /// Omelyan's iteration (3.18): at most this many iterations per step.
+    #[serde(default = "default_rigid_iterations")]
+    pub max_iterations: u32,
+}
+
+/// The board during the relaxation, before its release.
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum BoardHold {
+    /// Held still at its initial position and attitude.
+    #[default]
+    Fixed,
+    /// Free to move along the up axis (y) only, under the fluid's force, its weight and the
+    /// surfer standing on equal feet; z and the attitude are held. The flow that builds under
+    /// a fixed board pushes on it; at the release that push launches the board.
+    Heave,
+}
+
+fn default_rigid_tolerance() -> f64 {
+    1e-12
+}
+fn default_rigid_iterations() -> u32 {
+    50
+}
+
+/// How wall and board points get their density.
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum BoundaryDensity {
+    /// The paper: rho0, so zero pressure.
+    #[default]
+    Reference,
+    /// Integrated by (3.9), at least rho0.
+    Dynamic,
+}
+
+/// Where the foot ratio T of (2.13) comes from.
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum ControlMode {
+    /// The paper's ODE controller (2.7) with (2.13).
+    Ode,
+    /// No control: equal feet, T = 0.5.
+    #[default]
+    None,
+    /// T is set from outside before each step (the RL action).
+    External,
+    /// The ODE controller's T plus a residual set from outside before each step (a learned
+    /// correction of the paper's law; not the paper's).
+    OdeResidual,
+}
+
+/// Direction of the foot forces F_c1, F_c2.
+#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum FootDirection {
+    /// Along gravity: the surfer's weight.
+    #[default]
+    Gravity,
+    /// Along minus the board's normal (into the board's top face).
+    Normal,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct ControlConfig {
+    #[serde(default)]
+    pub mode: ControlMode,
+    /// W of (2.11)-(2.12) in N; per unit width in 2D.
+    pub surfer_weight: f64,
+    /// sigma of (2.13).
+    pub sigma: f64,
+    /// theta_m of (2.13).
+    pub theta_max: f64,
+    /// r_c1, r_c2 relative to the centre of mass in the body frame ((y, z) in 2D).
+    pub contact_1: Components,
+    pub contact_2: Components,
+    #[serde(default)]
+    pub foot_direction: FootDirection,
+    /// Closed-loop poles of (2.9); the paper's -3, -4, -5 give a = 60/mu, b = 47/mu, c = -12.
+    #[serde(default = "default_poles")]
+    pub poles: Vec<f64>,
+    /// mu of (2.8)-(2.10).
+    pub mu: f64,
+    /// Z~ of (2.7).
+    pub target_z: f64,
+    /// V~ of (2.7).
+    #[serde(default)]
+    pub target_v: f64,
+    /// theta~ of (2.7).
+    pub theta_tilde: f64,
+    /// The external T before any is set (mode = "external").
+    #[serde(default = "default_external_t")]
+    pub external_t: f64,
+}
+
+fn default_poles() -> Vec<f64> {
+    vec![-3.0, -4.0, -5.0]
+}
+fn default_external_t() -> f64 {
+    0.5
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct FluidConfig {
+    /// Reference density rho0 of (3.12).
+    pub rho0: f64,
+    /// c of (3.12).
+    pub speed_of_sound: f64,
+    /// gamma of (3.12); 7 for water.
+    #[serde(default = "default_gamma")]
+    pub gamma: f64,
+    /// Kernel parameter h of (3.3); the support is 2h.
+    pub h: f64,
+    /// Lattice spacing of the initial points. The paper uses spacing = h.
+    pub spacing: f64,
+    /// Point mass; default rho0 * spacing^n, so that V(E_i) = m / rho0 = spacing^n (3.6).
+    #[serde(default)]
+    pub mass: Option<f64>,
+}
+
+fn default_gamma() -> f64 {
+    7.0
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct TimeConfig {
+    /// Time step tau of (3.13)-(3.16).
+    pub dt: f64,
+    /// End time of a run.
+    pub end: f64,
+    /// The step must satisfy dt <= 0.25 h / (c + |u|max) unless this is true (the paper's own
+    /// surf scene runs at 2.2 times that limit).
+    #[serde(default)]
+    pub allow_dt_above_cfl: bool,
+    /// Body force per unit mass b of (3.11).
+    pub gravity: Components,
+    /// Gravity rises smoothly from 0 to its full value over this time (0: on from the start).
+    #[serde(default)]
+    pub gravity_ramp: f64,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct DomainConfig {
+    pub min: Components,
+    pub max: Components,
+    /// Axes with periodic boundaries.
+    #[serde(default)]
+    pub periodic: Vec<bool>,
+    /// Faces with the paper's free boundary ("x_min", "y_max", ...): a fluid point crossing one
+    /// becomes a ghost. Crossing any other non-periodic face by more than h is a leak: an error.
+    #[serde(default)]
+    pub open_faces: Vec<Face>,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct FluidBlockConfig {
+    pub min: Components,
+    pub max: Components,
+    /// Initial velocity u_i(0); zero if absent.
+    #[serde(default)]
+    pub velocity: Option<Components>,
+}
+
+/// A box filled with fixed wall points.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct BoxConfig {
+    pub min: Components,
+    pub max: Components,
+    /// The velocity the points carry in (3.9) while their positions stay fixed: the paper's
+    /// "non-zero Dirichlet boundary by non-moving boundary points" (its sea bed moves with the
+    /// water in the wave frame). Zero if absent: a wall at rest.
+    #[serde(default)]
+    pub velocity: Option<Components>,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct InflowConfig {
+    /// The domain face the flow enters through, e.g. "z_min".
+    pub face: Face,
+    /// The inflow window on that face: min and max on the face axis must both equal the face's
+    /// coordinate; the other axes give the window's extent.
+    pub min: Components,
+    pub max: Components,
+    /// Velocity of the ghost buffer and of the fluid it feeds; must point into the domain.
+    pub velocity: Components,
+    /// Ghost layers behind the face; default ceil(2h / spacing), the kernel support.
+    #[serde(default)]
+    pub layers: Option<usize>,
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct NumericsConfig {
+    /// A fluid point with |rho / rho0 - 1| above this stops the run as a blow-up.
+    #[serde(default = "default_max_density_error")]
+    pub max_density_error: f64,
+    /// Density of wall and board points: "reference" (the paper: held at rho0, zero pressure)
+    /// or "dynamic" (integrated by (3.9) from their fluid neighbours, kept >= rho0, so that they
+    /// push back: the dynamic boundary condition of Crespo et al. 2007, DualSPHysics' default).
+    #[serde(default)]
+    pub boundary_density: BoundaryDensity,
+    /// A free-boundary ghost is removed once farther than this outside the domain, in units of
+    /// h. The paper: 1 (farther than h). 0 removes a leaving point at once.
+    #[serde(default = "default_ghost_removal")]
+    pub ghost_removal_distance: f64,
+    /// Points with fewer neighbours (spray, isolated droplets) are exempt from the density
+    /// bound; they are still checked for non-finite values and for outrunning the kernel.
+    #[serde(default = "default_min_neighbours")]
+    pub density_check_min_neighbours: usize,
+    /// Reorder the point arrays by grid cell every step for memory locality.
+    #[serde(default = "default_true")]
+    pub reorder: bool,
+    /// Which velocity the continuity equation (3.9) sees within a step: "staggered" (u(t+tau/2),
+    /// stable) or "explicit" (u(t) of (3.15), unstable without dissipation).
+    #[serde(default)]
+    pub density_update: crate::leapfrog::DensityUpdate,
+    /// Monaghan's artificial viscosity alpha. Not in the paper (inviscid): 0 = off, the paper's
+    /// scheme. A scene that sets it departs from the paper and says why.
+    #[serde(default)]
+    pub artificial_viscosity: f64,
+}
+
+fn default_max_density_error() -> f64 {
+    0.25
+}
+fn default_ghost_removal() -> f64 {
+    1.0
+}
+fn default_min_neighbours() -> usize {
+    4
+}
+fn default_true() -> bool {
+    true
+}
+
+impl Default for NumericsConfig {
+    fn default() -> Self {
+        Self {
+            max_density_error: default_max_density_error(),
+            density_check_min_neighbours: default_min_neighbours(),
+            ghost_removal_distance: default_ghost_removal(),
+            boundary_density: BoundaryDensity::Reference,
+            reorder: true,
+            density_update: Default::default(),
+            artificial_viscosity: 0.0,
+        }
+    }
+}
+
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct OutputConfig {
+    /// Simulated time between diagnostics rows (and frames, when frames are written).
+    #[serde(default = "default_output_every")]
+    pub every: f64,
+}
+
+fn default_output_every() -> f64 {
+    0.01
+}
+
+impl Default for OutputConfig {
+    fn default() -> Self {
+        Self {
+            every: default_output_every(),
+        }
+    }
+}
