@@ -18,10 +18,15 @@ pub struct InitialPoints<D: Dim> {
 
 /// The initial points of `config`, which must be validated and `D::N`-dimensional.
 pub fn initial_points<D: Dim>(config: &SceneConfig) -> Result<InitialPoints<D>> {
+    let lattice = Lattice {
+        dx: config.fluid.spacing,
+        rho0: config.fluid.rho0,
+        mass: config.particle_mass(),
+    };
     let mut particles = Particles::<D>::default();
-    push_fluid(config, &mut particles);
-    push_walls(config, &mut particles);
-    let inflows = push_inflows(config, &mut particles)?;
+    lattice.push_fluid(config, &mut particles);
+    lattice.push_walls(config, &mut particles);
+    let inflows = lattice.push_inflows(config, &mut particles)?;
     let board = Board::from_scene(config, &mut particles)?;
     Ok(InitialPoints {
         particles,
@@ -35,76 +40,75 @@ fn velocity_or_zero<D: Dim>(velocity: Option<&Components>) -> D::V {
     velocity.map_or(D::V::ZERO, |v| D::V::from_slice(v))
 }
 
-fn push_fluid<D: Dim>(config: &SceneConfig, particles: &mut Particles<D>) {
-    let (dx, rho0, mass) = (
-        config.fluid.spacing,
-        config.fluid.rho0,
-        config.particle_mass(),
-    );
-    for block in &config.fluid_blocks {
-        let vel = velocity_or_zero::<D>(block.velocity.as_ref());
-        for p in lattice_points(&block.min, &block.max, dx) {
-            particles.push(Kind::Fluid, D::V::from_slice(&p), vel, rho0, mass, 0);
-        }
-    }
+/// The spacing of the initial points, and the density and mass each one starts with.
+#[derive(Clone, Copy)]
+struct Lattice {
+    dx: f64,
+    rho0: f64,
+    mass: f64,
 }
 
-fn push_walls<D: Dim>(config: &SceneConfig, particles: &mut Particles<D>) {
-    let (dx, rho0, mass) = (
-        config.fluid.spacing,
-        config.fluid.rho0,
-        config.particle_mass(),
-    );
-    // Overlapping wall boxes (corners) must not stack two points on one lattice site.
-    let mut seen = HashSet::new();
-    for wall in &config.walls {
-        let vel = velocity_or_zero::<D>(wall.velocity.as_ref());
-        for p in lattice_points(&wall.min, &wall.max, dx) {
-            let key: Vec<i64> = p.iter().map(|x| (x / dx * 2.0).round() as i64).collect();
-            if seen.insert(key) {
-                particles.push(Kind::Wall, D::V::from_slice(&p), vel, rho0, mass, 0);
+impl Lattice {
+    fn push_fluid<D: Dim>(&self, config: &SceneConfig, particles: &mut Particles<D>) {
+        let Lattice { dx, rho0, mass } = *self;
+        for block in &config.fluid_blocks {
+            let vel = velocity_or_zero::<D>(block.velocity.as_ref());
+            for p in lattice_points(&block.min, &block.max, dx) {
+                particles.push(Kind::Fluid, D::V::from_slice(&p), vel, rho0, mass, 0);
             }
         }
     }
-}
 
-/// Fills each inflow's ghost buffer, which lies outside the domain behind its window.
-fn push_inflows<D: Dim>(
-    config: &SceneConfig,
-    particles: &mut Particles<D>,
-) -> Result<Vec<Inflow<D>>> {
-    let (dx, rho0, mass) = (
-        config.fluid.spacing,
-        config.fluid.rho0,
-        config.particle_mass(),
-    );
-    let mut inflows = Vec::new();
-    let faces = config.inflow_faces()?;
-    for (id, (cfg, face)) in config.inflows.iter().zip(faces).enumerate() {
-        let layers = config.inflow_layers(cfg);
-        let depth = layers as f64 * dx;
-        let plane = cfg.min[face.axis];
-        let mut min = cfg.min.to_vec();
-        let mut max = cfg.max.to_vec();
-        if face.inward_sign() > 0.0 {
-            min[face.axis] = plane - depth;
-            max[face.axis] = plane;
-        } else {
-            min[face.axis] = plane;
-            max[face.axis] = plane + depth;
+    fn push_walls<D: Dim>(&self, config: &SceneConfig, particles: &mut Particles<D>) {
+        let Lattice { dx, rho0, mass } = *self;
+        // Overlapping wall boxes (corners) must not stack two points on one lattice site.
+        let mut seen = HashSet::new();
+        for wall in &config.walls {
+            let vel = velocity_or_zero::<D>(wall.velocity.as_ref());
+            for p in lattice_points(&wall.min, &wall.max, dx) {
+                let key: Vec<i64> = p.iter().map(|x| (x / dx * 2.0).round() as i64).collect();
+                if seen.insert(key) {
+                    particles.push(Kind::Wall, D::V::from_slice(&p), vel, rho0, mass, 0);
+                }
+            }
         }
-        let velocity = D::V::from_slice(&cfg.velocity);
-        for p in lattice_points(&min, &max, dx) {
-            let pos = D::V::from_slice(&p);
-            particles.push(Kind::InflowGhost, pos, velocity, rho0, mass, id as u32);
-        }
-        inflows.push(Inflow {
-            id: id as u32,
-            face,
-            plane,
-            velocity,
-            depth,
-        });
     }
-    Ok(inflows)
+
+    /// Fills each inflow's ghost buffer, which lies outside the domain behind its window.
+    fn push_inflows<D: Dim>(
+        &self,
+        config: &SceneConfig,
+        particles: &mut Particles<D>,
+    ) -> Result<Vec<Inflow<D>>> {
+        let Lattice { dx, rho0, mass } = *self;
+        let mut inflows = Vec::new();
+        let faces = config.inflow_faces()?;
+        for (id, (cfg, face)) in config.inflows.iter().zip(faces).enumerate() {
+            let layers = config.inflow_layers(cfg);
+            let depth = layers as f64 * dx;
+            let plane = cfg.min[face.axis];
+            let mut min = cfg.min.to_vec();
+            let mut max = cfg.max.to_vec();
+            if face.inward_sign() > 0.0 {
+                min[face.axis] = plane - depth;
+                max[face.axis] = plane;
+            } else {
+                min[face.axis] = plane;
+                max[face.axis] = plane + depth;
+            }
+            let velocity = D::V::from_slice(&cfg.velocity);
+            for p in lattice_points(&min, &max, dx) {
+                let pos = D::V::from_slice(&p);
+                particles.push(Kind::InflowGhost, pos, velocity, rho0, mass, id as u32);
+            }
+            inflows.push(Inflow {
+                id: id as u32,
+                face,
+                plane,
+                velocity,
+                depth,
+            });
+        }
+        Ok(inflows)
+    }
 }

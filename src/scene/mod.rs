@@ -16,15 +16,15 @@ mod schema;
 mod time;
 mod validate;
 
-pub use build::{initial_points, InitialPoints};
+pub(crate) use build::{initial_points, InitialPoints};
 pub use builtin::{builtin_names, builtin_scene_toml, BUILTIN_SCENES};
 pub use components::{Components, NonFiniteComponent};
-pub use faces::{scene_axes, Axis, DomainFace, Face, Plane, UnknownFace};
+pub use faces::{Axis, DomainFace, Face, Plane, UnknownFace};
 pub use lattice::lattice_points;
 pub use schema::{
     BoardConfig, BoardHold, BoundaryDensity, BoxConfig, ControlConfig, ControlMode, DomainConfig,
-    FluidBlockConfig, FluidConfig, FootDirection, InflowConfig, NumericsConfig, OutputConfig,
-    SceneConfig, TimeConfig,
+    FluidConfig, FootDirection, InflowConfig, NumericsConfig, OutputConfig, SceneConfig,
+    TimeConfig,
 };
 pub use time::steps_for;
 
@@ -116,4 +116,55 @@ fn apply_override(doc: &mut toml::Table, item: &str) -> Result<()> {
     }
     table.insert(parts[parts.len() - 1].to_string(), value);
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn error_of(overrides: &[&str]) -> SimError {
+        let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+        SceneConfig::load_with("surf_flow_2d", &o).unwrap_err()
+    }
+
+    fn key_of(e: SimError) -> String {
+        match e {
+            SimError::Scene { key, .. } => key,
+            e => panic!("not a scene error: {e}"),
+        }
+    }
+
+    #[test]
+    fn values_that_do_not_fit_their_type_are_refused_with_their_key_path() {
+        let inflow =
+            "inflows=[{face=\"q_min\",min=[-0.3,-0.8],max=[-0.12,-0.8],velocity=[0.0,2.5]}]";
+        assert_eq!(key_of(error_of(&[inflow])), "inflows[0].face");
+        assert_eq!(
+            key_of(error_of(&["domain.open_faces=[\"y_min\", 3]"])),
+            "domain.open_faces[1]"
+        );
+        assert_eq!(
+            key_of(error_of(&["time.gravity=[0.0, inf]"])),
+            "time.gravity"
+        );
+        assert_eq!(
+            key_of(error_of(&["fluid.viscosity=0.001"])),
+            "fluid.viscosity"
+        );
+        let e = SceneConfig::from_toml("dimension = 2").unwrap_err();
+        assert!(
+            matches!(&e, SimError::Parse(m) if m.contains("missing field `name`")),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn typed_faces_print_as_they_were_written() {
+        let text = SceneConfig::load("surf_flow_2d").unwrap().to_toml();
+        let doc: toml::Table = toml::from_str(&text).unwrap();
+        let faces = doc["domain"]["open_faces"].as_array().unwrap();
+        let names: Vec<&str> = faces.iter().map(|f| f.as_str().unwrap()).collect();
+        assert_eq!(names, ["y_min", "y_max", "z_min", "z_max"]);
+        assert_eq!(doc["inflows"][0]["face"].as_str(), Some("z_min"));
+    }
 }

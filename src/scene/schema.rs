@@ -1,6 +1,7 @@
 //! The scene schema: every key a scene file may hold, with its default. Unknown keys are
-//! rejected; faces and vectors are typed when the scene is read ([`Face`], [`Components`]);
-//! [`SceneConfig::validate`] checks the values against each other and their limits.
+//! rejected, an absent `Option` is `None`; faces and vectors are typed when the scene is read
+//! ([`Face`], [`Components`]); [`SceneConfig::validate`] checks the values against each other
+//! and their limits.
 
 use super::{Components, Face, Plane};
 use serde::{Deserialize, Serialize};
@@ -20,10 +21,13 @@ pub struct SceneConfig {
     pub fluid: FluidConfig,
     pub time: TimeConfig,
     pub domain: DomainConfig,
+    /// Boxes of fluid points at the start; at least one.
     #[serde(default)]
-    pub fluid_blocks: Vec<FluidBlockConfig>,
+    pub fluid_blocks: Vec<BoxConfig>,
+    /// Boxes of fixed wall points.
     #[serde(default)]
     pub walls: Vec<BoxConfig>,
+    /// Windows on domain faces that feed fluid in.
     #[serde(default)]
     pub inflows: Vec<InflowConfig>,
     #[serde(default)]
@@ -31,10 +35,8 @@ pub struct SceneConfig {
     #[serde(default)]
     pub output: OutputConfig,
     /// The surfboard (paper Section 4); absent: no board.
-    #[serde(default)]
     pub board: Option<BoardConfig>,
     /// The surfer's control of the board; absent: no control (equal feet).
-    #[serde(default)]
     pub control: Option<ControlConfig>,
 }
 
@@ -176,7 +178,6 @@ pub struct FluidConfig {
     /// Lattice spacing of the initial points. The paper uses spacing = h.
     pub spacing: f64,
     /// Point mass; default rho0 * spacing^n, so that V(E_i) = m / rho0 = spacing^n (3.6).
-    #[serde(default)]
     pub mass: Option<f64>,
 }
 
@@ -216,26 +217,15 @@ pub struct DomainConfig {
     pub open_faces: Vec<Face>,
 }
 
-#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
-#[serde(deny_unknown_fields)]
-pub struct FluidBlockConfig {
-    pub min: Components,
-    pub max: Components,
-    /// Initial velocity u_i(0); zero if absent.
-    #[serde(default)]
-    pub velocity: Option<Components>,
-}
-
-/// A box filled with fixed wall points.
+/// A box filled with lattice points: a block of fluid or a wall.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct BoxConfig {
     pub min: Components,
     pub max: Components,
-    /// The velocity the points carry in (3.9) while their positions stay fixed: the paper's
-    /// "non-zero Dirichlet boundary by non-moving boundary points" (its sea bed moves with the
-    /// water in the wave frame). Zero if absent: a wall at rest.
-    #[serde(default)]
+    /// Zero if absent. Fluid: the initial velocity u_i(0). Wall: the velocity its points carry
+    /// in (3.9) while their positions stay fixed, the paper's "non-zero Dirichlet boundary by
+    /// non-moving boundary points" (its sea bed moves with the water in the wave frame).
     pub velocity: Option<Components>,
 }
 
@@ -251,7 +241,6 @@ pub struct InflowConfig {
     /// Velocity of the ghost buffer and of the fluid it feeds; must point into the domain.
     pub velocity: Components,
     /// Ghost layers behind the face; default ceil(2h / spacing), the kernel support.
-    #[serde(default)]
     pub layers: Option<usize>,
 }
 
