@@ -8,6 +8,7 @@
 pub mod any_sim;
 pub mod boundary;
 pub mod cancel;
+pub mod checks;
 pub mod control;
 pub mod coupling;
 pub mod diagnostics;

@@ -26,10 +26,10 @@ fn scene_info<'py>(py: Python<'py>, env: &rl::Env) -> PyResult<Bound<'py, PyDict
     d.set_item("dt", c.time.dt)?;
     d.set_item("release_time", b.release_time)?;
     d.set_item("end_time", c.time.end)?;
-    d.set_item("domain_min", c.domain.min.clone())?;
-    d.set_item("domain_max", c.domain.max.clone())?;
-    d.set_item("board_size", b.size.clone())?;
-    d.set_item("board_centre", b.centre.clone())?;
+    d.set_item("domain_min", c.domain.min.to_vec())?;
+    d.set_item("domain_max", c.domain.max.to_vec())?;
+    d.set_item("board_size", b.size.to_vec())?;
+    d.set_item("board_centre", b.centre.to_vec())?;
     d.set_item("target_z", ctl.target_z)?;
     d.set_item("sigma", ctl.sigma)?;
     d.set_item("theta_max", ctl.theta_max)?;

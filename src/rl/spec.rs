@@ -160,7 +160,7 @@ impl EnvSpec {
     pub fn max_steps(&self, config: &SceneConfig) -> u64 {
         let release = config.board.as_ref().map_or(0.0, |b| b.release_time);
         let seconds = self.episode_time.unwrap_or(config.time.end - release);
-        ((seconds / config.time.dt).round() as u64).max(1)
+        crate::scene::steps_for(seconds, config.time.dt).max(1)
     }
 
     /// Whether the action reaches the board in this mode.
