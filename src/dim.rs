@@ -1,8 +1,8 @@
 //! Spatial dimension as a type: 2D and 3D share every code path through [`Dim`].
 
 use serde::{de::DeserializeOwned, Serialize};
-use std::fmt::Debug;
-use std::ops::{Add, AddAssign, Mul, Neg, Sub, SubAssign};
+use std::fmt::{Debug, Display};
+use std::ops::{Add, AddAssign, Div, Mul, Neg, Sub, SubAssign};
 
 /// A point or vector of the simulation space (glam's `DVec2` or `DVec3`).
 pub trait Vector:
@@ -10,11 +10,13 @@ pub trait Vector:
     + Send
     + Sync
     + Debug
+    + Display
     + PartialEq
     + Default
     + Add<Output = Self>
     + Sub<Output = Self>
     + Mul<f64, Output = Self>
+    + Div<f64, Output = Self>
     + AddAssign
     + SubAssign
     + Neg<Output = Self>
@@ -47,13 +49,14 @@ pub trait Dim: Copy + Send + Sync + Debug + Default + 'static {
     /// alpha_n of the cubic kernel (3.3).
     const KERNEL_ALPHA: f64;
     const NAME: &'static str;
-    /// The rigid body of this dimension.
-    type Body: crate::rigid::Body<V = Self::V>;
+    /// The rotation matrix of a rigid body in this dimension, with the rotational maths that
+    /// differ between 2D and 3D.
+    type Rotation: crate::rigid::Rotation<V = Self::V>;
 }
 
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct D2;
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct D3;
 
 impl Dim for D2 {
@@ -61,7 +64,7 @@ impl Dim for D2 {
     type V = glam::DVec2;
     const KERNEL_ALPHA: f64 = 15.0 / (7.0 * std::f64::consts::PI); // (3.3), n = 2
     const NAME: &'static str = "2D";
-    type Body = crate::rigid::RigidBody2;
+    type Rotation = glam::DMat2;
 }
 
 impl Dim for D3 {
@@ -69,7 +72,7 @@ impl Dim for D3 {
     type V = glam::DVec3;
     const KERNEL_ALPHA: f64 = 3.0 / (2.0 * std::f64::consts::PI); // (3.3), n = 3
     const NAME: &'static str = "3D";
-    type Body = crate::rigid::RigidBody3;
+    type Rotation = glam::DMat3;
 }
 
 impl Vector for glam::DVec2 {

@@ -11,7 +11,6 @@ use crate::dim::{Dim, Vector, D2, D3};
 use crate::error::SimError;
 use crate::particles::Kind;
 use crate::relax;
-use crate::rigid::Body;
 use crate::scene::{ControlMode, SceneConfig};
 use crate::sim::Simulation;
 use pyo3::exceptions::{PyException, PyValueError};

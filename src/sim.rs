@@ -12,7 +12,6 @@ use crate::kernel::CubicSpline;
 use crate::leapfrog::{self, DensityUpdate};
 use crate::neighbours::{CellGrid, GridAxis, NeighbourLists};
 use crate::particles::{Kind, Particles, PermuteScratch};
-use crate::rigid::Body;
 use crate::scene::{lattice_points, BoundaryDensity, Face, SceneConfig};
 use crate::stability;
 use std::collections::HashSet;

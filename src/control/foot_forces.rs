@@ -1,10 +1,12 @@
 //! The two-point foot model: F_c1 = T W (2.11), F_c2 = (1 - T) W (2.12) with the ratio T of
 //! (2.13), and the resulting force and torque about the centre of mass ((3.23), (3.24)).
 
-use glam::{DMat2, DMat3, DVec2, DVec3};
+use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
 use super::error::{finite, invalid, non_negative, ControlError};
+use crate::dim::{Dim, Vector};
+use crate::rigid::{AngVector, Matrix, Rotation};
 
 /// Parameters of the foot forces.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -21,23 +23,16 @@ pub struct FootForceParams {
     pub contact_2: DVec3,
 }
 
-/// Foot forces in 3D (world frame) and their torque about X (3.24).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct FootLoads3 {
-    pub f1: DVec3,
-    pub f2: DVec3,
-    pub torque: DVec3,
+/// Foot forces F_c1, F_c2 (world frame) and their torque about X (3.24): the x-component in
+/// the 2D y-z slice.
+#[derive(Debug, Clone, Copy, Default)]
+pub struct FootLoads<D: Dim> {
+    pub f1: D::V,
+    pub f2: D::V,
+    pub torque: AngVector<D>,
 }
 
-/// Foot forces in the y-z slice and their x-torque about X (3.24).
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
-pub struct FootLoads2 {
-    pub f1: DVec2,
-    pub f2: DVec2,
-    pub torque: f64,
-}
-
-fn unit3(d: DVec3) -> Result<DVec3, ControlError> {
+fn unit<V: Vector>(d: V) -> Result<V, ControlError> {
     let l = d.length();
     if d.is_finite() && l > 0.0 {
         Ok(d / l)
@@ -96,49 +91,40 @@ impl FootForceParams {
         (t * self.weight, (1.0 - t) * self.weight)
     }
 
+    /// The contacts r_c1, r_c2 in the body frame of `D`: as given in 3D, their (y, z) parts
+    /// in the slice (the last `D::N` components).
+    fn contacts<D: Dim>(&self) -> [D::V; 2] {
+        [self.contact_1, self.contact_2].map(|c| {
+            let xyz = c.to_array();
+            D::V::from_slice(&xyz[xyz.len() - D::N..])
+        })
+    }
+
     /// Forces along the unit vector of `direction` (world frame, e.g. gravity's direction or
     /// minus the board normal: the scene chooses) at the contacts rotated by `rotation`
     /// (body to world), and their torque sum (R r_c) x F about the centre of mass (3.24).
-    pub fn loads3(
+    pub fn loads<D: Dim>(
         &self,
         t: f64,
-        direction: DVec3,
-        rotation: DMat3,
-    ) -> Result<FootLoads3, ControlError> {
+        direction: D::V,
+        rotation: D::Rotation,
+    ) -> Result<FootLoads<D>, ControlError> {
         finite("foot ratio T", t)?;
-        let d = unit3(direction)?;
+        let d = unit(direction)?;
         let (m1, m2) = self.magnitudes(t);
         let (f1, f2) = (d * m1, d * m2);
-        let torque = (rotation * self.contact_1).cross(f1) + (rotation * self.contact_2).cross(f2);
-        Ok(FootLoads3 { f1, f2, torque })
-    }
-
-    /// The 2D reduction of [`Self::loads3`]: contacts taken as their (y, z) parts, torque the
-    /// x-component r.x f.y - r.y f.x.
-    pub fn loads2(
-        &self,
-        t: f64,
-        direction: DVec2,
-        rotation: DMat2,
-    ) -> Result<FootLoads2, ControlError> {
-        finite("foot ratio T", t)?;
-        let d = unit3(DVec3::new(0.0, direction.x, direction.y))?;
-        let d = DVec2::new(d.y, d.z);
-        let (m1, m2) = self.magnitudes(t);
-        let (f1, f2) = (d * m1, d * m2);
-        let c1 = rotation * DVec2::new(self.contact_1.y, self.contact_1.z);
-        let c2 = rotation * DVec2::new(self.contact_2.y, self.contact_2.z);
-        Ok(FootLoads2 {
-            f1,
-            f2,
-            torque: c1.perp_dot(f1) + c2.perp_dot(f2),
-        })
+        let [c1, c2] = self.contacts::<D>();
+        let torque = D::Rotation::cross(rotation.rotate(c1), f1)
+            + D::Rotation::cross(rotation.rotate(c2), f2);
+        Ok(FootLoads { f1, f2, torque })
     }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::dim::{D2, D3};
+    use glam::{DMat2, DMat3, DVec2};
 
     #[test]
     fn ratio_on_hand_worked_values() {
@@ -164,23 +150,25 @@ mod tests {
         let t = p.ratio(0.0, -0.07);
         assert!(t < 0.5);
         let l = p
-            .loads3(t, DVec3::new(0.0, -1.0, 0.0), DMat3::IDENTITY)
+            .loads::<D3>(t, DVec3::new(0.0, -1.0, 0.0), DMat3::IDENTITY)
             .unwrap();
         assert!(l.torque.x > 0.0);
         assert!((l.f1 + l.f2 - DVec3::new(0.0, -10.0, 0.0)).length() < 1e-14);
         // Hand value: torque_x = -z1 F1y - z2 F2y (y-forces only) = 0.4 (T - (1 - T)) W.
         assert!((l.torque.x - 0.4 * (2.0 * t - 1.0) * -10.0).abs() < 1e-14);
-        let l2 = p.loads2(t, DVec2::new(-1.0, 0.0), DMat2::IDENTITY).unwrap();
+        let l2 = p
+            .loads::<D2>(t, DVec2::new(-1.0, 0.0), DMat2::IDENTITY)
+            .unwrap();
         assert!((l2.torque - l.torque.x).abs() < 1e-15);
         assert!((l2.f1 - DVec2::new(l.f1.y, l.f1.z)).length() < 1e-15);
         // With a z-part (gravity on the slope) the face at y = -0.03 adds a lever arm.
         let g = DVec3::new(0.0, -9.66096405704976, -1.7034886229125867);
-        let l = p.loads3(0.5, g, DMat3::IDENTITY).unwrap();
+        let l = p.loads::<D3>(0.5, g, DMat3::IDENTITY).unwrap();
         let expect = DVec3::new(0.0, -0.03, -0.4).cross(g.normalize() * 5.0)
             + DVec3::new(0.0, -0.03, 0.4).cross(g.normalize() * 5.0);
         assert!((l.torque - expect).length() < 1e-14);
         let l2 = p
-            .loads2(0.5, DVec2::new(g.y, g.z), DMat2::IDENTITY)
+            .loads::<D2>(0.5, DVec2::new(g.y, g.z), DMat2::IDENTITY)
             .unwrap();
         assert!((l2.torque - expect.x).abs() < 1e-14);
     }
@@ -209,15 +197,15 @@ mod tests {
         assert!(e.contains("r_c1"), "{e}");
         let p = FootForceParams::paper();
         assert!(p
-            .loads3(0.5, DVec3::ZERO, DMat3::IDENTITY)
+            .loads::<D3>(0.5, DVec3::ZERO, DMat3::IDENTITY)
             .unwrap_err()
             .to_string()
             .contains("direction"));
         assert!(p
-            .loads3(f64::NAN, DVec3::Y, DMat3::IDENTITY)
+            .loads::<D3>(f64::NAN, DVec3::Y, DMat3::IDENTITY)
             .unwrap_err()
             .to_string()
             .contains("ratio T"));
-        assert!(p.loads2(0.5, DVec2::NAN, DMat2::IDENTITY).is_err());
+        assert!(p.loads::<D2>(0.5, DVec2::NAN, DMat2::IDENTITY).is_err());
     }
 }

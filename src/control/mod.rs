@@ -9,7 +9,7 @@ mod ode_controller;
 mod t_source;
 
 pub use error::ControlError;
-pub use foot_forces::{FootForceParams, FootLoads2, FootLoads3};
+pub use foot_forces::{FootForceParams, FootLoads};
 pub use linear_model::{LinearModel, LinearSample, DEFAULT_MU_0};
 pub use ode_controller::{OdeController, OdeGains};
 pub use t_source::TSource;

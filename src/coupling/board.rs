@@ -2,11 +2,11 @@
 //! fluid neighbours only); each step their fluid forces (3.22) and the foot forces (2.11)-(2.12)
 //! move the body (3.23)-(3.24), which then places its points (3.25)-(3.26).
 
-use crate::control::{FootForceParams, OdeController, OdeGains, TSource};
+use crate::control::{FootForceParams, FootLoads, OdeController, OdeGains, TSource};
 use crate::dim::{Dim, Vector};
 use crate::error::{Result, SimError};
 use crate::particles::{Kind, Particles};
-use crate::rigid::{Body, FootLoads, StepInfo};
+use crate::rigid::{AngVector, Angular, RigidBody, StepInfo, StepParams};
 use crate::scene::{lattice_points, BoardHold, ControlMode, FootDirection, SceneConfig};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
@@ -31,7 +31,7 @@ pub struct BoardRecord<D: Dim> {
     /// sum_i f_i of (3.22): the fluid's force on the board.
     pub fluid_force: D::V,
     /// The fluid's torque about X (first sum of (3.24)).
-    pub fluid_torque: <D::Body as Body>::Torque,
+    pub fluid_torque: AngVector<D>,
     /// Omelyan iterations (3.18) of the step.
     pub iterations: u32,
     pub released: bool,
@@ -40,7 +40,7 @@ pub struct BoardRecord<D: Dim> {
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(bound = "")]
 pub struct Board<D: Dim> {
-    pub body: D::Body,
+    pub body: RigidBody<D>,
     /// Body-frame offset of each board point; a rigid point's `tag` indexes it.
     pub r_hat: Vec<D::V>,
     pub feet: FootForceParams,
@@ -90,7 +90,7 @@ impl<D: Dim> Board<D> {
             .iter()
             .map(|p| D::V::from_slice(p))
             .collect();
-        let (body, r_hat) = D::Body::from_lattice(&points, dx, b.density)?;
+        let (body, r_hat) = RigidBody::from_lattice(&points, dx, b.density)?;
         let rho0 = config.fluid.rho0;
         let mass = config.particle_mass();
         for (k, &p) in points.iter().enumerate() {
@@ -172,19 +172,19 @@ impl<D: Dim> Board<D> {
         self.controller_armed = false;
     }
 
-    /// The height of the centre of mass (the y coordinate, component N - 2).
+    /// The height of the centre of mass (the y coordinate).
     pub fn body_position_y(&self) -> f64 {
-        self.body.position().comp(D::N - 2)
+        self.body.position().comp(D::UP)
     }
 
     /// The coordinate along the flow (z), the paper's Z.
     pub fn z(&self) -> f64 {
-        self.body.position().comp(D::N - 1)
+        self.body.position().comp(D::FLOW)
     }
 
     /// V, the velocity along the flow.
     pub fn v(&self) -> f64 {
-        self.body.velocity().comp(D::N - 1)
+        self.body.velocity().comp(D::FLOW)
     }
 
     pub fn is_released(&self, time: f64) -> bool {
@@ -221,15 +221,18 @@ impl<D: Dim> Board<D> {
         // (3.22): f_i = m_i c_V (-sum_j m_j p_j / rho_j^2 grad psi_ij), c_V = h^n / V(E_i) = 1
         // since V(E_i) = m_i / rho0 = h^n. Summed in point order: the same on any thread count.
         let mut force = D::V::ZERO;
-        let mut torque = <D::Body as Body>::Torque::default();
+        let mut torque = AngVector::<D>::default();
         for i in 0..particles.len() {
             if particles.kind[i] == Kind::Rigid {
                 let f = acc[i] * particles.mass[i];
                 force += f;
                 torque = torque
-                    + D::Body::moment(self.body.offset(self.r_hat[particles.tag[i] as usize]), f);
+                    + self
+                        .body
+                        .torque_of(self.r_hat[particles.tag[i] as usize], f);
             }
         }
+        let params = StepParams::new(dt, self.tolerance, self.max_iterations)?;
         let released = self.is_released(time);
         self.record.time = time;
         self.record.fluid_force = force;
@@ -237,7 +240,7 @@ impl<D: Dim> Board<D> {
         self.record.released = released;
         if !released {
             if self.hold == BoardHold::Heave {
-                self.heave(particles, force, gravity, time, dt)?;
+                self.heave(particles, force, gravity, time, &params)?;
             }
             self.record.position = self.body.position();
             self.record.velocity = self.body.velocity();
@@ -262,15 +265,13 @@ impl<D: Dim> Board<D> {
             FootDirection::Gravity => gravity,
             FootDirection::Normal => -self.body.offset(Self::up_axis_body()),
         };
-        let (f1, f2, foot_torque) = self.foot_loads(ratio, direction)?;
+        let FootLoads {
+            f1,
+            f2,
+            torque: foot_torque,
+        } = self.foot_loads(ratio, direction)?;
         let total = force + gravity * self.body.mass() + f1 + f2; // (3.23), gravity at X
-        let info = self.body.step(
-            total,
-            torque + foot_torque,
-            dt,
-            self.tolerance,
-            self.max_iterations,
-        )?; // (3.24)
+        let info = self.body.step(total, torque + foot_torque, &params)?; // (3.24)
         self.place_points(particles);
         self.record.position = self.body.position();
         self.record.velocity = self.body.velocity();
@@ -287,11 +288,13 @@ impl<D: Dim> Board<D> {
 
     /// The surfer's foot forces (2.11)-(2.12) along `direction` and their torque; none without
     /// a surfer or a direction.
-    fn foot_loads(&self, ratio: f64, direction: D::V) -> Result<FootLoads<D::Body>> {
+    fn foot_loads(&self, ratio: f64, direction: D::V) -> Result<FootLoads<D>> {
         if self.feet.weight > 0.0 && direction.length_squared() > 0.0 {
-            Ok(self.body.foot_loads(&self.feet, ratio, direction)?)
+            Ok(self
+                .feet
+                .loads::<D>(ratio, direction, self.body.rotation())?)
         } else {
-            Ok((D::V::ZERO, D::V::ZERO, Default::default()))
+            Ok(FootLoads::default())
         }
     }
 
@@ -319,19 +322,13 @@ impl<D: Dim> Board<D> {
         fluid_force: D::V,
         gravity: D::V,
         time: f64,
-        dt: f64,
+        params: &StepParams,
     ) -> Result<()> {
-        let (f1, f2, _) = self.foot_loads(0.5, gravity)?;
+        let FootLoads { f1, f2, .. } = self.foot_loads(0.5, gravity)?;
         let total = fluid_force + gravity * self.body.mass() + f1 + f2;
         let mut vertical = D::V::ZERO;
-        vertical.set_comp(D::N - 2, total.comp(D::N - 2));
-        let info = self.body.step(
-            vertical,
-            Default::default(),
-            dt,
-            self.tolerance,
-            self.max_iterations,
-        )?;
+        vertical.set_comp(D::UP, total.comp(D::UP));
+        let info = self.body.step(vertical, Default::default(), params)?;
         self.check_converged(&info, time)?;
         self.place_points(particles);
         Ok(())
@@ -350,10 +347,10 @@ impl<D: Dim> Board<D> {
         }
     }
 
-    /// The body-frame "up" axis (thickness direction): y, component N - 2.
+    /// The body-frame "up" axis (thickness direction): y.
     fn up_axis_body() -> D::V {
         let mut v = D::V::ZERO;
-        v.set_comp(D::N - 2, 1.0);
+        v.set_comp(D::UP, 1.0);
         v
     }
 
@@ -388,11 +385,7 @@ impl<D: Dim> Board<D> {
         cols.push(format!("{:.9e}", r.foot_1));
         cols.push(format!("{:.9e}", r.foot_2));
         cols.extend(r.fluid_force.to_vec().iter().map(|x| format!("{x:.9e}")));
-        cols.extend(
-            D::Body::torque_components(r.fluid_torque)
-                .iter()
-                .map(|x| format!("{x:.9e}")),
-        );
+        cols.extend(r.fluid_torque.to_vec().iter().map(|x| format!("{x:.9e}")));
         cols.push(r.iterations.to_string());
         cols.join(",")
     }

@@ -1,197 +1,254 @@
-//! [`Body`]: the rigid body of either dimension behind one interface, so that the coupling and
-//! the stepper are written once for 2D and 3D.
+//! [`RigidBody`]: the rigid body of either dimension, stepped once per SPH step. Translation
+//! (3.13)-(3.16), (3.23), the checks, the accessors and the point kinematics (3.25)-(3.26) are
+//! written here once; the rotation step is the dimension's [`Rotation`].
 
-use super::{lattice_inertia2, lattice_inertia3, RigidBody2, RigidBody3, RigidError, StepInfo};
-use crate::control::{ControlError, FootForceParams};
-use crate::dim::Vector;
-use glam::{DVec2, DVec3};
-use serde::{de::DeserializeOwned, Serialize};
-use std::fmt::Debug;
-use std::ops::Add;
+use serde::{Deserialize, Serialize};
 
-/// Foot forces F_c1, F_c2 and their torque about X.
-pub type FootLoads<B> = (<B as Body>::V, <B as Body>::V, <B as Body>::Torque);
+use super::error::{finite, invalid, positive, RigidError};
+use super::rotation::{check_rotation, Angular, AngularState, Matrix, Rotation};
+use super::step::{StepInfo, StepParams};
+use crate::dim::{Dim, Vector, D2, D3};
 
-pub trait Body: Clone + Debug + Send + Sync + Serialize + DeserializeOwned + 'static {
-    type V: Vector;
-    /// A torque: the x-component (f64) in the 2D y-z slice, a vector in 3D.
-    type Torque: Copy
-        + Debug
-        + Default
-        + PartialEq
-        + Add<Output = Self::Torque>
-        + Serialize
-        + DeserializeOwned;
+/// An angular quantity of dimension `D` (f64 in 2D, `DVec3` in 3D).
+pub type AngVector<D> = <<D as Dim>::Rotation as Rotation>::AngVector;
+/// The body in the y-z slice (mass and J per unit width), rotating about +x.
+pub type RigidBody2 = RigidBody<D2>;
+pub type RigidBody3 = RigidBody<D3>;
 
-    /// A body at rest built from lattice points (spacing `h`, density `rho_b`), with the
-    /// body-frame offset of each point in input order.
-    fn from_lattice(
-        points: &[Self::V],
+/// Mass, principal moments and principal frame of a body, where it is, and its long axis: all
+/// that [`RigidBody::new`] takes besides the velocities.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MassProperties<R: Rotation> {
+    /// M (per unit width in 2D).
+    pub mass: f64,
+    /// Principal moments (J_1, J_2, J_3); J about x in 2D.
+    pub inertia: R::AngVector,
+    /// The centre of mass X.
+    pub centre: R::V,
+    /// R, principal frame to world (det +1, orthonormal to 1e-9).
+    pub rotation: R,
+    /// The body-frame long axis for [`RigidBody::inclination_angle`] (normalised by `new`).
+    pub long_axis: R::V,
+}
+
+/// A rigid body.
+///
+/// Time levels: after a step to time t, `position`, `velocity` (U) and omega are at t, while
+/// `velocity_half` = U(t - dt/2) and omega_hat(t - dt/2) are the leapfrog half-step values the
+/// next step starts from.
+///
+/// R is re-orthonormalised after each Cayley update (`reorthonormalize` gives the measurement
+/// that made it necessary); tests `rotation_stays_orthonormal_over_a_million_steps` (3D, 2D).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(bound = "")]
+pub struct RigidBody<D: Dim> {
+    mass: f64,
+    inertia: AngVector<D>,
+    position: D::V,
+    velocity: D::V,
+    velocity_half: D::V,
+    angular: AngularState<D::Rotation>,
+    long_axis_body: D::V,
+    started: bool,
+    last_iterations: u32,
+}
+
+impl<D: Dim> RigidBody<D> {
+    /// A body of `props` with linear velocity `velocity` and space-frame angular velocity
+    /// `omega` at t = 0.
+    pub fn new(
+        props: MassProperties<D::Rotation>,
+        velocity: D::V,
+        omega: AngVector<D>,
+    ) -> Result<Self, RigidError> {
+        let MassProperties {
+            mass,
+            inertia,
+            centre: position,
+            rotation,
+            long_axis,
+        } = props;
+        positive("mass", mass)?;
+        for j in inertia.to_vec() {
+            positive(D::Rotation::INERTIA_NAME, j)?;
+        }
+        finite("position", position, position.is_finite())?;
+        finite("velocity", velocity, velocity.is_finite())?;
+        finite("angular velocity", omega, omega.is_finite())?;
+        if !long_axis.is_finite() || long_axis.length() < 1e-12 {
+            return Err(invalid("long axis", "finite and non-zero", long_axis));
+        }
+        check_rotation(rotation)?;
+        Ok(Self {
+            mass,
+            inertia,
+            position,
+            velocity,
+            velocity_half: velocity,
+            angular: AngularState {
+                rotation,
+                omega_hat_half: rotation.to_body(omega),
+                omega,
+            },
+            long_axis_body: long_axis * (1.0 / long_axis.length()),
+            started: false,
+            last_iterations: 0,
+        })
+    }
+
+    /// A body at rest built from lattice points (spacing `h`, density `rho_b`): X(0) is their
+    /// centre of mass, R(0) their principal frame. Also returns the body-frame offset of each
+    /// point, in input order.
+    pub fn from_lattice(
+        points: &[D::V],
         h: f64,
         rho_b: f64,
-    ) -> Result<(Self, Vec<Self::V>), RigidError>;
-    fn step(
+    ) -> Result<(Self, Vec<D::V>), RigidError> {
+        let (props, r_hat) = D::Rotation::lattice(points, h, rho_b)?;
+        Ok((Self::new(props, D::V::ZERO, Default::default())?, r_hat))
+    }
+
+    /// Advances the body from t to t + dt.
+    ///
+    /// `force` is the total force on the body at t (fluid (3.22), feet (2.11)-(2.12) and gravity,
+    /// summed by the caller) and `torque` the total torque about X(t) (3.24). The 3D rotation
+    /// iterates (3.18) as `params` says; a non-converged step is reported in [`StepInfo`] and
+    /// the last iterate is used.
+    ///
+    /// First step: the half-step start is U(-dt/2) = U(0) - A(0) dt/2 (3.16), and the same for
+    /// the angular velocity (see the dimension's [`Rotation::advance`]).
+    ///
+    /// Errors (state untouched) if force or torque is not finite.
+    pub fn step(
         &mut self,
-        force: Self::V,
-        torque: Self::Torque,
-        dt: f64,
-        tol: f64,
-        max_iter: u32,
-    ) -> Result<StepInfo, RigidError>;
+        force: D::V,
+        torque: AngVector<D>,
+        params: &StepParams,
+    ) -> Result<StepInfo, RigidError> {
+        finite("force", force, force.is_finite())?;
+        finite("torque", torque, torque.is_finite())?;
+        let dt = params.dt();
+        let a = force / self.mass; // (3.23)
+        let start = !self.started;
+        if start {
+            self.velocity_half = self.velocity - a * (0.5 * dt); // (3.16)
+        }
+        let u_plus = self.velocity_half + a * dt; // (3.13)
+        self.position += u_plus * dt; // (3.14)
+        self.velocity = u_plus + a * (0.5 * dt); // (3.15)
+        self.velocity_half = u_plus;
+
+        let info = D::Rotation::advance(&mut self.angular, self.inertia, torque, params, start);
+        self.started = true;
+        self.last_iterations = info.iterations;
+        Ok(info)
+    }
+
     /// R r_hat: a body point's offset from the centre of mass in world axes.
-    fn offset(&self, r_hat: Self::V) -> Self::V;
-    /// (3.25)
-    fn point_position(&self, r_hat: Self::V) -> Self::V;
-    /// (3.26)
-    fn point_velocity(&self, r_hat: Self::V) -> Self::V;
-    /// arm x force.
-    fn moment(arm: Self::V, force: Self::V) -> Self::Torque;
-    /// Foot forces (2.11)-(2.12) along `direction` and their torque about X (3.24).
-    fn foot_loads(
-        &self,
-        params: &FootForceParams,
-        t: f64,
-        direction: Self::V,
-    ) -> Result<FootLoads<Self>, ControlError>;
-    fn position(&self) -> Self::V;
-    fn velocity(&self) -> Self::V;
-    fn mass(&self) -> f64;
-    /// theta_hat of (2.13): negative when the nose (the -z end) is up.
-    fn inclination_angle(&self) -> f64;
+    pub fn offset(&self, r_hat: D::V) -> D::V {
+        self.angular.rotation.rotate(r_hat)
+    }
+
+    /// (3.25): world position X + R r_hat of a body point with body-frame offset `r_hat`.
+    pub fn point_position(&self, r_hat: D::V) -> D::V {
+        self.position + self.offset(r_hat)
+    }
+
+    /// (3.26): U(t+dt/2) + dt/2 A + omega x (r - X), i.e. the full-step U plus omega x R r_hat.
+    pub fn point_velocity(&self, r_hat: D::V) -> D::V {
+        self.velocity + D::Rotation::spin(self.angular.omega, self.offset(r_hat))
+    }
+
+    /// The torque about X of `force` acting at the body point `r_hat`: (R r_hat) x force, a
+    /// term of (3.24).
+    pub fn torque_of(&self, r_hat: D::V, force: D::V) -> AngVector<D> {
+        D::Rotation::cross(self.offset(r_hat), force)
+    }
+
+    /// Body-frame coordinates R^T (p - X) of a world point.
+    pub fn world_to_body(&self, p: D::V) -> D::V {
+        self.angular.rotation.transpose().rotate(p - self.position)
+    }
+
+    /// The observed inclination angle theta_hat (2.13), in (-pi, pi].
+    ///
+    /// d = R long_axis_body is the board's long axis (the principal axis closest to world z at
+    /// t = 0, oriented then toward +z) and theta_hat = atan2(d_y, d_z): the angle of d in the
+    /// y-z plane, negative when the -z end is higher than the +z end.
+    ///
+    /// The nose is the -z (upstream) end, not the +z end, because the paper's text fixes it:
+    /// in (2.13) theta_hat above the target gives T < 0.5, i.e. less weight at r_c1 (z = -0.4)
+    /// and more at r_c2 (z = +0.4); that lowers the +z end, which corrects "nose too low" only
+    /// if the nose is the -z end (with a +z nose the foot law would be positive feedback). It
+    /// also fits (2.8) with mu > 0 (nose up, theta < 0, accelerates the board downstream: the
+    /// raised leading edge meets the +z flow) and a surfer facing down the slope (gravity's
+    /// slope part points -z).
+    pub fn inclination_angle(&self) -> f64 {
+        let d = self.offset(self.long_axis_body);
+        d.comp(D::UP).atan2(d.comp(D::FLOW))
+    }
+
     /// The angular velocity about x, the pitch rate of the board.
-    fn pitch_rate(&self) -> f64;
-    fn torque_components(t: Self::Torque) -> Vec<f64>;
-    fn last_iterations(&self) -> u32;
-}
+    pub fn pitch_rate(&self) -> f64 {
+        self.angular.omega.x()
+    }
 
-impl Body for RigidBody3 {
-    type V = DVec3;
-    type Torque = DVec3;
+    /// The body's mass properties at its present pose.
+    pub fn mass_properties(&self) -> MassProperties<D::Rotation> {
+        MassProperties {
+            mass: self.mass,
+            inertia: self.inertia,
+            centre: self.position,
+            rotation: self.angular.rotation,
+            long_axis: self.long_axis_body,
+        }
+    }
 
-    fn from_lattice(
-        points: &[DVec3],
-        h: f64,
-        rho_b: f64,
-    ) -> Result<(Self, Vec<DVec3>), RigidError> {
-        let li = lattice_inertia3(points, h, rho_b)?;
-        Ok((RigidBody3::from_inertia(&li)?, li.r_hat))
+    pub fn mass(&self) -> f64 {
+        self.mass
     }
-    fn step(
-        &mut self,
-        force: DVec3,
-        torque: DVec3,
-        dt: f64,
-        tol: f64,
-        max_iter: u32,
-    ) -> Result<StepInfo, RigidError> {
-        RigidBody3::step(self, force, torque, dt, tol, max_iter)
+    /// Principal moments (J_1, J_2, J_3); J about x in 2D.
+    pub fn inertia(&self) -> AngVector<D> {
+        self.inertia
     }
-    fn offset(&self, r_hat: DVec3) -> DVec3 {
-        self.rotation() * r_hat
+    /// X(t).
+    pub fn position(&self) -> D::V {
+        self.position
     }
-    fn point_position(&self, r_hat: DVec3) -> DVec3 {
-        RigidBody3::point_position(self, r_hat)
+    /// U(t).
+    pub fn velocity(&self) -> D::V {
+        self.velocity
     }
-    fn point_velocity(&self, r_hat: DVec3) -> DVec3 {
-        RigidBody3::point_velocity(self, r_hat)
+    /// U(t - dt/2) (equal to U(0) before the first step).
+    pub fn velocity_half(&self) -> D::V {
+        self.velocity_half
     }
-    fn moment(arm: DVec3, force: DVec3) -> DVec3 {
-        arm.cross(force)
+    /// R(t), principal frame to world.
+    pub fn rotation(&self) -> D::Rotation {
+        self.angular.rotation
     }
-    fn foot_loads(
-        &self,
-        params: &FootForceParams,
-        t: f64,
-        direction: DVec3,
-    ) -> Result<FootLoads<Self>, ControlError> {
-        let l = params.loads3(t, direction, self.rotation())?;
-        Ok((l.f1, l.f2, l.torque))
+    /// omega(t), space frame.
+    pub fn omega(&self) -> AngVector<D> {
+        self.angular.omega
     }
-    fn position(&self) -> DVec3 {
-        RigidBody3::position(self)
+    /// omega_hat(t) = R^T omega, body frame.
+    pub fn omega_hat(&self) -> AngVector<D> {
+        self.angular.rotation.to_body(self.angular.omega)
     }
-    fn velocity(&self) -> DVec3 {
-        RigidBody3::velocity(self)
+    /// omega_hat(t - dt/2).
+    pub fn omega_hat_half(&self) -> AngVector<D> {
+        self.angular.omega_hat_half
     }
-    fn mass(&self) -> f64 {
-        RigidBody3::mass(self)
+    /// The body-frame long axis used by [`Self::inclination_angle`].
+    pub fn long_axis_body(&self) -> D::V {
+        self.long_axis_body
     }
-    fn inclination_angle(&self) -> f64 {
-        RigidBody3::inclination_angle(self)
+    /// Whether the half-step start has been done (after the first step).
+    pub fn started(&self) -> bool {
+        self.started
     }
-    fn pitch_rate(&self) -> f64 {
-        self.omega().x
-    }
-    fn torque_components(t: DVec3) -> Vec<f64> {
-        vec![t.x, t.y, t.z]
-    }
-    fn last_iterations(&self) -> u32 {
-        RigidBody3::last_iterations(self)
-    }
-}
-
-impl Body for RigidBody2 {
-    type V = DVec2;
-    type Torque = f64;
-
-    fn from_lattice(
-        points: &[DVec2],
-        h: f64,
-        rho_b: f64,
-    ) -> Result<(Self, Vec<DVec2>), RigidError> {
-        let li = lattice_inertia2(points, h, rho_b)?;
-        Ok((RigidBody2::from_inertia(&li)?, li.r_hat))
-    }
-    fn step(
-        &mut self,
-        force: DVec2,
-        torque: f64,
-        dt: f64,
-        tol: f64,
-        max_iter: u32,
-    ) -> Result<StepInfo, RigidError> {
-        RigidBody2::step(self, force, torque, dt, tol, max_iter)
-    }
-    fn offset(&self, r_hat: DVec2) -> DVec2 {
-        self.rotation() * r_hat
-    }
-    fn point_position(&self, r_hat: DVec2) -> DVec2 {
-        RigidBody2::point_position(self, r_hat)
-    }
-    fn point_velocity(&self, r_hat: DVec2) -> DVec2 {
-        RigidBody2::point_velocity(self, r_hat)
-    }
-    fn moment(arm: DVec2, force: DVec2) -> f64 {
-        arm.perp_dot(force)
-    }
-    fn foot_loads(
-        &self,
-        params: &FootForceParams,
-        t: f64,
-        direction: DVec2,
-    ) -> Result<FootLoads<Self>, ControlError> {
-        let l = params.loads2(t, direction, self.rotation())?;
-        Ok((l.f1, l.f2, l.torque))
-    }
-    fn position(&self) -> DVec2 {
-        RigidBody2::position(self)
-    }
-    fn velocity(&self) -> DVec2 {
-        RigidBody2::velocity(self)
-    }
-    fn mass(&self) -> f64 {
-        RigidBody2::mass(self)
-    }
-    fn inclination_angle(&self) -> f64 {
-        RigidBody2::inclination_angle(self)
-    }
-    fn pitch_rate(&self) -> f64 {
-        self.omega()
-    }
-    fn torque_components(t: f64) -> Vec<f64> {
-        vec![t]
-    }
-    fn last_iterations(&self) -> u32 {
-        RigidBody2::last_iterations(self)
+    /// Iterations of (3.18) in the last step.
+    pub fn last_iterations(&self) -> u32 {
+        self.last_iterations
     }
 }

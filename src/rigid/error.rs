@@ -1,3 +1,4 @@
+use std::fmt::Display;
 use thiserror::Error;
 
 /// Errors from building or stepping a rigid body. Messages name the parameter and its limit.
@@ -30,23 +31,15 @@ pub(crate) fn positive(name: &'static str, x: f64) -> Result<f64, RigidError> {
     }
 }
 
-pub(crate) fn finite(name: &'static str, x: f64) -> Result<f64, RigidError> {
-    if x.is_finite() {
+/// `x` if `is_finite` (its every component is finite), else the error naming `name`.
+pub(crate) fn finite<T: Display>(
+    name: &'static str,
+    x: T,
+    is_finite: bool,
+) -> Result<T, RigidError> {
+    if is_finite {
         Ok(x)
     } else {
         Err(invalid(name, "finite", x))
     }
-}
-
-/// Checks that a rotation matrix, given as its entries' max |R^T R - I| and its determinant, is
-/// a proper rotation to 1e-9.
-pub(crate) fn check_rotation(max_error: f64, determinant: f64) -> Result<(), RigidError> {
-    if !(max_error <= 1e-9 && determinant > 0.0) {
-        return Err(invalid(
-            "rotation",
-            "orthonormal to 1e-9 with det +1",
-            format!("max|R^T R - I| = {max_error:e}, det = {determinant}"),
-        ));
-    }
-    Ok(())
 }

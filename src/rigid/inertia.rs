@@ -1,11 +1,13 @@
 //! Mass, centre of mass and inertia of a body given as points on a regular lattice
 //! (paper Section 3.4, (3.20)-(3.21)).
 
-use glam::{DMat3, DVec2, DVec3};
+use glam::{DMat2, DMat3, DVec2, DVec3};
 use nalgebra::{Matrix3, SymmetricEigen};
 use serde::{Deserialize, Serialize};
 
+use super::body::MassProperties;
 use super::error::{invalid, positive, RigidError};
+use crate::dim::Vector;
 
 /// Inertia of a 3D lattice body.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
@@ -42,11 +44,14 @@ pub struct LatticeInertia2 {
     pub long_axis: DVec2,
 }
 
-fn check_common<V: crate::dim::Vector + std::fmt::Display>(
+/// Checks the input and returns the number of points, the mass rho_b N_b `cell` (`cell` = h^n,
+/// the volume of a point) and the centre of mass (the mean of the points: uniform density).
+fn lattice_mass<V: Vector>(
     points: &[V],
     h: f64,
     rho_b: f64,
-) -> Result<(), RigidError> {
+    cell: f64,
+) -> Result<(usize, f64, V), RigidError> {
     if points.is_empty() {
         return Err(invalid("point list", "non-empty", "0 points"));
     }
@@ -59,7 +64,47 @@ fn check_common<V: crate::dim::Vector + std::fmt::Display>(
             format!("{p} at index {i}"),
         ));
     }
-    Ok(())
+    let n = points.len();
+    let mass = rho_b * n as f64 * cell;
+    let com = points.iter().fold(V::ZERO, |s, p| s + *p) / n as f64;
+    Ok((n, mass, com))
+}
+
+/// The principal axis closest to world z in R, as a body-frame unit vector oriented so that its
+/// world image points to +z.
+pub(crate) fn long_axis_of(r: DMat3) -> DVec3 {
+    let k = (0..3)
+        .max_by(|&a, &b| r.col(a).z.abs().total_cmp(&r.col(b).z.abs()))
+        .unwrap_or(2);
+    let mut e = DVec3::ZERO;
+    e[k] = if r.col(k).z < 0.0 { -1.0 } else { 1.0 };
+    e
+}
+
+impl LatticeInertia3 {
+    /// The body at X(0) = centre of mass, R(0) = Lambda, with the long axis of [`long_axis_of`].
+    pub fn mass_properties(&self) -> MassProperties<DMat3> {
+        MassProperties {
+            mass: self.mass,
+            inertia: self.j_principal,
+            centre: self.com,
+            rotation: self.r0,
+            long_axis: long_axis_of(self.r0),
+        }
+    }
+}
+
+impl LatticeInertia2 {
+    /// The body at X(0) = centre of mass, R(0) = I, with the lattice's in-plane long axis.
+    pub fn mass_properties(&self) -> MassProperties<DMat2> {
+        MassProperties {
+            mass: self.mass,
+            inertia: self.j,
+            centre: self.com,
+            rotation: DMat2::IDENTITY,
+            long_axis: self.long_axis,
+        }
+    }
 }
 
 /// Builds the inertia of a 3D body from its lattice points (world frame, spacing `h`,
@@ -75,11 +120,8 @@ pub fn lattice_inertia3(
     h: f64,
     rho_b: f64,
 ) -> Result<LatticeInertia3, RigidError> {
-    check_common(points, h, rho_b)?;
-    let n = points.len();
     let dx = h * h * h;
-    let mass = rho_b * n as f64 * dx;
-    let com = points.iter().fold(DVec3::ZERO, |s, p| s + *p) / n as f64;
+    let (n, mass, com) = lattice_mass(points, h, rho_b, dx)?;
 
     // (3.20), coordinates relative to the centre of mass.
     let (mut sxx, mut syy, mut szz, mut sxy, mut sxz, mut syz) = (0.0, 0.0, 0.0, 0.0, 0.0, 0.0);
@@ -175,11 +217,8 @@ pub fn lattice_inertia2(
     h: f64,
     rho_b: f64,
 ) -> Result<LatticeInertia2, RigidError> {
-    check_common(points, h, rho_b)?;
-    let n = points.len();
     let dx = h * h;
-    let mass = rho_b * n as f64 * dx;
-    let com = points.iter().fold(DVec2::ZERO, |s, p| s + *p) / n as f64;
+    let (n, mass, com) = lattice_mass(points, h, rho_b, dx)?;
     let (mut syy, mut szz, mut syz) = (0.0, 0.0, 0.0);
     for p in points {
         let d = *p - com;
@@ -217,7 +256,7 @@ pub fn lattice_inertia2(
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
     /// Centred lattice box with `n` points per axis and spacing h, offset by `c`.
@@ -312,9 +351,9 @@ mod tests {
         assert!((back - li.j_check).abs_diff_eq(DMat3::ZERO, 1e-14));
     }
 
-    #[test]
-    fn lattice_2d_inertia() {
-        let (h, rho) = (0.02, 100.0);
+    /// The paper's board in the y-z slice: 3 x 40 points at h = 0.02 (0.06 x 0.8).
+    pub(crate) fn slice_board() -> Vec<DVec2> {
+        let h = 0.02;
         let mut pts = Vec::new();
         for j in 0..3 {
             for k in 0..40 {
@@ -324,6 +363,13 @@ mod tests {
                 ));
             }
         }
+        pts
+    }
+
+    #[test]
+    fn lattice_2d_inertia() {
+        let (h, rho) = (0.02, 100.0);
+        let pts = slice_board();
         let li = lattice_inertia2(&pts, h, rho).unwrap();
         let expect = rho * h * h * (s1(3, h) * 40.0 + s1(40, h) * 3.0);
         assert!(rel(li.j, expect) < 1e-12);
