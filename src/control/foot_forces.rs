@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use super::error::{finite, invalid, non_negative, ControlError};
 use crate::dim::{Dim, Vector};
-use crate::rigid::{AngVector, Matrix, Rotation};
+use crate::rigid::{AngVector, Angular, Matrix};
 
 /// Parameters of the foot forces.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -114,8 +114,8 @@ impl FootForceParams {
         let (m1, m2) = self.magnitudes(t);
         let (f1, f2) = (d * m1, d * m2);
         let [c1, c2] = self.contacts::<D>();
-        let torque = D::Rotation::cross(rotation.rotate(c1), f1)
-            + D::Rotation::cross(rotation.rotate(c2), f2);
+        let torque = AngVector::<D>::cross(rotation.rotate(c1), f1)
+            + AngVector::<D>::cross(rotation.rotate(c2), f2);
         Ok(FootLoads { f1, f2, torque })
     }
 }

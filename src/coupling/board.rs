@@ -226,10 +226,8 @@ impl<D: Dim> Board<D> {
             if particles.kind[i] == Kind::Rigid {
                 let f = acc[i] * particles.mass[i];
                 force += f;
-                torque = torque
-                    + self
-                        .body
-                        .torque_of(self.r_hat[particles.tag[i] as usize], f);
+                let r_hat = self.r_hat[particles.tag[i] as usize];
+                torque = torque + self.body.torque_of(r_hat, f);
             }
         }
         let params = StepParams::new(dt, self.tolerance, self.max_iterations)?;

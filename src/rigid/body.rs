@@ -70,7 +70,7 @@ impl<D: Dim> RigidBody<D> {
         } = props;
         positive("mass", mass)?;
         for j in inertia.to_vec() {
-            positive(D::Rotation::INERTIA_NAME, j)?;
+            positive("principal moment of inertia", j)?;
         }
         finite("position", position, position.is_finite())?;
         finite("velocity", velocity, velocity.is_finite())?;
@@ -156,13 +156,13 @@ impl<D: Dim> RigidBody<D> {
 
     /// (3.26): U(t+dt/2) + dt/2 A + omega x (r - X), i.e. the full-step U plus omega x R r_hat.
     pub fn point_velocity(&self, r_hat: D::V) -> D::V {
-        self.velocity + D::Rotation::spin(self.angular.omega, self.offset(r_hat))
+        self.velocity + self.angular.omega.spin(self.offset(r_hat))
     }
 
     /// The torque about X of `force` acting at the body point `r_hat`: (R r_hat) x force, a
     /// term of (3.24).
     pub fn torque_of(&self, r_hat: D::V, force: D::V) -> AngVector<D> {
-        D::Rotation::cross(self.offset(r_hat), force)
+        AngVector::<D>::cross(self.offset(r_hat), force)
     }
 
     /// Body-frame coordinates R^T (p - X) of a world point.

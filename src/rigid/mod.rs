@@ -13,5 +13,5 @@ mod step;
 pub use body::{AngVector, MassProperties, RigidBody, RigidBody2, RigidBody3};
 pub use error::RigidError;
 pub use inertia::{lattice_inertia2, lattice_inertia3, LatticeInertia2, LatticeInertia3};
-pub use rotation::{Angular, AngularState, Matrix, Rotation};
+pub use rotation::{Angular, AngularState, LatticeBody, Matrix, Rotation, State};
 pub use step::{StepInfo, StepParams};

@@ -12,29 +12,36 @@ use super::error::{invalid, RigidError};
 use super::step::{StepInfo, StepParams};
 use crate::dim::Vector;
 
+/// What a field of a body's state must be: copied, printed in errors, compared, serialised.
+pub trait State:
+    Copy + Debug + Display + PartialEq + Send + Sync + Serialize + DeserializeOwned + 'static
+{
+}
+
+impl<T> State for T where
+    T: Copy + Debug + Display + PartialEq + Send + Sync + Serialize + DeserializeOwned + 'static
+{
+}
+
 /// An angular quantity about the centre of mass (torque, angular velocity, angular momentum,
 /// principal moments; rapier's `AngVector`): the x-component (f64) in the 2D y-z slice, whose
-/// rotations are about x, and a vector in 3D.
-pub trait Angular:
-    Copy
-    + Debug
-    + Display
-    + Default
-    + PartialEq
-    + Add<Output = Self>
-    + Send
-    + Sync
-    + Serialize
-    + DeserializeOwned
-    + 'static
-{
+/// rotations are about x, and a vector in 3D. Its products with the vectors `V` of its
+/// dimension make torques and point velocities.
+pub trait Angular: State + Default + Add<Output = Self> {
+    type V: Vector;
     fn is_finite(self) -> bool;
     /// The x-component: about the board's pitch axis.
     fn x(self) -> f64;
     fn to_vec(self) -> Vec<f64>;
+    /// arm x force: the torque of `force` at world offset `arm`, as in (3.24).
+    fn cross(arm: Self::V, force: Self::V) -> Self;
+    /// self x arm: the velocity, for the angular velocity `self`, of a point at world offset
+    /// `arm`, as in (3.26).
+    fn spin(self, arm: Self::V) -> Self::V;
 }
 
 impl Angular for f64 {
+    type V = DVec2;
     fn is_finite(self) -> bool {
         f64::is_finite(self)
     }
@@ -44,9 +51,18 @@ impl Angular for f64 {
     fn to_vec(self) -> Vec<f64> {
         vec![self]
     }
+    /// The x-component a_y b_z - a_z b_y, with (y, z) stored as (x, y).
+    fn cross(arm: DVec2, force: DVec2) -> f64 {
+        arm.perp_dot(force)
+    }
+    /// omega e_x x (0, y, z) = (0, -omega z, omega y).
+    fn spin(self, arm: DVec2) -> DVec2 {
+        arm.perp() * self
+    }
 }
 
 impl Angular for DVec3 {
+    type V = DVec3;
     fn is_finite(self) -> bool {
         DVec3::is_finite(self)
     }
@@ -56,22 +72,17 @@ impl Angular for DVec3 {
     fn to_vec(self) -> Vec<f64> {
         vec![self.x, self.y, self.z]
     }
+    fn cross(arm: DVec3, force: DVec3) -> DVec3 {
+        arm.cross(force)
+    }
+    fn spin(self, arm: DVec3) -> DVec3 {
+        self.cross(arm)
+    }
 }
 
 /// The matrix operations the shared code needs from glam's `DMat2` / `DMat3`.
 pub trait Matrix:
-    Copy
-    + Debug
-    + Display
-    + PartialEq
-    + Mul<Output = Self>
-    + Mul<f64, Output = Self>
-    + Sub<Output = Self>
-    + Send
-    + Sync
-    + Serialize
-    + DeserializeOwned
-    + 'static
+    State + Mul<Output = Self> + Mul<f64, Output = Self> + Sub<Output = Self>
 {
     type V: Vector;
     const IDENTITY: Self;
@@ -124,24 +135,17 @@ pub struct AngularState<R: Rotation> {
     pub(super) omega: R::AngVector,
 }
 
+/// A body's mass properties from its lattice points and the body-frame offset of each point.
+pub type LatticeBody<R> = (MassProperties<R>, Vec<<R as Matrix>::V>);
+
 /// The rotation matrix of a dimension and the rotational maths that differ between 2D and 3D.
 pub trait Rotation: Matrix {
     /// f64 in 2D, `DVec3` in 3D.
-    type AngVector: Angular;
-    /// How an error names an entry of J.
-    const INERTIA_NAME: &'static str;
+    type AngVector: Angular<V = Self::V>;
 
     /// The mass properties of a body given as lattice points (spacing `h`, density `rho_b`)
     /// and the body-frame offset of each point, in input order ((3.20)-(3.21)).
-    fn lattice(
-        points: &[Self::V],
-        h: f64,
-        rho_b: f64,
-    ) -> Result<(MassProperties<Self>, Vec<Self::V>), RigidError>;
-    /// arm x force (its x-component in 2D).
-    fn cross(arm: Self::V, force: Self::V) -> Self::AngVector;
-    /// omega x arm: the velocity of a point at world offset `arm` from X, as in (3.26).
-    fn spin(omega: Self::AngVector, arm: Self::V) -> Self::V;
+    fn lattice(points: &[Self::V], h: f64, rho_b: f64) -> Result<LatticeBody<Self>, RigidError>;
     /// R^T omega: a space-frame angular quantity in the body frame.
     fn to_body(&self, omega: Self::AngVector) -> Self::AngVector;
     /// The angular half of a step from t to t + dt ((3.16)-(3.19)): `torque` is K(t) about X,

@@ -4,10 +4,10 @@
 
 use glam::{DMat2, DVec2};
 
-use super::body::{MassProperties, RigidBody2};
+use super::body::RigidBody2;
 use super::error::RigidError;
 use super::inertia::lattice_inertia2;
-use super::rotation::{reorthonormalize, AngularState, Rotation};
+use super::rotation::{reorthonormalize, AngularState, LatticeBody, Rotation};
 use super::step::{StepInfo, StepParams};
 
 /// The 2D Cayley form of (3.19): with omega = (w, 0, 0), the y-z block of Theta is
@@ -23,24 +23,9 @@ pub(crate) fn cayley2(w: f64, dt: f64) -> DMat2 {
 
 impl Rotation for DMat2 {
     type AngVector = f64;
-    const INERTIA_NAME: &'static str = "moment of inertia";
 
-    fn lattice(
-        points: &[DVec2],
-        h: f64,
-        rho_b: f64,
-    ) -> Result<(MassProperties<DMat2>, Vec<DVec2>), RigidError> {
-        let li = lattice_inertia2(points, h, rho_b)?;
-        Ok((li.mass_properties(), li.r_hat))
-    }
-
-    fn cross(arm: DVec2, force: DVec2) -> f64 {
-        arm.perp_dot(force)
-    }
-
-    /// omega e_x x (0, y, z) = (0, -omega z, omega y).
-    fn spin(omega: f64, arm: DVec2) -> DVec2 {
-        arm.perp() * omega
+    fn lattice(points: &[DVec2], h: f64, rho_b: f64) -> Result<LatticeBody<DMat2>, RigidError> {
+        lattice_inertia2(points, h, rho_b).map(|li| (li.mass_properties(), li.r_hat))
     }
 
     /// Rotations about the fixed x axis: both frames have the same omega.
@@ -67,8 +52,7 @@ impl Rotation for DMat2 {
         }
         let w = state.omega_hat_half + alpha * dt; // (3.18)
         state.omega_hat_half = w;
-        // (3.19), then the Newton-Schulz step of the 3D body: without it a steady spin drifts
-        // linearly.
+        // (3.19), then the Newton-Schulz step, as in 3D: without it a steady spin drifts linearly.
         state.rotation = reorthonormalize(cayley2(w, dt) * state.rotation);
         state.omega = w + alpha * (0.5 * dt);
         StepInfo::EXPLICIT
@@ -93,6 +77,7 @@ mod tests {
     use super::*;
     use crate::rigid::inertia::tests::slice_board;
     use crate::rigid::rotation::orthonormality_error;
+    use crate::rigid::MassProperties;
 
     const DT: f64 = 5e-4;
 

@@ -3,10 +3,10 @@
 
 use glam::{DMat3, DVec3};
 
-use super::body::{MassProperties, RigidBody3};
+use super::body::RigidBody3;
 use super::error::RigidError;
 use super::inertia::lattice_inertia3;
-use super::rotation::{reorthonormalize, AngularState, Rotation};
+use super::rotation::{reorthonormalize, AngularState, LatticeBody, Rotation};
 use super::step::{StepInfo, StepParams};
 
 /// (2.5): W with W v = omega x v.
@@ -43,23 +43,9 @@ fn euler_rhs(j: DVec3, w: DVec3, k_hat: DVec3) -> DVec3 {
 
 impl Rotation for DMat3 {
     type AngVector = DVec3;
-    const INERTIA_NAME: &'static str = "principal moment of inertia";
 
-    fn lattice(
-        points: &[DVec3],
-        h: f64,
-        rho_b: f64,
-    ) -> Result<(MassProperties<DMat3>, Vec<DVec3>), RigidError> {
-        let li = lattice_inertia3(points, h, rho_b)?;
-        Ok((li.mass_properties(), li.r_hat))
-    }
-
-    fn cross(arm: DVec3, force: DVec3) -> DVec3 {
-        arm.cross(force)
-    }
-
-    fn spin(omega: DVec3, arm: DVec3) -> DVec3 {
-        omega.cross(arm)
+    fn lattice(points: &[DVec3], h: f64, rho_b: f64) -> Result<LatticeBody<DMat3>, RigidError> {
+        lattice_inertia3(points, h, rho_b).map(|li| (li.mass_properties(), li.r_hat))
     }
 
     fn to_body(&self, omega: DVec3) -> DVec3 {
@@ -143,6 +129,7 @@ mod tests {
     use super::*;
     use crate::rigid::inertia::{long_axis_of, tests::box3};
     use crate::rigid::rotation::orthonormality_error;
+    use crate::rigid::MassProperties;
 
     const DT: f64 = 5e-4;
     const TOL: f64 = 1e-14;
