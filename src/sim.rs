@@ -12,7 +12,6 @@ use crate::kernel::CubicSpline;
 use crate::leapfrog::{self, DensityUpdate};
 use crate::neighbours::{CellGrid, GridAxis, NeighbourLists};
 use crate::particles::{Particles, PermuteScratch};
-use crate::rigid::Body;
 use crate::scene::{initial_points, BoundaryDensity, InitialPoints, SceneConfig};
 use crate::stability;
 use std::time::{Duration, Instant};

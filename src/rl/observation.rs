@@ -2,7 +2,6 @@
 //! from the scene, and the board's exact float64 state beside it.
 
 use crate::dim::{flow_axis, up_axis, Dim, Vector};
-use crate::rigid::Body;
 use crate::scene::SceneConfig;
 use crate::sim::Simulation;
 
