@@ -212,3 +212,27 @@ fn a_2d_scene_cannot_build_a_3d_simulation() {
         Ok(_) => panic!("must be refused"),
     }
 }
+
+#[test]
+fn a_board_outside_or_longer_than_the_domain_is_refused() {
+    assert_names(
+        &error_of("surf_board_2d", &["board.centre=[0.0, 5.0]"]),
+        "board.centre",
+        "outside the domain",
+    );
+    assert_names(
+        &error_of("surf_board_3d_coarse", &["board.size=[0.2, 0.06, 9.0]"]),
+        "board.size",
+        "longer than the domain",
+    );
+}
+
+#[test]
+fn a_missing_scene_file_is_named_as_a_file() {
+    let e = error_of("no/such/scene.toml", &[]);
+    assert!(
+        e.contains("scene file `no/such/scene.toml` does not exist"),
+        "{e}"
+    );
+    assert!(!e.contains("unknown scene"), "{e}");
+}

@@ -124,9 +124,12 @@ def _interrupt_child(setup: str, call: str) -> tuple[float, str]:
 
 
 def test_ctrl_c_stops_a_long_step_within_a_second(cache):
-    # One action of 200,000 SPH steps would run for minutes.
+    # One action of 200,000 SPH steps would run for minutes: the paper's controller at Z~ = -0.2
+    # keeps the board in the domain for the whole of its 10 s (the `baseline` table), many
+    # seconds of wall time.
     elapsed, out = _interrupt_child(
-        f"env = surf_env.SurfEnv(cache_dir={cache!r}, control_interval=200000, episode_time=1000.0)\n"
+        f"env = surf_env.SurfEnv(cache_dir={cache!r}, controller='ode', target_z=-0.2,"
+        " start_jitter_steps=0, control_interval=200000, episode_time=1000.0)\n"
         "env.reset(seed=0)",
         "env.step(np.array([0.0], np.float32))",
     )
@@ -205,3 +208,13 @@ def test_vector_infos_match_the_single_env_keys_and_masks(cache):
     assert "early_end_penalty" in vinfo and "early_end_penalty" in sinfo
     # No env ended: no reason, and the masks say so (as the single env omits the key).
     assert "reason" not in sinfo and not vinfo["_reason"].any() and not vinfo["_message"].any()
+
+
+def test_scene_errors_name_the_scene_key(cache, tmp_path):
+    with pytest.raises(ValueError, match="board.centre.*outside the domain"):
+        SurfEnv(cache_dir=cache, overrides=["board.centre=[0.0, 5.0]"])
+    with pytest.raises(ValueError, match="board.size.*longer than the domain"):
+        SurfEnv(cache_dir=cache, overrides=["board.size=[0.06, 5.0]"])
+    missing = tmp_path / "nothere.toml"
+    with pytest.raises(ValueError, match="scene file .*nothere.toml` does not exist"):
+        SurfEnv(cache_dir=cache, scene=str(missing))

@@ -78,6 +78,12 @@ impl SceneConfig {
             return std::fs::read_to_string(path)
                 .map_err(|e| SimError::io(format!("reading scene file {}", path.display()), e));
         }
+        if name_or_path.ends_with(".toml") || name_or_path.contains(std::path::MAIN_SEPARATOR) {
+            return Err(SimError::argument(
+                "scene",
+                format!("scene file `{name_or_path}` does not exist"),
+            ));
+        }
         Err(SimError::UnknownScene {
             name: name_or_path.to_string(),
             known: builtin_names().join(", "),

@@ -2,6 +2,7 @@
 //! lengths against the dimension, blocks inside the domain, inflows on a face, dt against the
 //! CFL limit). The error names the offending key and its limit.
 
+use super::faces::scene_axes;
 use super::{lattice_points, BoardConfig, ControlConfig, Plane, SceneConfig};
 use crate::checks::Limit;
 use crate::error::{Result, SimError};
@@ -309,6 +310,30 @@ impl SceneConfig {
                 return Err(SimError::scene(
                     "board.size",
                     format!("axis {a}: must be at least one spacing ({spacing}), got {s}"),
+                ));
+            }
+        }
+        let axes = scene_axes(n, self.plane);
+        for a in 0..n {
+            let (lo, hi) = (self.domain.min[a], self.domain.max[a]);
+            if b.size[a] > hi - lo {
+                return Err(SimError::scene(
+                    "board.size",
+                    format!(
+                        "{:?}: {} is longer than the domain ({} across)",
+                        axes[a],
+                        b.size[a],
+                        hi - lo
+                    ),
+                ));
+            }
+            if !(lo < b.centre[a] && b.centre[a] < hi) {
+                return Err(SimError::scene(
+                    "board.centre",
+                    format!(
+                        "{:?}: {} lies outside the domain ({lo}, {hi})",
+                        axes[a], b.centre[a]
+                    ),
                 ));
             }
         }
