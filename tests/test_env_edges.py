@@ -137,6 +137,17 @@ def test_ctrl_c_stops_a_long_step_within_a_second(cache):
     assert elapsed < 2.0, (elapsed, out)
 
 
+def test_ctrl_c_stops_a_long_batched_step(cache):
+    elapsed, out = _interrupt_child(
+        f"env = surf_env.SurfVectorEnv(2, cache_dir={cache!r}, controller='ode', target_z=-0.2,"
+        " start_jitter_steps=0, control_interval=200000, episode_time=1000.0)\n"
+        "env.reset(seed=0)",
+        "env.step(np.zeros((2, 1), np.float32))",
+    )
+    assert "KeyboardInterrupt" in out and "finished" not in out, out
+    assert elapsed < 2.0, (elapsed, out)
+
+
 def test_ctrl_c_stops_a_relaxation(tmp_path):
     elapsed, out = _interrupt_child(
         f"env = surf_env.SurfEnv(cache_dir={str(tmp_path)!r}, scene='surf_board_3d')", "env.prepare()"

@@ -7,7 +7,7 @@ use crate::error::SimError;
 use pyo3::exceptions::{PyException, PyKeyboardInterrupt, PyValueError};
 use pyo3::prelude::*;
 use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::sync::mpsc;
+use std::sync::{mpsc, Arc, Mutex};
 use std::time::Duration;
 
 pyo3::create_exception!(
@@ -83,11 +83,38 @@ fn run_polling_signals<'scope>(
 /// How often a waiting call looks at Python's signal handlers.
 const SIGNAL_POLL: Duration = Duration::from_millis(50);
 
+/// Runs `f` without the GIL: on the calling thread when `pool` is None (the SPH loops then
+/// use the global pool, and `f`'s own [`Cancel::check`]s look at Python's signal handlers every
+/// [`SIGNAL_POLL`]), else on `pool` as [`guarded_on`] does.
+pub(crate) fn guarded<T: Send>(
+    py: Python<'_>,
+    pool: Option<&rayon::ThreadPool>,
+    f: impl FnOnce(&Cancel) -> Result<T, SimError> + Send,
+) -> PyResult<T> {
+    if pool.is_some() {
+        return guarded_on(py, pool, f);
+    }
+    let signal: Arc<Mutex<Option<PyErr>>> = Arc::default();
+    let seen = signal.clone();
+    let cancel = Cancel::polling(SIGNAL_POLL, move || {
+        match Python::attach(|py| py.check_signals()) {
+            Ok(()) => false,
+            Err(e) => {
+                *seen.lock().unwrap_or_else(|p| p.into_inner()) = Some(e);
+                true
+            }
+        }
+    });
+    let outcome = py.detach(|| catch_unwind(AssertUnwindSafe(|| f(&cancel))));
+    let signal = signal.lock().unwrap_or_else(|p| p.into_inner()).take();
+    settle(outcome, signal)
+}
+
 /// Runs `f` without the GIL on `pool` (or the global pool). The calling thread waits, looking
 /// at Python's signal handlers every [`SIGNAL_POLL`]: on Ctrl-C it asks `f` to stop at its
 /// next SPH step (through the [`Cancel`] flag `f` polls) and raises `KeyboardInterrupt` once
 /// it has. A panic in `f` becomes `SurfEnvError`.
-pub(crate) fn guarded<T: Send>(
+pub(crate) fn guarded_on<T: Send>(
     py: Python<'_>,
     pool: Option<&rayon::ThreadPool>,
     f: impl FnOnce(&Cancel) -> Result<T, SimError> + Send,
@@ -101,7 +128,14 @@ pub(crate) fn guarded<T: Send>(
             None => rayon::in_place_scope(|s| run_polling_signals(s, job, &cancel)),
         }
     });
-    match outcome.expect("the scope ran the job") {
+    settle(outcome.expect("the scope ran the job"), signal)
+}
+
+type Outcome<T> = std::thread::Result<Result<T, SimError>>;
+
+/// The call's result, the signal that interrupted it, or its panic as `SurfEnvError`.
+fn settle<T>(outcome: Outcome<T>, signal: Option<PyErr>) -> PyResult<T> {
+    match outcome {
         Ok(Err(SimError::Interrupted { .. })) if signal.is_some() => Err(signal.expect("checked")),
         Ok(r) => {
             if let Some(e) = signal {

@@ -4,7 +4,7 @@
 //! step per action).
 
 use super::env::{obs_array, side_view, SideView};
-use super::errors::{argument, guarded};
+use super::errors::{argument, guarded, guarded_on};
 use super::spec::{int_arg, pool, PySpec};
 use crate::rl::spec::limits;
 use crate::rl::{self, Batch, BatchResult, Command};
@@ -145,7 +145,8 @@ impl PyVecEnv {
             });
         }
         let batch = &mut self.batch;
-        let result = guarded(py, self.pool.as_deref(), |c| batch.step(&commands, c))?;
+        // The envs run in pool tasks: the calling thread waits and looks at the signals.
+        let result = guarded_on(py, self.pool.as_deref(), |c| batch.step(&commands, c))?;
         let record = self.batch.envs[0].spec.record_trace;
         batch_step(py, result, record)
     }
