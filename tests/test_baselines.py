@@ -209,7 +209,7 @@ def _paired_run(cache, policy_for, steps, target=-0.4):
 
 @pytest.mark.skipif(
     not hasattr(surf_env._core.Env, "board_state"),
-    reason="needs the native Env.board_state() (src/python.rs): info['board'] is not exact yet",
+    reason="needs the native Env.board_state() (src/python/env.rs): info['board'] is not exact yet",
 )
 def test_ode_policy_is_the_builtin_controller_with_exact_state(cache):
     # Exact inputs leave only the action map's residual (<= one ulp of T - T_lo per step).
