@@ -229,3 +229,12 @@ def test_scene_errors_name_the_scene_key(cache, tmp_path):
     missing = tmp_path / "nothere.toml"
     with pytest.raises(ValueError, match="scene file .*nothere.toml` does not exist"):
         SurfEnv(cache_dir=cache, scene=str(missing))
+
+
+def test_sb3_infos_carry_the_early_end_penalty(cache):
+    pytest.importorskip("stable_baselines3")
+    venv = surf_env.make_sb3_vec_env(2, cache_dir=cache, **SHORT)
+    venv.reset()
+    venv.step_async(np.zeros((2, 1), np.float32))
+    _, _, _, infos = venv.step_wait()
+    assert all(info["early_end_penalty"] == 0.0 for info in infos)
