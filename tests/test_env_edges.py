@@ -123,26 +123,19 @@ def _interrupt_child(setup: str, call: str) -> tuple[float, str]:
     return time.monotonic() - sent, out
 
 
-def test_ctrl_c_stops_a_long_step_within_a_second(cache):
-    # One action of 200,000 SPH steps would run for minutes: the paper's controller at Z~ = -0.2
-    # keeps the board in the domain for the whole of its 10 s (the `baseline` table), many
-    # seconds of wall time.
-    elapsed, out = _interrupt_child(
-        f"env = surf_env.SurfEnv(cache_dir={cache!r}, controller='ode', target_z=-0.2,"
-        " start_jitter_steps=0, control_interval=200000, episode_time=1000.0)\n"
-        "env.reset(seed=0)",
-        "env.step(np.array([0.0], np.float32))",
-    )
-    assert "KeyboardInterrupt" in out and "finished" not in out, out
-    assert elapsed < 2.0, (elapsed, out)
+# One action of 200,000 SPH steps would run for minutes: the paper's controller at Z~ = -0.2
+# keeps the board in the domain for the whole of its 10 s (the `baseline` table).
+LONG = "controller='ode', target_z=-0.2, start_jitter_steps=0, control_interval=200000, episode_time=1e3"
 
 
-def test_ctrl_c_stops_a_long_batched_step(cache):
+@pytest.mark.parametrize(
+    "make, action",
+    [("SurfEnv(", "np.array([0.0], np.float32)"), ("SurfVectorEnv(2, ", "np.zeros((2, 1), np.float32)")],
+    ids=["single", "vector"],
+)
+def test_ctrl_c_stops_a_long_step_within_a_second(cache, make, action):
     elapsed, out = _interrupt_child(
-        f"env = surf_env.SurfVectorEnv(2, cache_dir={cache!r}, controller='ode', target_z=-0.2,"
-        " start_jitter_steps=0, control_interval=200000, episode_time=1000.0)\n"
-        "env.reset(seed=0)",
-        "env.step(np.zeros((2, 1), np.float32))",
+        f"env = surf_env.{make}cache_dir={cache!r}, {LONG})\nenv.reset(seed=0)", f"env.step({action})"
     )
     assert "KeyboardInterrupt" in out and "finished" not in out, out
     assert elapsed < 2.0, (elapsed, out)
