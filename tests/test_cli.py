@@ -95,3 +95,15 @@ def test_ode_model_reproduces_figure8_trend(tmp_path):
     assert len(list(tmp_path.glob("mu_*.csv"))) == 6
     res = surf_sim("ode-model", "--start", "1,2", check=False)
     assert res.returncode == 1 and "--start" in res.stderr
+
+
+def test_a_closed_pipe_ends_the_output_quietly():
+    # `surf-sim scenes | head -1`: no panic message, as a Unix tool behaves.
+    if not BIN.exists():
+        pytest.fail(f"{BIN} is missing: run `cargo build --release` first")
+    p = subprocess.Popen([str(BIN), "scenes"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, cwd=ROOT)
+    p.stdout.readline()
+    p.stdout.close()  # the reader goes away after one line
+    err = p.stderr.read().decode()
+    p.wait(timeout=30)
+    assert "panicked" not in err and "Broken pipe" not in err, err

@@ -50,7 +50,18 @@ enum Command {
     Check(check::CheckArgs),
 }
 
+/// `surf-sim scenes | head` ends quietly, as a Unix tool does, instead of panicking on the
+/// closed pipe (Rust ignores SIGPIPE, so every print to a closed stdout would panic).
+fn restore_default_sigpipe() {
+    #[cfg(unix)]
+    // SAFETY: called first thing in main, before any thread exists; SIG_DFL is always valid.
+    unsafe {
+        libc::signal(libc::SIGPIPE, libc::SIG_DFL);
+    }
+}
+
 fn main() -> ExitCode {
+    restore_default_sigpipe();
     let cli = Cli::parse();
     if let Some(n) = cli.threads {
         rayon::ThreadPoolBuilder::new()
