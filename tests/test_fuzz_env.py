@@ -16,6 +16,7 @@ from hypothesis import strategies as st  # noqa: E402
 import surf_env  # noqa: E402
 from surf_env import SurfEnv, SurfVectorEnv  # noqa: E402
 
+
 def fast(n: int) -> settings:
     """n derandomized cases, no deadline (a reset may relax the scene), no health checks."""
     return settings(max_examples=n, deadline=None, suppress_health_check=list(HealthCheck), derandomize=True)
