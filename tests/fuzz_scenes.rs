@@ -192,6 +192,23 @@ proptest! {
         no_panic(scene, overrides, base)?;
     }
 
+    /// A fine spacing is refused by the point budget before any lattice is laid (an
+    /// allocation failure would abort the test process).
+    #[test]
+    fn any_spacing_loads_or_is_refused(
+        scene in prop::sample::select(vec!["dam_break_2d", "dam_break_3d", "surf_board_3d", "surf_board_2d"]),
+        log_spacing in -7.0f64..-1.3,
+    ) {
+        let spacing = 10f64.powf(log_spacing); // log-uniform: fine spacings are as likely
+        let sets = vec![
+            format!("fluid.spacing={spacing:e}"),
+            format!("fluid.h={:e}", 1.3 * spacing),
+            "time.allow_dt_above_cfl=true".to_string(),
+        ];
+        let r = catch_unwind(|| SceneConfig::load_with(scene, &sets).map(|_| ()));
+        prop_assert!(r.is_ok(), "panic for {scene} at spacing {spacing}");
+    }
+
     #[test]
     fn arbitrary_toml_text_is_refused_cleanly(text in "[a-z_=\\[\\]{}\"., 0-9\\n]{0,200}") {
         let r = catch_unwind(|| SceneConfig::from_toml(&text).map(|_| ()));

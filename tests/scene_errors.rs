@@ -236,3 +236,12 @@ fn a_missing_scene_file_is_named_as_a_file() {
     );
     assert!(!e.contains("unknown scene"), "{e}");
 }
+
+#[test]
+fn a_spacing_that_would_exhaust_memory_is_refused_before_any_lattice() {
+    assert_names(
+        &error_of("dam_break_2d", &["fluid.spacing=1e-6", "fluid.h=1.3e-6"]),
+        "fluid.spacing",
+        "more than the limit",
+    );
+}

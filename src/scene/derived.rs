@@ -4,7 +4,40 @@
 use super::{DomainFace, Face, InflowConfig, SceneConfig};
 use crate::error::{Result, SimError};
 
+/// The most points a scene may start with: far above any scene here (the paper's 3D scene has
+/// 45,550), and below what would exhaust this kind of machine's memory (about 150 bytes a
+/// point with its neighbour lists) or run for days.
+pub const MAX_POINTS: f64 = 2.0e7;
+
 impl SceneConfig {
+    /// Refuses, before any lattice is laid, a scene whose fluid blocks and walls would hold
+    /// more than [`MAX_POINTS`] points (a typo in `fluid.spacing` would otherwise exhaust the
+    /// memory or hang).
+    pub(crate) fn check_point_budget(&self) -> Result<()> {
+        let s = self.fluid.spacing;
+        let points: f64 = self
+            .fluid_blocks
+            .iter()
+            .chain(&self.walls)
+            .map(|b| {
+                b.min
+                    .iter()
+                    .zip(b.max.iter())
+                    .map(|(lo, hi)| ((hi - lo).abs() / s).floor() + 1.0)
+                    .product::<f64>()
+            })
+            .sum();
+        if points > MAX_POINTS {
+            return Err(SimError::scene(
+                "fluid.spacing",
+                format!(
+                    "{s} puts about {points:.3e} points in the fluid blocks and walls, more than the limit of {MAX_POINTS:.0e}; use a coarser spacing"
+                ),
+            ));
+        }
+        Ok(())
+    }
+
     pub fn is_periodic(&self, axis: usize) -> bool {
         self.domain.periodic.get(axis).copied().unwrap_or(false)
     }

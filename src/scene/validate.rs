@@ -50,6 +50,7 @@ impl SceneConfig {
         self.validate_fluid()?;
         self.validate_time()?;
         self.validate_domain()?;
+        self.check_point_budget()?;
         self.validate_fluid_blocks()?;
         self.validate_walls()?;
         self.validate_inflows()?;
