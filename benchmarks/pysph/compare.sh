@@ -4,11 +4,11 @@
 #   bash benchmarks/pysph/compare.sh
 #
 # Creates a virtual environment with PySPH (once), builds surf-sim, then runs interleaved rounds
-# (ours, PySPH, ours, PySPH, ...) at each thread count, each timing the same number of steps
-# after 10 warm-up steps, and prints seconds per step and their ratio (the median over rounds).
-# Settings (environment): STEPS (30), ROUNDS (2, at least 2), THREADS ("1 2"),
+# (surf-sim, PySPH, PySPH with cached neighbour lists, then again) at each thread count, each
+# timing the same number of steps after 10 warm-up steps, and prints the median seconds per step
+# and the ratio. Settings (environment): STEPS (30), ROUNDS (3, at least 2), THREADS ("1 2"),
 # PYSPH_VENV (out/pysph-venv), PYTHON (python3, to create the venv), NO_BUILD=1 (use the
-# binary at target/release/surf-sim as it is).
+# binary at target/release/surf-sim as it is), OMP_WAIT_POLICY (PASSIVE).
 set -euo pipefail
 
 die() { echo "compare.sh: $*" >&2; exit 1; }
@@ -18,7 +18,7 @@ cd "$root"
 here=benchmarks/pysph
 scene="$here/dam_break_3d.toml"
 steps="${STEPS:-30}"
-rounds="${ROUNDS:-2}"
+rounds="${ROUNDS:-3}"
 threads="${THREADS:-1 2}"
 venv="${PYSPH_VENV:-$root/out/pysph-venv}"
 python="${PYTHON:-python3}"
@@ -57,7 +57,9 @@ fi
 [[ -x "$bin" ]] || die "no binary at $bin (run cargo build --release --bin surf-sim)"
 "$bin" check "$scene"
 
-# 3. Interleaved rounds. One line per run in $runs: threads code s_per_step.
+# 3. Interleaved rounds: surf-sim, PySPH with its default neighbour search (Application's
+# --nnps ll), PySPH with cached neighbour lists (--cache-nnps), then again. One line per run in
+# $runs: threads side s_per_step.
 runs="$(mktemp)"
 trap 'rm -f "$runs"' EXIT
 
@@ -68,11 +70,15 @@ ours_once() { # threads -> s/step; bench prints a header and one row per thread 
         END { if (!found) exit 1 }'
 }
 
-pysph_once() { # threads -> s/step; 1 thread runs PySPH's serial build, more its OpenMP build
-    local openmp=()
-    [[ "$1" -gt 1 ]] && openmp=(--openmp)
-    OMP_NUM_THREADS="$1" "$venv/bin/python" "$here/pysph_dam_break_3d.py" \
-        --steps "$steps" --warmup 10 "${openmp[@]}" | "$venv/bin/python" -c '
+# threads [--cache-nnps] -> s/step. One thread runs PySPH's serial build, more its OpenMP build
+# with OMP_NUM_THREADS threads; OMP_WAIT_POLICY is PASSIVE unless set (on a loaded machine
+# spinning OpenMP threads cost PySPH up to 2x).
+pysph_once() {
+    local args=(--steps "$steps" --warmup 10)
+    [[ "$1" -gt 1 ]] && args+=(--openmp)
+    [[ $# -gt 1 ]] && args+=("$2")
+    OMP_NUM_THREADS="$1" OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-PASSIVE}" \
+        "$venv/bin/python" "$here/pysph_dam_break_3d.py" "${args[@]}" | "$venv/bin/python" -c '
 import json, sys
 r = json.loads(sys.stdin.read().strip().splitlines()[-1])
 if not r["finite"]:
@@ -80,35 +86,44 @@ if not r["finite"]:
 print("%.6f" % r["s_per_step"])'
 }
 
+record() { # threads side round command... : runs the command, records and shows its s/step
+    local n="$1" side="$2" round="$3" s
+    shift 3
+    echo "-- round $round/$rounds, $n thread(s): $side, $steps steps" >&2
+    s="$("$@")" || die "$side failed (round $round, $n threads)"
+    echo "$n $side $s" >> "$runs"
+    echo "   $side: $s s/step" >&2
+}
+
+echo "== $rounds interleaved rounds at threads: $threads (the first PySPH run of each build compiles it)"
 for ((r = 1; r <= rounds; r++)); do
     for n in $threads; do
-        echo "-- round $r/$rounds, $n thread(s): surf-sim, $steps steps" >&2
-        s="$(ours_once "$n")" || die "surf-sim bench failed (round $r, $n threads)"
-        echo "$n ours $s" >> "$runs"
-        echo "   surf-sim $s s/step" >&2
-        echo "-- round $r/$rounds, $n thread(s): PySPH, $steps steps (the first run of each build compiles)" >&2
-        s="$(pysph_once "$n")" || die "PySPH run failed (round $r, $n threads)"
-        echo "$n pysph $s" >> "$runs"
-        echo "   PySPH    $s s/step" >&2
+        record "$n" surf-sim "$r" ours_once "$n"
+        record "$n" pysph "$r" pysph_once "$n"
+        record "$n" pysph-cached "$r" pysph_once "$n" --cache-nnps
     done
 done
 
-# 4. The table: the median over rounds of each side, and PySPH / ours.
+# 4. The table: the median over rounds of each side; the ratio against PySPH's faster variant.
 echo
-echo "surf-sim $("$bin" --version | awk '{print $2}') vs PySPH $pysph_version: $scene, $steps timed steps after 10 warm-up, $rounds interleaved rounds"
-echo "| threads | ours s/step | PySPH s/step | PySPH / ours | rounds (ours; PySPH) |"
-echo "|---:|---:|---:|---:|---|"
+echo "surf-sim $("$bin" --version | awk '{print $2}') vs PySPH $pysph_version: $scene," \
+    "$steps timed steps after 10 warm-up, median of $rounds interleaved rounds"
+echo "| threads | surf-sim s/step | PySPH s/step | PySPH cached s/step | PySPH (faster) / surf-sim |"
+echo "|---:|---:|---:|---:|---:|"
 for n in $threads; do
     sort -k3 -g "$runs" | awk -v n="$n" '
-        $1 == n && $2 == "ours" { o[++no] = $3 }
-        $1 == n && $2 == "pysph" { p[++np] = $3 }
-        function median(a, k) { return k % 2 ? a[(k + 1) / 2] : (a[k / 2] + a[k / 2 + 1]) / 2 }
+        $1 == n { v[$2, ++k[$2]] = $3 }
+        function median(side, c) {
+            c = k[side]
+            return c % 2 ? v[side, (c + 1) / 2] : (v[side, c / 2] + v[side, c / 2 + 1]) / 2
+        }
         END {
-            mo = median(o, no); mp = median(p, np)
-            so = o[1]; for (i = 2; i <= no; i++) so = so " " o[i]
-            sp = p[1]; for (i = 2; i <= np; i++) sp = sp " " p[i]
-            printf "| %d | %.4f | %.4f | %.1fx | %s; %s |\n", n, mo, mp, mp / mo, so, sp
+            o = median("surf-sim"); p = median("pysph"); q = median("pysph-cached")
+            best = p < q ? p : q
+            printf "| %d | %.4f | %.4f | %.4f | %.1fx |\n", n, o, p, q, best / o
         }'
 done
 echo
+echo "every run (threads side s/step):"
+sort -s -k1,1n -k2,2 "$runs" | sed 's/^/  /'
 echo "install $((installed - started)) s, build and runs $((SECONDS - installed)) s"
