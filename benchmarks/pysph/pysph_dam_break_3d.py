@@ -1,8 +1,9 @@
 """The 3D dam break of benchmarks/pysph/dam_break_3d.toml, built by hand in PySPH 1.0b2.
 
-Same points (cell-centred lattice, same boxes), mass rho0 dx^3, h = dx, cubic spline (support
-2h), Tait (c0 = 30, gamma = 7, rho0 = 1000), gravity, fixed dt, dynamic walls and the same
-one-evaluation leapfrog as surf-sim (src/leapfrog.rs, src/sim.rs):
+The case is read from that scene file (the one surf-sim runs): the same points (cell-centred
+lattice in the same boxes), mass rho0 dx^3, h, cubic spline (support 2h), Tait (rho0, c0,
+gamma), gravity, fixed dt, dynamic walls, periodic in z, and the same one-evaluation leapfrog
+as surf-sim (src/leapfrog.rs, src/sim.rs):
 
     a(t)      = g - sum_j m_j (p_i / rho_i^2 + p_j / rho_j^2) grad W_ij     (fluid)
     u_half   += a(t) dt                                                   (kick)
@@ -20,6 +21,7 @@ import json
 import os
 import sys
 import time
+import tomllib
 
 import numpy as np
 
@@ -32,21 +34,38 @@ from pysph.sph.integrator import Integrator
 from pysph.sph.integrator_step import IntegratorStep
 from pysph.sph.sph_compiler import SPHCompiler
 
-# The case: keep these equal to benchmarks/pysph/dam_break_3d.toml.
-DX = 0.004
-H = DX
-RHO0 = 1000.0
-C0 = 30.0
-GAMMA = 7.0
-GY = -9.81
-DT = 3.0e-5
-FLUID_BOX = ((0.0, 0.0, 0.0), (0.1, 0.2, 0.128))
-WALL_BOXES = (
-    ((-0.008, -0.008, 0.0), (0.608, 0.0, 0.128)),  # bottom, two layers
-    ((-0.008, 0.0, 0.0), (0.0, 0.4, 0.128)),  # left
-    ((0.6, 0.0, 0.0), (0.608, 0.4, 0.128)),  # right
-)
-Z_PERIOD = (0.0, 0.128)
+SCENE = os.path.join(os.path.dirname(os.path.abspath(__file__)), "dam_break_3d.toml")
+
+
+def read_case(path):
+    """The case from surf-sim's scene file, refusing what this script does not reproduce."""
+    with open(path, "rb") as f:
+        scene = tomllib.load(f)
+    numerics = scene.get("numerics", {})
+    wanted = {
+        "dimension": (scene.get("dimension"), 3),
+        "domain.periodic": (scene["domain"].get("periodic"), [False, False, True]),
+        "numerics.boundary_density": (numerics.get("boundary_density"), "dynamic"),
+        "numerics.artificial_viscosity": (numerics.get("artificial_viscosity", 0.0), 0.0),
+        "numerics.density_update": (numerics.get("density_update", "staggered"), "staggered"),
+        "fluid.mass": (scene["fluid"].get("mass"), None),
+        "time.gravity_ramp": (scene["time"].get("gravity_ramp", 0.0), 0.0),
+        "inflows": (scene.get("inflows", []), []),
+        "board": (scene.get("board"), None),
+    }
+    for key, (got, want) in wanted.items():
+        if got != want:
+            sys.exit(f"pysph_dam_break_3d.py: {path}: {key} must be {want!r}, got {got!r}")
+    if any(b.get("velocity") for b in scene.get("fluid_blocks", []) + scene.get("walls", [])):
+        sys.exit(f"pysph_dam_break_3d.py: {path}: box velocities are not reproduced")
+    fluid = scene["fluid"]
+    return dict(
+        dx=fluid["spacing"], h=fluid["h"], rho0=fluid["rho0"], c0=fluid["speed_of_sound"],
+        gamma=fluid.get("gamma", 7.0), gravity=scene["time"]["gravity"], dt=scene["time"]["dt"],
+        fluid_boxes=[(b["min"], b["max"]) for b in scene["fluid_blocks"]],
+        wall_boxes=[(b["min"], b["max"]) for b in scene["walls"]],
+        z_period=(scene["domain"]["min"][2], scene["domain"]["max"][2]),
+    )
 
 
 def lattice(box, dx):
@@ -58,14 +77,15 @@ def lattice(box, dx):
     return x.ravel(), y.ravel(), z.ravel()
 
 
-def particle_array(name, boxes):
-    pts = [lattice(b, DX) for b in boxes]
+def particle_array(name, boxes, case):
+    dx, rho0 = case["dx"], case["rho0"]
+    pts = [lattice(b, dx) for b in boxes]
     x, y, z = (np.concatenate([p[a] for p in pts]) for a in range(3))
     n = x.size
     props = ["uhalf", "vhalf", "whalf", "au", "av", "aw", "arho", "prho2"]
     pa = get_particle_array(
-        name=name, x=x, y=y, z=z, m=np.full(n, RHO0 * DX**3), h=np.full(n, H),
-        rho=np.full(n, RHO0), additional_props=props,
+        name=name, x=x, y=y, z=z, m=np.full(n, rho0 * dx**3), h=np.full(n, case["h"]),
+        rho=np.full(n, rho0), additional_props=props,
     )
     return pa
 
@@ -88,8 +108,8 @@ class TaitPressure(Equation):
 class MomentumAndKick(Equation):
     """The pressure acceleration plus gravity, then the kick u_half += a dt."""
 
-    def __init__(self, dest, sources, gy):
-        self.gy = gy
+    def __init__(self, dest, sources, gravity):
+        self.gx, self.gy, self.gz = gravity
         super().__init__(dest, sources)
 
     def initialize(self, d_idx, d_au, d_av, d_aw):
@@ -104,7 +124,9 @@ class MomentumAndKick(Equation):
         d_aw[d_idx] -= f * DWIJ[2]
 
     def post_loop(self, d_idx, d_au, d_av, d_aw, d_uhalf, d_vhalf, d_whalf, dt):
+        d_au[d_idx] += self.gx
         d_av[d_idx] += self.gy
+        d_aw[d_idx] += self.gz
         d_uhalf[d_idx] += d_au[d_idx] * dt
         d_vhalf[d_idx] += d_av[d_idx] * dt
         d_whalf[d_idx] += d_aw[d_idx] * dt
@@ -158,13 +180,16 @@ class OneEvaluationLeapfrog(Integrator):
         self.do_post_stage(dt, 1)
 
 
-def equations():
+def equations(case):
+    eos = dict(rho0=case["rho0"], c0=case["c0"], gamma=case["gamma"])
     return [
         Group(equations=[
-            TaitPressure(dest="fluid", sources=None, rho0=RHO0, c0=C0, gamma=GAMMA),
-            TaitPressure(dest="wall", sources=None, rho0=RHO0, c0=C0, gamma=GAMMA),
+            TaitPressure(dest="fluid", sources=None, **eos),
+            TaitPressure(dest="wall", sources=None, **eos),
         ]),
-        Group(equations=[MomentumAndKick(dest="fluid", sources=["fluid", "wall"], gy=GY)]),
+        Group(equations=[
+            MomentumAndKick(dest="fluid", sources=["fluid", "wall"], gravity=case["gravity"]),
+        ]),
         Group(equations=[
             Continuity(dest="fluid", sources=["fluid", "wall"]),
             Continuity(dest="wall", sources=["fluid"]),
@@ -174,6 +199,7 @@ def equations():
 
 def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--scene", default=SCENE, help="surf-sim's scene file of the case")
     parser.add_argument("--steps", type=int, default=30, help="timed steps (>= 1)")
     parser.add_argument("--warmup", type=int, default=10, help="untimed steps first (>= 0)")
     parser.add_argument("--openmp", action="store_true", help="OpenMP (threads: OMP_NUM_THREADS)")
@@ -186,18 +212,22 @@ def main():
     from compyle.config import get_config
     get_config().use_openmp = args.openmp
 
-    fluid = particle_array("fluid", [FLUID_BOX])
-    wall = particle_array("wall", WALL_BOXES)
+    case = read_case(args.scene)
+    dt, rho0 = case["dt"], case["rho0"]
+    fluid = particle_array("fluid", case["fluid_boxes"], case)
+    wall = particle_array("wall", case["wall_boxes"], case)
     # The kick of the first step starts from u_half(-dt/2) = u(0) - a(0) dt/2 (3.16); at t = 0
     # every pressure is zero, so a(0) = g.
-    fluid.vhalf[:] = -GY * 0.5 * DT
+    for name, g in zip(("uhalf", "vhalf", "whalf"), case["gravity"]):
+        getattr(fluid, name)[:] = -g * 0.5 * dt
     arrays = [fluid, wall]
 
     kernel = CubicSpline(dim=3)
-    a_eval = AccelerationEval(arrays, equations(), kernel, backend="cython")
-    integrator = OneEvaluationLeapfrog(fluid=FluidDrift(), wall=DynamicWall(rho0=RHO0))
+    a_eval = AccelerationEval(arrays, equations(case), kernel, backend="cython")
+    integrator = OneEvaluationLeapfrog(fluid=FluidDrift(), wall=DynamicWall(rho0=rho0))
     SPHCompiler(a_eval, integrator).compile()
-    domain = DomainManager(zmin=Z_PERIOD[0], zmax=Z_PERIOD[1], periodic_in_z=True)
+    zmin, zmax = case["z_period"]
+    domain = DomainManager(zmin=zmin, zmax=zmax, periodic_in_z=True)
     # PySPH's default NNPS (Application: --nnps ll, no cache), with h fixed as it is here.
     nnps = LinkedListNNPS(dim=3, particles=arrays, radius_scale=kernel.radius_scale,
                           domain=domain, fixed_h=True, cache=args.cache_nnps)
@@ -207,12 +237,12 @@ def main():
 
     t = 0.0
     for _ in range(args.warmup):
-        integrator.step(t, DT)
-        t += DT
+        integrator.step(t, dt)
+        t += dt
     started = time.perf_counter()
     for _ in range(args.steps):
-        integrator.step(t, DT)
-        t += DT
+        integrator.step(t, dt)
+        t += dt
     elapsed = time.perf_counter() - started
 
     # The state after warmup + steps, to compare with surf-sim's diagnostics.csv at that step
@@ -226,10 +256,10 @@ def main():
         "threads": int(os.environ.get("OMP_NUM_THREADS", "0")) if args.openmp else 1,
         "fluid": int(fluid.get_number_of_particles(real=True)),
         "wall": int(wall.get_number_of_particles(real=True)),
-        "dt": DT, "warmup": args.warmup, "steps": args.steps,
+        "dt": dt, "warmup": args.warmup, "steps": args.steps,
         "s_per_step": elapsed / args.steps, "finite": finite,
         "kinetic_energy": float(0.5 * np.sum(fluid.m[real] * speed2)),
-        "max_density_error": float(np.max(np.abs(rho / RHO0 - 1.0))),
+        "max_density_error": float(np.max(np.abs(rho / rho0 - 1.0))),
         "max_speed": float(np.sqrt(np.max(speed2))),
     }))
 
