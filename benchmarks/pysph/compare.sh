@@ -78,7 +78,7 @@ pysph_once() {
     [[ "$1" -gt 1 ]] && args+=(--openmp)
     [[ $# -gt 1 ]] && args+=("$2")
     OMP_NUM_THREADS="$1" OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-PASSIVE}" \
-        "$venv/bin/python" "$here/pysph_dam_break_3d.py" "${args[@]}" | "$venv/bin/python" -c '
+        "$venv/bin/python" "$here/pysph_dam_break_3d.py" --scene "$scene" "${args[@]}" | "$venv/bin/python" -c '
 import json, sys
 r = json.loads(sys.stdin.read().strip().splitlines()[-1])
 if not r["finite"]:

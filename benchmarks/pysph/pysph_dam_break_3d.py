@@ -45,7 +45,7 @@ def read_case(path):
     wanted = {
         "dimension": (scene.get("dimension"), 3),
         "domain.periodic": (scene["domain"].get("periodic"), [False, False, True]),
-        "numerics.boundary_density": (numerics.get("boundary_density"), "dynamic"),
+        "numerics.boundary_density": (numerics.get("boundary_density", "reference"), "dynamic"),
         "numerics.artificial_viscosity": (numerics.get("artificial_viscosity", 0.0), 0.0),
         "numerics.density_update": (numerics.get("density_update", "staggered"), "staggered"),
         "fluid.mass": (scene["fluid"].get("mass"), None),
