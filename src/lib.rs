@@ -30,6 +30,7 @@ pub mod scene;
 pub mod sim;
 pub mod snapshot;
 pub mod stability;
+pub mod stress;
 pub mod validation;
 
 #[cfg(feature = "python")]

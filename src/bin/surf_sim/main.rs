@@ -6,6 +6,7 @@ mod bench;
 mod check;
 mod ode_model;
 mod run;
+mod stress;
 mod validate;
 
 use clap::{Parser, Subcommand};
@@ -44,6 +45,9 @@ enum Command {
     /// Validate the solver: hydrostatic pressure (2D, 3D) and dam-break front (2D, 3D) against
     /// their references; writes CSV tables to the output folder.
     Validate(validate::ValidateArgs),
+    /// Stress runs: the largest stable time step of scenes (dt doubled until a run blows up,
+    /// then bisected) and the exact point bookkeeping of a long open-flow run; Markdown report.
+    Stress(stress::StressArgs),
     /// Print a scene as TOML with every default filled in.
     Show(check::ShowArgs),
     /// Validate a scene and print its point counts.
@@ -95,6 +99,7 @@ fn dispatch(command: Command) -> Result<(), SimError> {
         Command::Baseline(args) => baseline::baseline(args),
         Command::Bench(args) => bench::bench(args),
         Command::Validate(args) => validate::validate(args),
+        Command::Stress(args) => stress::stress(args),
         Command::Show(args) => check::show(args),
         Command::Check(args) => check::check(args),
     }
