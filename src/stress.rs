@@ -109,11 +109,13 @@ pub struct Bookkeeping {
     pub counters: BoundaryCounters,
     pub fluid: (usize, usize),
     pub fluid_mass: (f64, f64),
+    /// The blow-up that ended the run early, if any (the counts are checked up to it).
+    pub blow_up: Option<String>,
 }
 
 /// Runs `scene` for `seconds` and checks at every `every` steps that fluid = initial + in -
 /// out + back, outflow ghosts = out - back - removed and inflow ghosts = initial + refilled -
-/// in. A blow-up is returned as the error it is.
+/// in. A blow-up ends the run early and is reported in the result.
 pub fn bookkeeping(
     scene: &str,
     overrides: &[String],
@@ -127,8 +129,17 @@ pub fn bookkeeping(
     let mut sim = AnySimulation::new(config)?;
     let start = sim.diagnostics();
     let mut mismatches = Vec::new();
+    let mut blow_up = None;
+    let mut ran = 0;
     for k in 1..=steps {
-        sim.step()?;
+        match sim.step() {
+            Ok(()) => ran = k,
+            Err(e @ SimError::BlowUp { .. }) => {
+                blow_up = Some(e.to_string());
+                break;
+            }
+            Err(e) => return Err(e),
+        }
         if k % every.max(1) == 0 || k == steps {
             progress(k, steps);
             let d = sim.diagnostics();
@@ -164,11 +175,12 @@ pub fn bookkeeping(
     Ok(Bookkeeping {
         scene: name,
         seconds,
-        steps,
+        steps: ran,
         mismatches,
         counters: end.counters,
         fluid: (start.fluid, end.fluid),
         fluid_mass: (start.fluid_mass, end.fluid_mass),
+        blow_up,
     })
 }
 
@@ -197,11 +209,11 @@ pub fn report(limits: &[DtLimit], books: &[Bookkeeping]) -> String {
         );
     }
     if !books.is_empty() {
-        s += "\n| scene | simulated s | steps | fluid start -> end | inflow in | out | back | removed | bookkeeping |\n|---|---|---|---|---|---|---|---|---|\n";
+        s += "\n| scene | asked s | steps run | fluid start -> end | inflow in | out | back | removed | bookkeeping | ended |\n|---|---|---|---|---|---|---|---|---|---|\n";
         for b in books {
             let c = b.counters;
             s += &format!(
-                "| {} | {} | {} | {} -> {} | {} | {} | {} | {} | {} |\n",
+                "| {} | {} | {} | {} -> {} | {} | {} | {} | {} | {} | {} |\n",
                 b.scene,
                 b.seconds,
                 b.steps,
@@ -215,7 +227,10 @@ pub fn report(limits: &[DtLimit], books: &[Bookkeeping]) -> String {
                     "exact at every sample".to_string()
                 } else {
                     b.mismatches.join("; ")
-                }
+                },
+                b.blow_up
+                    .as_deref()
+                    .map_or("ran to the end".to_string(), |e| e.replace('|', "\\|"))
             );
         }
     }

@@ -22,9 +22,19 @@ pub struct StressArgs {
     /// Bisections between the last stable and the first unstable dt.
     #[arg(long, default_value_t = 3)]
     refine: u32,
-    /// Seconds of the open-flow bookkeeping run (`surf_flow_2d`); 0 skips it.
+    /// Seconds of the open-flow bookkeeping run; 0 skips it.
     #[arg(long, default_value_t = 100.0)]
     long_seconds: f64,
+    /// The scene of the bookkeeping run and its overrides (by default the paper's 2D flow with
+    /// the board scenes' artificial viscosity: without it the flow blows up after about 3 s).
+    #[arg(long, default_value = "surf_flow_2d")]
+    long_scene: String,
+    #[arg(
+        long = "long-set",
+        value_name = "KEY=VALUE",
+        default_value = "numerics.artificial_viscosity=0.03"
+    )]
+    long_set: Vec<String>,
     /// Where the Markdown report goes (also printed).
     #[arg(long, default_value = "out/stress/stress.md")]
     out: PathBuf,
