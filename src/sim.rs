@@ -197,13 +197,10 @@ impl<D: Dim> Simulation<D> {
             kernel: CubicSpline::new(f.h),
             eos: Tait::new(rho0, f.speed_of_sound, f.gamma),
             viscosity: (config.numerics.artificial_viscosity > 0.0).then(|| {
-                let axes: Vec<(usize, f64)> =
-                    periodic.axes.iter().map(|&(a, _, l)| (a, l)).collect();
                 ArtificialViscosity::new(
                     config.numerics.artificial_viscosity,
                     f.speed_of_sound,
                     f.h,
-                    &axes,
                 )
             }),
             gravity: vector::<D>(&config.time.gravity),
@@ -323,7 +320,7 @@ impl<D: Dim> Simulation<D> {
         let viscous = self
             .viscosity
             .as_ref()
-            .map(|visc| visc.state(&p.pos, &p.vel, &p.rho));
+            .map(|visc| visc.state(&p.vel, &p.rho));
         momentum::accelerations(
             &self.lists,
             &p.kind,

@@ -36,16 +36,16 @@ pub fn density_rates<V: Vector>(
     );
     {
         let volume = &volume[..];
-        lists.par_for_each_point(out, |i, slot, js, grads| {
+        lists.par_for_each_point(out, |i, slot, pairs| {
             if !kind[i].has_density_rate(dynamic_boundaries) {
                 *slot = 0.0;
                 return;
             }
             let ui = vel[i];
             let mut sum = 0.0;
-            for (&j, &g) in js.iter().zip(grads) {
-                let j = j as usize;
-                sum += volume[j] * (ui - vel[j]).dot(g); // (3.9)
+            for pair in pairs {
+                let j = pair.j;
+                sum += volume[j] * (ui - vel[j]).dot(pair.grad); // (3.9)
             }
             *slot = rho[i] * sum;
         });

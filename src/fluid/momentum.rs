@@ -22,7 +22,7 @@ pub fn accelerations<V: Vector>(
     viscosity: Option<&ViscousState<'_, V>>,
     out: &mut [V],
 ) {
-    lists.par_for_each_point(out, |i, slot, js, grads| {
+    lists.par_for_each_point(out, |i, slot, pairs| {
         let ki = kind[i];
         if !matches!(ki, Kind::Fluid | Kind::Rigid) {
             *slot = V::ZERO;
@@ -33,17 +33,17 @@ pub fn accelerations<V: Vector>(
         *slot = match viscosity {
             Some(visc) if ki == Kind::Fluid => {
                 let mut viscous = V::ZERO;
-                for (&j, &g) in js.iter().zip(grads) {
-                    let j = j as usize;
-                    sum += g * (mass[j] * (pi + p_over_rho2[j]));
-                    viscous += visc.pair_term(i, j, mass[j], g);
+                for pair in pairs {
+                    let j = pair.j;
+                    sum += pair.grad * (mass[j] * (pi + p_over_rho2[j]));
+                    viscous += visc.pair_term(i, &pair, mass[j]);
                 }
                 (body_force - sum) - viscous
             }
             _ => {
-                for (&j, &g) in js.iter().zip(grads) {
-                    let j = j as usize;
-                    sum += g * (mass[j] * (pi + p_over_rho2[j]));
+                for pair in pairs {
+                    let j = pair.j;
+                    sum += pair.grad * (mass[j] * (pi + p_over_rho2[j]));
                 }
                 if ki == Kind::Fluid {
                     body_force - sum

@@ -54,27 +54,37 @@ impl<D: Dim> CubicSpline<D> {
     }
 
     /// d psi / dq divided by q, so that grad psi_h(r) = grad_scale * dpsi_over_q * r / h.
+    /// Both branches are evaluated and one is selected, so that a loop over pairs vectorises;
+    /// the selected value is the one the branch computes.
     #[inline(always)]
     fn dshape_over_q(q: f64) -> f64 {
+        // d/dq [(2-q)^3 - 4(1-q)^3] = -3(2-q)^2 + 12(1-q)^2 = -12q + 9q^2
+        let near = -12.0 + 9.0 * q;
+        let a = 2.0 - q;
+        let far = -3.0 * a * a / q;
         if q < 1.0 {
-            // d/dq [(2-q)^3 - 4(1-q)^3] = -3(2-q)^2 + 12(1-q)^2 = -12q + 9q^2
-            -12.0 + 9.0 * q
+            near
         } else if q < 2.0 {
-            let a = 2.0 - q;
-            -3.0 * a * a / q
+            far
         } else {
             0.0
         }
+    }
+
+    /// The factor `f` with grad psi_h(r) = r f, for `dist2 = |r|^2`;
+    /// zero outside the support.
+    #[inline(always)]
+    pub fn grad_factor(&self, dist2: f64) -> f64 {
+        let q = dist2.sqrt() * self.inv_h;
+        // grad psi_h = grad_scale * dshape/dq * r / |r|  and  |r| = q h.
+        self.grad_scale * Self::dshape_over_q(q) * self.inv_h
     }
 
     /// grad psi_h(r) where `r = x_i - x_j` and `dist2 = |r|^2`; zero outside the support.
     /// The gradient is odd in r, so grad psi_ij = -grad psi_ji exactly.
     #[inline(always)]
     pub fn gradient(&self, r: D::V, dist2: f64) -> D::V {
-        let dist = dist2.sqrt();
-        let q = dist * self.inv_h;
-        // grad psi_h = grad_scale * dshape/dq * r / |r|  and  |r| = q h.
-        r * (self.grad_scale * Self::dshape_over_q(q) * self.inv_h)
+        r * self.grad_factor(dist2)
     }
 }
 

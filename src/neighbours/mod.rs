@@ -5,11 +5,14 @@
 //! sums and the integrator, and the serial execution mode ([`serially`]) a batch of
 //! simulations uses when it already has one simulation per thread.
 
+mod candidates;
 mod cell_grid;
 mod neighbour_lists;
 
 pub use cell_grid::{CellGrid, GridAxis};
-pub use neighbour_lists::{NeighbourChunk, NeighbourLists, MIN_CHUNKS_PER_TASK};
+pub use neighbour_lists::{
+    minimum_image, NeighbourChunk, NeighbourLists, Pair, Pairs, MIN_CHUNKS_PER_TASK,
+};
 
 use std::cell::Cell;
 

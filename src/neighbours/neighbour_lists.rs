@@ -1,8 +1,11 @@
-//! Per-point neighbour lists with the kernel gradient of each pair, built once per step and
-//! read by both the continuity (3.9) and the momentum (3.11) sums.
+//! Per-point neighbour lists, built once per step and read by both the continuity (3.9) and the
+//! momentum (3.11) sums. A pair stores its neighbour and the kernel-gradient factor
+//! f_ij (grad psi_h(r_ij) = r_ij f_ij, [`CubicSpline::grad_factor`]); r_ij is taken again from
+//! the positions when a sum reads the pair: 12 bytes a pair instead of 4 + 8n.
 
+use super::candidates::{CandidateScan, SlotColumns};
 use super::cell_grid::CellGrid;
-use crate::dim::Dim;
+use crate::dim::{Dim, Vector};
 use crate::kernel::CubicSpline;
 use crate::particles::Kind;
 use rayon::prelude::*;
@@ -13,15 +16,17 @@ pub const MIN_CHUNKS_PER_TASK: usize = 4;
 
 /// Neighbours of the points `start .. start + offsets.len() - 1`, in CSR form.
 #[derive(Clone, Debug, Default)]
-pub struct NeighbourChunk<V> {
+pub struct NeighbourChunk {
     pub start: usize,
     pub offsets: Vec<u32>,
     pub index: Vec<u32>,
-    /// grad psi_h(r_i - r_j) of each listed pair.
-    pub grad: Vec<V>,
+    /// f_ij with grad psi_h(r_i - r_j) = (r_i - r_j) f_ij, of each listed pair.
+    pub grad_factor: Vec<f64>,
+    /// Scratch of the build: |r_ij|^2 of the kept pairs of the chunk.
+    pub(super) dist2: Vec<f64>,
 }
 
-impl<V: Copy> NeighbourChunk<V> {
+impl NeighbourChunk {
     pub fn len(&self) -> usize {
         self.offsets.len().saturating_sub(1)
     }
@@ -30,12 +35,61 @@ impl<V: Copy> NeighbourChunk<V> {
         self.len() == 0
     }
 
-    /// Neighbour indices and gradients of local point `k` (global `start + k`).
+    /// Neighbour indices and gradient factors of local point `k` (global `start + k`).
     #[inline(always)]
-    pub fn of(&self, k: usize) -> (&[u32], &[V]) {
+    pub fn of(&self, k: usize) -> (&[u32], &[f64]) {
         let (a, b) = (self.offsets[k] as usize, self.offsets[k + 1] as usize);
-        (&self.index[a..b], &self.grad[a..b])
+        (&self.index[a..b], &self.grad_factor[a..b])
     }
+}
+
+/// One listed pair as a sum reads it: the neighbour, r_ij = r_i - r_j (minimum image) and
+/// grad psi_h(r_ij).
+#[derive(Clone, Copy, Debug)]
+pub struct Pair<V> {
+    pub j: usize,
+    pub r: V,
+    pub grad: V,
+}
+
+/// The pairs of one point, in list order.
+pub struct Pairs<'a, V> {
+    index: std::slice::Iter<'a, u32>,
+    factor: std::slice::Iter<'a, f64>,
+    pos: &'a [V],
+    pi: V,
+    periodic: &'a [(usize, f64, f64)],
+}
+
+impl<V: Vector> Iterator for Pairs<'_, V> {
+    type Item = Pair<V>;
+
+    #[inline(always)]
+    fn next(&mut self) -> Option<Pair<V>> {
+        let j = *self.index.next()? as usize;
+        let f = *self.factor.next()?;
+        let r = minimum_image(self.pi - self.pos[j], self.periodic);
+        Some(Pair { j, r, grad: r * f })
+    }
+}
+
+/// `d` with the minimum-image convention along the periodic axes (axis, length, length / 2).
+/// For a listed pair this is bitwise the r_ij the build measured, `(r_i - r_j) + shift` with
+/// the seam shift of the neighbour's cell: a listed pair is closer than 2h, less than a third of
+/// a period, so a shift applies exactly when the plain difference exceeds half a period (and
+/// `x - L` is `x + (-L)`; a zero shift can only flip the sign of a zero component, which no sum
+/// sees).
+#[inline(always)]
+pub fn minimum_image<V: Vector>(mut d: V, periodic: &[(usize, f64, f64)]) -> V {
+    for &(axis, len, half) in periodic {
+        let x = d.comp(axis);
+        if x > half {
+            d.set_comp(axis, x - len);
+        } else if x < -half {
+            d.set_comp(axis, x + len);
+        }
+    }
+    d
 }
 
 /// Fixed-size chunks of consecutive points; each chunk is built and read by one task, so every
@@ -43,14 +97,25 @@ impl<V: Copy> NeighbourChunk<V> {
 #[derive(Clone, Debug)]
 pub struct NeighbourLists<V> {
     pub chunk_size: usize,
-    pub chunks: Vec<NeighbourChunk<V>>,
+    pub chunks: Vec<NeighbourChunk>,
+    /// (axis, length, length / 2) of every periodic axis of the last build's grid.
+    periodic: Vec<(usize, f64, f64)>,
+    /// The positions the lists were built from: the board moves its points between the
+    /// momentum and the continuity sums, which both see r_ij at time t.
+    pos: Vec<V>,
+    columns: SlotColumns,
+    _vector: std::marker::PhantomData<V>,
 }
 
-impl<V: Copy + Default> Default for NeighbourLists<V> {
+impl<V> Default for NeighbourLists<V> {
     fn default() -> Self {
         Self {
             chunk_size: 512,
             chunks: Vec::new(),
+            periodic: Vec::new(),
+            pos: Vec::new(),
+            columns: SlotColumns::default(),
+            _vector: std::marker::PhantomData,
         }
     }
 }
@@ -66,53 +131,60 @@ impl<V> NeighbourLists<V> {
         let k = i % self.chunk_size;
         (chunk.offsets[k + 1] - chunk.offsets[k]) as usize
     }
+
+    /// Whether a loop over `n` points runs as one task on the calling thread: a scene this small
+    /// (a 2D slice of about a thousand points) gains nothing from splitting, and a rayon call
+    /// from outside the pool would cost a wake-up of its threads.
+    #[inline]
+    fn inline_below(&self, n: usize) -> bool {
+        n <= self.chunk_size * MIN_CHUNKS_PER_TASK
+    }
 }
 
-impl<V: Copy + Sync> NeighbourLists<V> {
-    /// Calls `f(i, &mut out[i], neighbours of i, their gradients)` for every point, one task per
-    /// group of chunks: each point's sum runs over its neighbours in list order whatever the
-    /// number of threads (the pair sums (3.9) and (3.11) are bitwise reproducible so).
+impl<V: Vector> NeighbourLists<V> {
+    /// Calls `f(i, &mut out[i], pairs of i)` for every point, one task per group of chunks:
+    /// each point's sum runs over its neighbours in list order whatever the number of threads
+    /// (the pair sums (3.9) and (3.11) are bitwise reproducible so). r_ij is that of the
+    /// positions the lists were built from.
     #[inline]
     pub fn par_for_each_point<T: Send>(
         &self,
         out: &mut [T],
-        f: impl Fn(usize, &mut T, &[u32], &[V]) + Sync + Send,
+        f: impl Fn(usize, &mut T, Pairs<'_, V>) + Sync + Send,
     ) {
-        out.par_chunks_mut(self.chunk_size)
-            .zip(self.chunks.par_iter())
-            .with_min_len(super::min_len(MIN_CHUNKS_PER_TASK))
-            .for_each(|(out, chunk)| {
-                for (k, slot) in out.iter_mut().enumerate() {
-                    let (js, grads) = chunk.of(k);
-                    f(chunk.start + k, slot, js, grads);
-                }
-            });
-    }
-}
-
-/// `SEEN[k]` has bit `l` set when a point of kind `k` sums its interaction with kind `l`
-/// ([`Kind::sees`]), so the candidate test below needs no branch on the kinds.
-fn seen_masks() -> [u8; 5] {
-    let mut masks = [0u8; 5];
-    for k in Kind::ALL {
-        for l in Kind::ALL {
-            if k.sees(l) {
-                masks[k as usize] |= 1 << (l as u8);
+        let pos = &self.pos[..];
+        let per_chunk = |(out, chunk): (&mut [T], &NeighbourChunk)| {
+            for (k, slot) in out.iter_mut().enumerate() {
+                let (js, factors) = chunk.of(k);
+                let i = chunk.start + k;
+                let pairs = Pairs {
+                    index: js.iter(),
+                    factor: factors.iter(),
+                    pos,
+                    pi: pos[i],
+                    periodic: &self.periodic,
+                };
+                f(i, slot, pairs);
             }
+        };
+        if self.inline_below(out.len()) {
+            out.chunks_mut(self.chunk_size)
+                .zip(&self.chunks)
+                .for_each(per_chunk);
+        } else {
+            out.par_chunks_mut(self.chunk_size)
+                .zip(self.chunks.par_iter())
+                .with_min_len(super::min_len(MIN_CHUNKS_PER_TASK))
+                .for_each(per_chunk);
         }
     }
-    masks
-}
 
-impl<V: crate::dim::Vector> NeighbourLists<V> {
     /// Builds lists for every point whose kind needs them. `order` maps the grid's sorted slots
     /// to point indices (see [`CellGrid::sort`]); `None` when the arrays are already sorted.
     ///
-    /// Each candidate's index and r_ij are written unconditionally to a scratch row that grows
-    /// by one only if the pair is kept (inside the support, not the point itself, a kind it
-    /// sees): a data-dependent branch here would be mispredicted for about a third of the
-    /// candidates. The kernel gradients are then evaluated over the kept pairs. Lists, their
-    /// order and every value are those of a test-and-push loop.
+    /// A point's neighbours are listed cell by cell in the grid's order, each cell's in slot
+    /// order: the same lists as a test of every candidate in turn (the scan,
+    /// [`CandidateScan`], only tests them several at a time).
     pub fn build<D: Dim<V = V>>(
         &mut self,
         grid: &CellGrid,
@@ -123,86 +195,32 @@ impl<V: crate::dim::Vector> NeighbourLists<V> {
         dynamic_walls: bool,
     ) {
         let n = pos.len();
+        self.periodic.clear();
+        for (axis, len) in grid.periodic_len.iter().enumerate().take(D::N) {
+            if let Some(len) = *len {
+                self.periodic.push((axis, len, 0.5 * len));
+            }
+        }
+        self.pos.clear();
+        self.pos.extend_from_slice(pos);
+        self.columns.fill::<D>(pos, kind, order);
         let nchunks = n.div_ceil(self.chunk_size);
         self.chunks.resize_with(nchunks, NeighbourChunk::default);
         let chunk_size = self.chunk_size;
-        let support2 = kernel.support() * kernel.support();
-        let masks = seen_masks();
-        let build_chunk = |(c, chunk): (usize, &mut NeighbourChunk<V>)| {
+        let scan = CandidateScan::new(grid, &self.columns, kernel.support());
+        let build_chunk = |(c, chunk): (usize, &mut NeighbourChunk)| {
             let start = c * chunk_size;
             let end = (start + chunk_size).min(n);
-            chunk.start = start;
-            chunk.offsets.clear();
-            chunk.index.clear();
-            chunk.grad.clear();
-            chunk.offsets.push(0);
-            let mut cells = Vec::with_capacity(27);
-            let mut current_cell = usize::MAX;
-            // One point's candidates: index and r_ij, the kept ones first.
-            let mut cand_j: Vec<u32> = Vec::new();
-            let mut cand_r: Vec<V> = Vec::new();
-            for i in start..end {
-                let ki = kind[i];
-                if ki.needs_neighbours(dynamic_walls) {
-                    let pi = pos[i];
-                    let cc = grid.cell_coords::<D>(pi);
-                    let lin = grid.linear(cc);
-                    if lin != current_cell {
-                        grid.adjacent_cells::<D>(cc, &mut cells);
-                        current_cell = lin;
-                    }
-                    let candidates: usize = cells
-                        .iter()
-                        .map(|&(first, end, _)| {
-                            (grid.cell_start[end] - grid.cell_start[first]) as usize
-                        })
-                        .sum();
-                    if cand_j.len() < candidates {
-                        cand_j.resize(candidates, 0);
-                        cand_r.resize(candidates, V::ZERO);
-                    }
-                    let seen = masks[ki as usize];
-                    let mut len = 0;
-                    for &(first, end, shift) in &cells {
-                        let (a, b) = (
-                            grid.cell_start[first] as usize,
-                            grid.cell_start[end] as usize,
-                        );
-                        let mut keep = |j: usize, pj: V| {
-                            let r = (pi - pj) + shift;
-                            let inside = r.length_squared() < support2;
-                            let sees = (seen >> (kind[j] as u8)) & 1 != 0;
-                            cand_j[len] = j as u32;
-                            cand_r[len] = r;
-                            len += usize::from(inside & (j != i) & sees);
-                        };
-                        match order {
-                            None => {
-                                for (j, &pj) in (a..b).zip(&pos[a..b]) {
-                                    keep(j, pj);
-                                }
-                            }
-                            Some(order) => {
-                                for &j in &order[a..b] {
-                                    keep(j as usize, pos[j as usize]);
-                                }
-                            }
-                        }
-                    }
-                    chunk.index.extend_from_slice(&cand_j[..len]);
-                    chunk.grad.extend(
-                        cand_r[..len]
-                            .iter()
-                            .map(|&r| kernel.gradient(r, r.length_squared())),
-                    );
-                }
-                chunk.offsets.push(chunk.index.len() as u32);
-            }
+            scan.fill_chunk::<D>(chunk, start..end, pos, kind, kernel, dynamic_walls);
         };
-        self.chunks
-            .par_iter_mut()
-            .with_min_len(super::min_len(MIN_CHUNKS_PER_TASK))
-            .enumerate()
-            .for_each(build_chunk);
+        if self.inline_below(n) {
+            self.chunks.iter_mut().enumerate().for_each(build_chunk);
+        } else {
+            self.chunks
+                .par_iter_mut()
+                .with_min_len(super::min_len(MIN_CHUNKS_PER_TASK))
+                .enumerate()
+                .for_each(build_chunk);
+        }
     }
 }

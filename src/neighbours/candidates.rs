@@ -1,0 +1,245 @@
+//! The candidate test of the list build: every point of the adjacent cells is a candidate, and
+//! a pair is kept when it lies inside the support, is not the point itself and is of a kind the
+//! point sees. The distance test runs on coordinate columns in slot (cell) order, 64
+//! candidates at a time into a bit mask, which the compiler vectorises (with AVX2 where the
+//! processor has it, detected at run time; the result is the same bit for bit, as each lane
+//! does the scalar operations in the scalar order).
+
+use super::cell_grid::CellGrid;
+use super::neighbour_lists::NeighbourChunk;
+use crate::dim::{Dim, Vector};
+use crate::kernel::CubicSpline;
+use crate::particles::Kind;
+use std::ops::Range;
+
+/// Candidates tested per mask.
+const BLOCK: usize = 64;
+
+/// The points in the grid's slot order, one column per attribute the test reads.
+#[derive(Clone, Debug, Default)]
+pub struct SlotColumns {
+    /// Coordinate `axis` of the point in each slot.
+    coords: [Vec<f64>; 3],
+    /// `1 << kind` of the point in each slot.
+    kind_bit: Vec<u8>,
+    /// Point index of each slot; empty when slots are point indices (arrays sorted by cell).
+    index: Vec<u32>,
+}
+
+impl SlotColumns {
+    /// Fills the columns from `pos` and `kind`, read through `order` (slot -> point) if given.
+    pub fn fill<D: Dim>(&mut self, pos: &[D::V], kind: &[Kind], order: Option<&[u32]>) {
+        self.index.clear();
+        if let Some(order) = order {
+            self.index.extend_from_slice(order);
+        }
+        let point = |slot: usize| match order {
+            Some(order) => order[slot] as usize,
+            None => slot,
+        };
+        for (axis, col) in self.coords.iter_mut().enumerate() {
+            col.clear();
+            if axis < D::N {
+                col.extend((0..pos.len()).map(|s| pos[point(s)].comp(axis)));
+            }
+        }
+        self.kind_bit.clear();
+        self.kind_bit
+            .extend((0..pos.len()).map(|s| 1u8 << (kind[point(s)] as u8)));
+    }
+}
+
+/// `SEEN[k]` has bit `l` set when a point of kind `k` sums its interaction with kind `l`
+/// ([`Kind::sees`]).
+fn seen_masks() -> [u8; 5] {
+    let mut masks = [0u8; 5];
+    for k in Kind::ALL {
+        for l in Kind::ALL {
+            if k.sees(l) {
+                masks[k as usize] |= 1 << (l as u8);
+            }
+        }
+    }
+    masks
+}
+
+/// What the test of one build reads.
+pub struct CandidateScan<'a> {
+    grid: &'a CellGrid,
+    columns: &'a SlotColumns,
+    support2: f64,
+    seen: [u8; 5],
+    avx2: bool,
+}
+
+impl<'a> CandidateScan<'a> {
+    pub fn new(grid: &'a CellGrid, columns: &'a SlotColumns, support: f64) -> Self {
+        #[cfg(target_arch = "x86_64")]
+        let avx2 = std::arch::is_x86_feature_detected!("avx2");
+        #[cfg(not(target_arch = "x86_64"))]
+        let avx2 = false;
+        Self {
+            grid,
+            columns,
+            support2: support * support,
+            seen: seen_masks(),
+            avx2,
+        }
+    }
+
+    /// Lists the neighbours of the points `points` (those whose kind needs them) into `chunk`.
+    pub fn fill_chunk<D: Dim>(
+        &self,
+        chunk: &mut NeighbourChunk,
+        points: Range<usize>,
+        pos: &[D::V],
+        kind: &[Kind],
+        kernel: &CubicSpline<D>,
+        dynamic_walls: bool,
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        if self.avx2 {
+            // SAFETY: the processor has AVX2 (detected in `new`).
+            return unsafe {
+                self.fill_chunk_avx2(chunk, points, pos, kind, kernel, dynamic_walls)
+            };
+        }
+        self.fill_chunk_portable(chunk, points, pos, kind, kernel, dynamic_walls);
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn fill_chunk_avx2<D: Dim>(
+        &self,
+        chunk: &mut NeighbourChunk,
+        points: Range<usize>,
+        pos: &[D::V],
+        kind: &[Kind],
+        kernel: &CubicSpline<D>,
+        dynamic_walls: bool,
+    ) {
+        self.fill_chunk_portable(chunk, points, pos, kind, kernel, dynamic_walls);
+    }
+
+    #[inline(always)]
+    fn fill_chunk_portable<D: Dim>(
+        &self,
+        chunk: &mut NeighbourChunk,
+        points: Range<usize>,
+        pos: &[D::V],
+        kind: &[Kind],
+        kernel: &CubicSpline<D>,
+        dynamic_walls: bool,
+    ) {
+        chunk.start = points.start;
+        chunk.offsets.clear();
+        chunk.index.clear();
+        chunk.dist2.clear();
+        chunk.offsets.push(0);
+        let mut cells = Vec::with_capacity(27);
+        let mut current_cell = usize::MAX;
+        for i in points {
+            let ki = kind[i];
+            if ki.needs_neighbours(dynamic_walls) {
+                let pi = pos[i];
+                let cc = self.grid.cell_coords::<D>(pi);
+                let lin = self.grid.linear(cc);
+                if lin != current_cell {
+                    self.grid.adjacent_cells::<D>(cc, &mut cells);
+                    current_cell = lin;
+                }
+                self.neighbours::<D>(i, pi, ki, &cells, &mut chunk.index, &mut chunk.dist2);
+            }
+            chunk.offsets.push(chunk.index.len() as u32);
+        }
+        chunk.grad_factor.clear();
+        chunk.grad_factor.resize(chunk.dist2.len(), 0.0);
+        for (f, &d2) in chunk.grad_factor.iter_mut().zip(&chunk.dist2) {
+            *f = kernel.grad_factor(d2);
+        }
+    }
+
+    /// Appends the neighbours of point `i` (at `pi`, of kind `ki`) in the cell runs `cells`
+    /// ([`CellGrid::adjacent_cells`]) to `index`, and their |r_ij|^2 to `dist2`, in slot order.
+    #[inline(always)]
+    fn neighbours<D: Dim>(
+        &self,
+        i: usize,
+        pi: D::V,
+        ki: Kind,
+        cells: &[(usize, usize, D::V)],
+        index: &mut Vec<u32>,
+        dist2: &mut Vec<f64>,
+    ) {
+        let seen = self.seen[ki as usize];
+        let cols = self.columns;
+        let mut d2 = [0.0; BLOCK];
+        for &(first, end, shift) in cells {
+            let (a, b) = (
+                self.grid.cell_start[first] as usize,
+                self.grid.cell_start[end] as usize,
+            );
+            // r_ij = (r_i - r_j) + shift, axis by axis.
+            let mut centre = [0.0; 3];
+            let mut seam = [0.0; 3];
+            for axis in 0..D::N {
+                centre[axis] = pi.comp(axis);
+                seam[axis] = shift.comp(axis);
+            }
+            let mut s = a;
+            while s < b {
+                let len = (b - s).min(BLOCK);
+                let c = &cols.coords;
+                // A 2D build has no third column; its lanes read the first and are not used.
+                let z = if D::N == 3 { &c[2] } else { &c[0] };
+                let block = [&c[0][s..s + len], &c[1][s..s + len], &z[s..s + len]];
+                let mut bits = if D::N == 2 {
+                    inside_n::<2>(centre, seam, block, self.support2, &mut d2)
+                } else {
+                    inside_n::<3>(centre, seam, block, self.support2, &mut d2)
+                };
+                while bits != 0 {
+                    let k = bits.trailing_zeros() as usize;
+                    bits &= bits - 1;
+                    let slot = s + k;
+                    let j = if cols.index.is_empty() {
+                        slot
+                    } else {
+                        cols.index[slot] as usize
+                    };
+                    if cols.kind_bit[slot] & seen != 0 && j != i {
+                        index.push(j as u32);
+                        dist2.push(d2[k]);
+                    }
+                }
+                s += len;
+            }
+        }
+    }
+}
+
+/// |r|^2 = x*x + y*y (+ z*z) summed left to right, as [`Vector::length_squared`] does.
+#[inline(always)]
+fn inside_n<const N: usize>(
+    centre: [f64; 3],
+    seam: [f64; 3],
+    cols: [&[f64]; 3],
+    support2: f64,
+    d2: &mut [f64; BLOCK],
+) -> u64 {
+    let len = cols[0].len().min(BLOCK);
+    let (xs, ys, zs) = (&cols[0][..len], &cols[1][..len], &cols[2][..len]);
+    let mut bits = 0u64;
+    for k in 0..len {
+        let x = (centre[0] - xs[k]) + seam[0];
+        let y = (centre[1] - ys[k]) + seam[1];
+        let mut r2 = x * x + y * y;
+        if N == 3 {
+            let z = (centre[2] - zs[k]) + seam[2];
+            r2 += z * z;
+        }
+        d2[k] = r2;
+        bits |= u64::from(r2 < support2) << k;
+    }
+    bits
+}
