@@ -62,7 +62,7 @@ pub struct Simulation<D: Dim> {
     inflows: Vec<Inflow<D>>,
     grid_axes: Vec<GridAxis>,
     grid: CellGrid,
-    lists: NeighbourLists<D::V>,
+    lists: NeighbourLists<D>,
     order: Vec<u32>,
     permute: PermuteScratch<D>,
     acc: Vec<D::V>,
@@ -281,7 +281,10 @@ impl<D: Dim> Simulation<D> {
             &mut self.order,
         )?;
         if self.config.numerics.reorder {
-            self.particles.permute(&self.order, &mut self.permute);
+            // No point changed cell (a calm or small scene): the arrays are sorted already.
+            if !self.order.iter().enumerate().all(|(k, &o)| o as usize == k) {
+                self.particles.permute(&self.order, &mut self.permute);
+            }
             self.lists.build(
                 &self.grid,
                 None,

@@ -1,6 +1,6 @@
 //! Density rate by the anti-symmetrised continuity equation (3.9).
 
-use crate::dim::Vector;
+use crate::dim::{Dim, Vector};
 use crate::neighbours::{min_len, NeighbourLists};
 use crate::particles::Kind;
 use rayon::prelude::*;
@@ -14,10 +14,10 @@ thread_local! {
 /// d rho_i / dt = rho_i sum_j (m_j / rho_j) (u_i - u_j) . grad psi_h(r_i - r_j)   (3.9)
 /// for fluid points, and with `dynamic_boundaries` for walls and body points too (their sums
 /// run over fluid neighbours); zero for every other kind (density held at rho0).
-pub fn density_rates<V: Vector>(
-    lists: &NeighbourLists<V>,
+pub fn density_rates<D: Dim>(
+    lists: &NeighbourLists<D>,
     kind: &[Kind],
-    vel: &[V],
+    vel: &[D::V],
     rho: &[f64],
     mass: &[f64],
     dynamic_boundaries: bool,

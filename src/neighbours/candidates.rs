@@ -6,10 +6,12 @@
 //! does the scalar operations in the scalar order).
 
 use super::cell_grid::CellGrid;
+use super::min_len;
 use super::neighbour_lists::NeighbourChunk;
 use crate::dim::{Dim, Vector};
 use crate::kernel::CubicSpline;
 use crate::particles::Kind;
+use rayon::prelude::*;
 use std::ops::Range;
 
 /// Candidates tested per mask.
@@ -37,16 +39,42 @@ impl SlotColumns {
             Some(order) => order[slot] as usize,
             None => slot,
         };
+        let slots = || (0..pos.len()).into_par_iter().with_min_len(min_len(4096));
         for (axis, col) in self.coords.iter_mut().enumerate() {
             col.clear();
             if axis < D::N {
-                col.extend((0..pos.len()).map(|s| pos[point(s)].comp(axis)));
+                col.par_extend(slots().map(|s| pos[point(s)].comp(axis)));
             }
         }
         self.kind_bit.clear();
         self.kind_bit
-            .extend((0..pos.len()).map(|s| 1u8 << (kind[point(s)] as u8)));
+            .par_extend(slots().map(|s| 1u8 << (kind[point(s)] as u8)));
     }
+}
+
+/// Runs `f` compiled for AVX2 when `avx2` (the processor has it): the same operations, so the
+/// same results, as Rust never fuses a multiply and an add.
+#[inline(always)]
+pub fn with_avx2<T>(avx2: bool, f: impl FnOnce() -> T) -> T {
+    #[cfg(target_arch = "x86_64")]
+    if avx2 {
+        #[target_feature(enable = "avx2")]
+        unsafe fn run<T>(f: impl FnOnce() -> T) -> T {
+            f()
+        }
+        // SAFETY: the caller detected AVX2 ([`has_avx2`]).
+        return unsafe { run(f) };
+    }
+    let _ = avx2;
+    f()
+}
+
+/// Whether the processor has AVX2 (always false off x86-64).
+pub fn has_avx2() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    return std::arch::is_x86_feature_detected!("avx2");
+    #[cfg(not(target_arch = "x86_64"))]
+    false
 }
 
 /// `SEEN[k]` has bit `l` set when a point of kind `k` sums its interaction with kind `l`
@@ -74,10 +102,7 @@ pub struct CandidateScan<'a> {
 
 impl<'a> CandidateScan<'a> {
     pub fn new(grid: &'a CellGrid, columns: &'a SlotColumns, support: f64) -> Self {
-        #[cfg(target_arch = "x86_64")]
-        let avx2 = std::arch::is_x86_feature_detected!("avx2");
-        #[cfg(not(target_arch = "x86_64"))]
-        let avx2 = false;
+        let avx2 = has_avx2();
         Self {
             grid,
             columns,
@@ -97,28 +122,9 @@ impl<'a> CandidateScan<'a> {
         kernel: &CubicSpline<D>,
         dynamic_walls: bool,
     ) {
-        #[cfg(target_arch = "x86_64")]
-        if self.avx2 {
-            // SAFETY: the processor has AVX2 (detected in `new`).
-            return unsafe {
-                self.fill_chunk_avx2(chunk, points, pos, kind, kernel, dynamic_walls)
-            };
-        }
-        self.fill_chunk_portable(chunk, points, pos, kind, kernel, dynamic_walls);
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    unsafe fn fill_chunk_avx2<D: Dim>(
-        &self,
-        chunk: &mut NeighbourChunk,
-        points: Range<usize>,
-        pos: &[D::V],
-        kind: &[Kind],
-        kernel: &CubicSpline<D>,
-        dynamic_walls: bool,
-    ) {
-        self.fill_chunk_portable(chunk, points, pos, kind, kernel, dynamic_walls);
+        with_avx2(self.avx2, || {
+            self.fill_chunk_portable(chunk, points, pos, kind, kernel, dynamic_walls)
+        });
     }
 
     #[inline(always)]
@@ -138,6 +144,7 @@ impl<'a> CandidateScan<'a> {
         chunk.offsets.push(0);
         let mut cells = Vec::with_capacity(27);
         let mut current_cell = usize::MAX;
+        let mut d2 = [0.0; BLOCK];
         for i in points {
             let ki = kind[i];
             if ki.needs_neighbours(dynamic_walls) {
@@ -148,15 +155,22 @@ impl<'a> CandidateScan<'a> {
                     self.grid.adjacent_cells::<D>(cc, &mut cells);
                     current_cell = lin;
                 }
-                self.neighbours::<D>(i, pi, ki, &cells, &mut chunk.index, &mut chunk.dist2);
+                self.neighbours::<D>(
+                    i,
+                    pi,
+                    ki,
+                    &cells,
+                    &mut chunk.index,
+                    &mut chunk.dist2,
+                    &mut d2,
+                );
             }
             chunk.offsets.push(chunk.index.len() as u32);
         }
         chunk.grad_factor.clear();
-        chunk.grad_factor.resize(chunk.dist2.len(), 0.0);
-        for (f, &d2) in chunk.grad_factor.iter_mut().zip(&chunk.dist2) {
-            *f = kernel.grad_factor(d2);
-        }
+        chunk
+            .grad_factor
+            .extend(chunk.dist2.iter().map(|&d2| kernel.grad_factor(d2)));
     }
 
     /// Appends the neighbours of point `i` (at `pi`, of kind `ki`) in the cell runs `cells`
@@ -170,22 +184,18 @@ impl<'a> CandidateScan<'a> {
         cells: &[(usize, usize, D::V)],
         index: &mut Vec<u32>,
         dist2: &mut Vec<f64>,
+        d2: &mut [f64; BLOCK],
     ) {
         let seen = self.seen[ki as usize];
         let cols = self.columns;
-        let mut d2 = [0.0; BLOCK];
+        let centre = components::<D>(pi);
         for &(first, end, shift) in cells {
             let (a, b) = (
                 self.grid.cell_start[first] as usize,
                 self.grid.cell_start[end] as usize,
             );
             // r_ij = (r_i - r_j) + shift, axis by axis.
-            let mut centre = [0.0; 3];
-            let mut seam = [0.0; 3];
-            for axis in 0..D::N {
-                centre[axis] = pi.comp(axis);
-                seam[axis] = shift.comp(axis);
-            }
+            let seam = components::<D>(shift);
             let mut s = a;
             while s < b {
                 let len = (b - s).min(BLOCK);
@@ -194,9 +204,9 @@ impl<'a> CandidateScan<'a> {
                 let z = if D::N == 3 { &c[2] } else { &c[0] };
                 let block = [&c[0][s..s + len], &c[1][s..s + len], &z[s..s + len]];
                 let mut bits = if D::N == 2 {
-                    inside_n::<2>(centre, seam, block, self.support2, &mut d2)
+                    inside_n::<2>(centre, seam, block, self.support2, d2)
                 } else {
-                    inside_n::<3>(centre, seam, block, self.support2, &mut d2)
+                    inside_n::<3>(centre, seam, block, self.support2, d2)
                 };
                 while bits != 0 {
                     let k = bits.trailing_zeros() as usize;
@@ -216,6 +226,13 @@ impl<'a> CandidateScan<'a> {
             }
         }
     }
+}
+
+/// The components of `v`, zero past `D::N`, built whole (no per-axis stores to reload).
+#[inline(always)]
+fn components<D: Dim>(v: D::V) -> [f64; 3] {
+    let z = if D::N == 3 { v.comp(2) } else { 0.0 };
+    [v.comp(0), v.comp(1), z]
 }
 
 /// |r|^2 = x*x + y*y (+ z*z) summed left to right, as [`Vector::length_squared`] does.

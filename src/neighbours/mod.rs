@@ -11,7 +11,7 @@ mod neighbour_lists;
 
 pub use cell_grid::{CellGrid, GridAxis};
 pub use neighbour_lists::{
-    minimum_image, NeighbourChunk, NeighbourLists, Pair, Pairs, MIN_CHUNKS_PER_TASK,
+    MinimumImage, NeighbourChunk, NeighbourLists, Pair, Pairs, MIN_CHUNKS_PER_TASK,
 };
 
 use std::cell::Cell;

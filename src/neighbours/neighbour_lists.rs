@@ -53,74 +53,109 @@ pub struct Pair<V> {
 }
 
 /// The pairs of one point, in list order.
-pub struct Pairs<'a, V> {
+pub struct Pairs<'a, D: Dim> {
     index: std::slice::Iter<'a, u32>,
     factor: std::slice::Iter<'a, f64>,
-    pos: &'a [V],
-    pi: V,
-    periodic: &'a [(usize, f64, f64)],
+    pos: &'a [D::V],
+    pi: D::V,
+    image: MinimumImage,
 }
 
-impl<V: Vector> Iterator for Pairs<'_, V> {
-    type Item = Pair<V>;
+impl<D: Dim> Iterator for Pairs<'_, D> {
+    type Item = Pair<D::V>;
 
     #[inline(always)]
-    fn next(&mut self) -> Option<Pair<V>> {
+    fn next(&mut self) -> Option<Pair<D::V>> {
         let j = *self.index.next()? as usize;
         let f = *self.factor.next()?;
-        let r = minimum_image(self.pi - self.pos[j], self.periodic);
+        let r = self.image.apply::<D>(self.pi - self.pos[j]);
         Some(Pair { j, r, grad: r * f })
     }
 }
 
-/// `d` with the minimum-image convention along the periodic axes (axis, length, length / 2).
-/// For a listed pair this is bitwise the r_ij the build measured, `(r_i - r_j) + shift` with
+/// The minimum-image convention along the periodic axes of a grid.
+///
+/// For a listed pair it gives bitwise the r_ij the build measured, `(r_i - r_j) + shift` with
 /// the seam shift of the neighbour's cell: a listed pair is closer than 2h, less than a third of
 /// a period, so a shift applies exactly when the plain difference exceeds half a period (and
 /// `x - L` is `x + (-L)`; a zero shift can only flip the sign of a zero component, which no sum
 /// sees).
-#[inline(always)]
-pub fn minimum_image<V: Vector>(mut d: V, periodic: &[(usize, f64, f64)]) -> V {
-    for &(axis, len, half) in periodic {
-        let x = d.comp(axis);
-        if x > half {
-            d.set_comp(axis, x - len);
-        } else if x < -half {
-            d.set_comp(axis, x + len);
+#[derive(Clone, Copy, Debug)]
+pub struct MinimumImage {
+    len: [f64; 3],
+    /// Half the period; infinite on open axes, which are never shifted.
+    half: [f64; 3],
+}
+
+impl Default for MinimumImage {
+    fn default() -> Self {
+        Self {
+            len: [0.0; 3],
+            half: [f64::INFINITY; 3],
         }
     }
-    d
+}
+
+impl MinimumImage {
+    pub fn of_grid(grid: &CellGrid) -> Self {
+        let mut image = Self::default();
+        for (axis, len) in grid.periodic_len.iter().enumerate() {
+            if let Some(len) = *len {
+                image.len[axis] = len;
+                image.half[axis] = 0.5 * len;
+            }
+        }
+        image
+    }
+
+    /// `d` by the minimum image: one select per side and axis, no branch.
+    #[inline(always)]
+    pub fn apply<D: Dim>(&self, mut d: D::V) -> D::V {
+        for axis in 0..D::N {
+            let x = d.comp(axis);
+            let x = if x > self.half[axis] {
+                x - self.len[axis]
+            } else {
+                x
+            };
+            let x = if x < -self.half[axis] {
+                x + self.len[axis]
+            } else {
+                x
+            };
+            d.set_comp(axis, x);
+        }
+        d
+    }
 }
 
 /// Fixed-size chunks of consecutive points; each chunk is built and read by one task, so every
 /// sum runs over its neighbours in cell order whatever the number of threads.
 #[derive(Clone, Debug)]
-pub struct NeighbourLists<V> {
+pub struct NeighbourLists<D: Dim> {
     pub chunk_size: usize,
     pub chunks: Vec<NeighbourChunk>,
-    /// (axis, length, length / 2) of every periodic axis of the last build's grid.
-    periodic: Vec<(usize, f64, f64)>,
+    /// The minimum image of the last build's grid.
+    image: MinimumImage,
     /// The positions the lists were built from: the board moves its points between the
     /// momentum and the continuity sums, which both see r_ij at time t.
-    pos: Vec<V>,
+    pos: Vec<D::V>,
     columns: SlotColumns,
-    _vector: std::marker::PhantomData<V>,
 }
 
-impl<V> Default for NeighbourLists<V> {
+impl<D: Dim> Default for NeighbourLists<D> {
     fn default() -> Self {
         Self {
             chunk_size: 512,
             chunks: Vec::new(),
-            periodic: Vec::new(),
+            image: MinimumImage::default(),
             pos: Vec::new(),
             columns: SlotColumns::default(),
-            _vector: std::marker::PhantomData,
         }
     }
 }
 
-impl<V> NeighbourLists<V> {
+impl<D: Dim> NeighbourLists<D> {
     pub fn pair_count(&self) -> usize {
         self.chunks.iter().map(|c| c.index.len()).sum()
     }
@@ -141,7 +176,7 @@ impl<V> NeighbourLists<V> {
     }
 }
 
-impl<V: Vector> NeighbourLists<V> {
+impl<D: Dim> NeighbourLists<D> {
     /// Calls `f(i, &mut out[i], pairs of i)` for every point, one task per group of chunks:
     /// each point's sum runs over its neighbours in list order whatever the number of threads
     /// (the pair sums (3.9) and (3.11) are bitwise reproducible so). r_ij is that of the
@@ -150,7 +185,7 @@ impl<V: Vector> NeighbourLists<V> {
     pub fn par_for_each_point<T: Send>(
         &self,
         out: &mut [T],
-        f: impl Fn(usize, &mut T, Pairs<'_, V>) + Sync + Send,
+        f: impl Fn(usize, &mut T, Pairs<'_, D>) + Sync + Send,
     ) {
         let pos = &self.pos[..];
         let per_chunk = |(out, chunk): (&mut [T], &NeighbourChunk)| {
@@ -162,7 +197,7 @@ impl<V: Vector> NeighbourLists<V> {
                     factor: factors.iter(),
                     pos,
                     pi: pos[i],
-                    periodic: &self.periodic,
+                    image: self.image,
                 };
                 f(i, slot, pairs);
             }
@@ -185,24 +220,21 @@ impl<V: Vector> NeighbourLists<V> {
     /// A point's neighbours are listed cell by cell in the grid's order, each cell's in slot
     /// order: the same lists as a test of every candidate in turn (the scan,
     /// [`CandidateScan`], only tests them several at a time).
-    pub fn build<D: Dim<V = V>>(
+    pub fn build(
         &mut self,
         grid: &CellGrid,
         order: Option<&[u32]>,
-        pos: &[V],
+        pos: &[D::V],
         kind: &[Kind],
         kernel: &CubicSpline<D>,
         dynamic_walls: bool,
     ) {
         let n = pos.len();
-        self.periodic.clear();
-        for (axis, len) in grid.periodic_len.iter().enumerate().take(D::N) {
-            if let Some(len) = *len {
-                self.periodic.push((axis, len, 0.5 * len));
-            }
-        }
+        self.image = MinimumImage::of_grid(grid);
         self.pos.clear();
-        self.pos.extend_from_slice(pos);
+        self.pos
+            .par_extend(pos.par_iter().with_min_len(super::min_len(4096)).copied());
+
         self.columns.fill::<D>(pos, kind, order);
         let nchunks = n.div_ceil(self.chunk_size);
         self.chunks.resize_with(nchunks, NeighbourChunk::default);
