@@ -6,6 +6,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod any_sim;
+pub mod bench;
 pub mod boundary;
 pub mod control;
 pub mod coupling;

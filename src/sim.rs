@@ -24,6 +24,8 @@ pub struct PhaseTimings {
     pub neighbours: Duration,
     pub density: Duration,
     pub forces: Duration,
+    /// The board: (3.22) sums, control and the body step.
+    pub bodies: Duration,
     pub integrate: Duration,
     pub boundaries: Duration,
     pub steps: u64,
@@ -368,6 +370,7 @@ impl<D: Dim> Simulation<D> {
         }
         self.compute_accelerations();
         let b = self.body_force(self.time);
+        let t1 = Instant::now();
         if let Some(board) = &mut self.board {
             board
                 .step(&mut self.particles, &self.acc, b, self.time, dt)
@@ -380,6 +383,8 @@ impl<D: Dim> Simulation<D> {
                     other => other,
                 })?;
         }
+
+        self.timings.bodies += t1.elapsed();
 
         let t2 = Instant::now();
         if !self.started {
@@ -466,5 +471,10 @@ impl<D: Dim> Simulation<D> {
     /// Neighbour pairs listed in the last step (for benchmarks).
     pub fn pair_count(&self) -> usize {
         self.lists.pair_count()
+    }
+
+    /// Candidates the last list build tested (for benchmarks).
+    pub fn candidate_count(&self) -> usize {
+        self.lists.candidate_count()
     }
 }

@@ -141,6 +141,7 @@ impl<'a> CandidateScan<'a> {
         chunk.offsets.clear();
         chunk.index.clear();
         chunk.dist2.clear();
+        chunk.candidates = 0;
         chunk.offsets.push(0);
         let mut cells = Vec::with_capacity(27);
         let mut current_cell = usize::MAX;
@@ -155,7 +156,7 @@ impl<'a> CandidateScan<'a> {
                     self.grid.adjacent_cells::<D>(cc, &mut cells);
                     current_cell = lin;
                 }
-                self.neighbours::<D>(
+                chunk.candidates += self.neighbours::<D>(
                     i,
                     pi,
                     ki,
@@ -174,7 +175,8 @@ impl<'a> CandidateScan<'a> {
     }
 
     /// Appends the neighbours of point `i` (at `pi`, of kind `ki`) in the cell runs `cells`
-    /// ([`CellGrid::adjacent_cells`]) to `index`, and their |r_ij|^2 to `dist2`, in slot order.
+    /// ([`CellGrid::adjacent_cells`]) to `index`, and their |r_ij|^2 to `dist2`, in slot order;
+    /// returns the number of candidates tested.
     #[inline(always)]
     fn neighbours<D: Dim>(
         &self,
@@ -185,7 +187,8 @@ impl<'a> CandidateScan<'a> {
         index: &mut Vec<u32>,
         dist2: &mut Vec<f64>,
         d2: &mut [f64; BLOCK],
-    ) {
+    ) -> usize {
+        let mut tested = 0;
         let seen = self.seen[ki as usize];
         let cols = self.columns;
         let centre = components::<D>(pi);
@@ -196,6 +199,7 @@ impl<'a> CandidateScan<'a> {
             );
             // r_ij = (r_i - r_j) + shift, axis by axis.
             let seam = components::<D>(shift);
+            tested += b - a;
             let mut s = a;
             while s < b {
                 let len = (b - s).min(BLOCK);
@@ -225,6 +229,7 @@ impl<'a> CandidateScan<'a> {
                 s += len;
             }
         }
+        tested
     }
 }
 

@@ -24,6 +24,8 @@ pub struct NeighbourChunk {
     pub grad_factor: Vec<f64>,
     /// Scratch of the build: |r_ij|^2 of the kept pairs of the chunk.
     pub(super) dist2: Vec<f64>,
+    /// Candidates the build tested for the chunk's points.
+    pub(super) candidates: usize,
 }
 
 impl NeighbourChunk {
@@ -158,6 +160,11 @@ impl<D: Dim> Default for NeighbourLists<D> {
 impl<D: Dim> NeighbourLists<D> {
     pub fn pair_count(&self) -> usize {
         self.chunks.iter().map(|c| c.index.len()).sum()
+    }
+
+    /// Candidates the last build tested (points of the adjacent cells of every listed point).
+    pub fn candidate_count(&self) -> usize {
+        self.chunks.iter().map(|c| c.candidates).sum()
     }
 
     /// Number of neighbours listed for point `i` (0 for kinds that need none).
