@@ -10,11 +10,12 @@ use crate::fluid::artificial_viscosity::ArtificialViscosity;
 use crate::fluid::{continuity, momentum, Tait};
 use crate::kernel::CubicSpline;
 use crate::leapfrog::{self, DensityUpdate};
-use crate::neighbours::{CellGrid, GridAxis, NeighbourLists};
+use crate::neighbours::{min_len, CellGrid, GridAxis, NeighbourLists};
 use crate::particles::{Kind, Particles, PermuteScratch};
 use crate::rigid::Body;
 use crate::scene::{lattice_points, BoundaryDensity, Face, SceneConfig};
 use crate::stability;
+use rayon::prelude::*;
 use std::collections::HashSet;
 use std::time::{Duration, Instant};
 
@@ -314,10 +315,12 @@ impl<D: Dim> Simulation<D> {
         let n = self.particles.len();
         let p = &self.particles;
         self.p_over_rho2.clear();
-        self.p_over_rho2.extend(
+        let eos = self.eos;
+        self.p_over_rho2.par_extend(
             p.rho
-                .iter()
-                .map(|&rho| self.eos.pressure(rho) / (rho * rho)),
+                .par_iter()
+                .with_min_len(min_len(4096))
+                .map(|&rho| eos.pressure(rho) / (rho * rho)),
         );
         self.acc.resize(n, D::V::ZERO);
         let b = self.body_force(self.time);

@@ -50,8 +50,9 @@ impl ArtificialViscosity {
 impl<V: Vector> ViscousState<'_, V> {
     /// m_j Pi_ij grad psi_ij for the pair (i, j), zero for separating pairs. r_ij is the
     /// pair's minimum image (periodic axes), as the lists give it. The term is computed for
-    /// every pair and then selected, which the compiler turns into a blend rather than a branch
-    /// that half the pairs would mispredict; the selected value is the same.
+    /// every pair and then selected: in 2D, where about half the pairs approach in no
+    /// predictable pattern, a branch costs more than the division (the selected value is the
+    /// same).
     #[inline(always)]
     pub fn pair_term(&self, i: usize, pair: &Pair<V>, mass_j: f64) -> V {
         let (j, r) = (pair.j, pair.r);

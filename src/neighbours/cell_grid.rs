@@ -3,6 +3,7 @@
 
 use crate::dim::{Dim, Vector};
 use crate::error::SimError;
+use rayon::prelude::*;
 
 /// How one axis of the grid is laid out.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -42,7 +43,12 @@ impl CellGrid {
         let ncells = self.dims.iter().product::<usize>();
         let mut keys = std::mem::take(&mut self.keys);
         keys.clear();
-        keys.extend(pos.iter().map(|&p| self.cell_of::<D>(p) as u32));
+        let grid = &*self;
+        keys.par_extend(
+            pos.par_iter()
+                .with_min_len(super::min_len(4096))
+                .map(|&p| grid.cell_of::<D>(p) as u32),
+        );
         self.keys = keys;
         self.counts.clear();
         self.counts.resize(ncells + 1, 0);

@@ -110,22 +110,20 @@ impl MinimumImage {
         image
     }
 
-    /// `d` by the minimum image: one select per side and axis, no branch.
+    /// `d` by the minimum image. The test of whether an axis is periodic is the same for every
+    /// pair, and a pair across the seam is rare, so both branches predict well.
     #[inline(always)]
     pub fn apply<D: Dim>(&self, mut d: D::V) -> D::V {
         for axis in 0..D::N {
-            let x = d.comp(axis);
-            let x = if x > self.half[axis] {
-                x - self.len[axis]
-            } else {
-                x
-            };
-            let x = if x < -self.half[axis] {
-                x + self.len[axis]
-            } else {
-                x
-            };
-            d.set_comp(axis, x);
+            let half = self.half[axis];
+            if half < f64::INFINITY {
+                let x = d.comp(axis);
+                if x > half {
+                    d.set_comp(axis, x - self.len[axis]);
+                } else if x < -half {
+                    d.set_comp(axis, x + self.len[axis]);
+                }
+            }
         }
         d
     }
