@@ -16,11 +16,14 @@ use std::ops::Range;
 
 /// Candidates tested per mask.
 const BLOCK: usize = 64;
+/// Candidates tested together (a multiple of the vector width); the columns carry this many
+/// padding entries at the end.
+const LANES: usize = 4;
 
 /// The points in the grid's slot order, one column per attribute the test reads.
 #[derive(Clone, Debug, Default)]
 pub struct SlotColumns {
-    /// Coordinate `axis` of the point in each slot.
+    /// Coordinate `axis` of the point in each slot, then [`LANES`] padding entries.
     coords: [Vec<f64>; 3],
     /// `1 << kind` of the point in each slot.
     kind_bit: Vec<u8>,
@@ -44,6 +47,8 @@ impl SlotColumns {
             col.clear();
             if axis < D::N {
                 col.par_extend(slots().map(|s| pos[point(s)].comp(axis)));
+                // Infinitely far: a padding lane is never inside.
+                col.extend([f64::INFINITY; LANES]);
             }
         }
         self.kind_bit.clear();
@@ -206,11 +211,12 @@ impl<'a> CandidateScan<'a> {
                 let c = &cols.coords;
                 // A 2D build has no third column; its lanes read the first and are not used.
                 let z = if D::N == 3 { &c[2] } else { &c[0] };
-                let block = [&c[0][s..s + len], &c[1][s..s + len], &z[s..s + len]];
+                let padded = s + len.div_ceil(LANES) * LANES;
+                let block = [&c[0][s..padded], &c[1][s..padded], &z[s..padded]];
                 let mut bits = if D::N == 2 {
-                    inside_n::<2>(centre, seam, block, self.support2, d2)
+                    inside_n::<2>(centre, seam, block, len, self.support2, d2)
                 } else {
-                    inside_n::<3>(centre, seam, block, self.support2, d2)
+                    inside_n::<3>(centre, seam, block, len, self.support2, d2)
                 };
                 while bits != 0 {
                     let k = bits.trailing_zeros() as usize;
@@ -246,22 +252,36 @@ fn inside_n<const N: usize>(
     centre: [f64; 3],
     seam: [f64; 3],
     cols: [&[f64]; 3],
+    len: usize,
     support2: f64,
     d2: &mut [f64; BLOCK],
 ) -> u64 {
-    let len = cols[0].len().min(BLOCK);
-    let (xs, ys, zs) = (&cols[0][..len], &cols[1][..len], &cols[2][..len]);
     let mut bits = 0u64;
-    for k in 0..len {
-        let x = (centre[0] - xs[k]) + seam[0];
-        let y = (centre[1] - ys[k]) + seam[1];
-        let mut r2 = x * x + y * y;
-        if N == 3 {
-            let z = (centre[2] - zs[k]) + seam[2];
-            r2 += z * z;
+    // Whole groups of LANES, reading past `len` into the next cells (or the padding) so that
+    // no scalar remainder loop runs; the bits past `len` are cleared below.
+    for g in 0..len.div_ceil(LANES) {
+        let k0 = g * LANES;
+        let (xs, ys, zs) = (
+            &cols[0][k0..k0 + LANES],
+            &cols[1][k0..k0 + LANES],
+            &cols[2][k0..k0 + LANES],
+        );
+        let mut group = 0u64;
+        for l in 0..LANES {
+            let x = (centre[0] - xs[l]) + seam[0];
+            let y = (centre[1] - ys[l]) + seam[1];
+            let mut r2 = x * x + y * y;
+            if N == 3 {
+                let z = (centre[2] - zs[l]) + seam[2];
+                r2 += z * z;
+            }
+            d2[k0 + l] = r2;
+            group |= u64::from(r2 < support2) << l;
         }
-        d2[k] = r2;
-        bits |= u64::from(r2 < support2) << k;
+        bits |= group << k0;
+    }
+    if len < BLOCK {
+        bits &= (1u64 << len) - 1;
     }
     bits
 }
