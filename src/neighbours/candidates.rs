@@ -120,7 +120,7 @@ impl<'a> CandidateScan<'a> {
     /// Lists the neighbours of the points `points` (those whose kind needs them) into `chunk`.
     pub fn fill_chunk<D: Dim>(
         &self,
-        chunk: &mut NeighbourChunk,
+        chunk: &mut NeighbourChunk<D::V>,
         points: Range<usize>,
         pos: &[D::V],
         kind: &[Kind],
@@ -128,55 +128,43 @@ impl<'a> CandidateScan<'a> {
         dynamic_walls: bool,
     ) {
         with_avx2(self.avx2, || {
-            self.fill_chunk_portable(chunk, points, pos, kind, kernel, dynamic_walls)
-        });
-    }
-
-    #[inline(always)]
-    fn fill_chunk_portable<D: Dim>(
-        &self,
-        chunk: &mut NeighbourChunk,
-        points: Range<usize>,
-        pos: &[D::V],
-        kind: &[Kind],
-        kernel: &CubicSpline<D>,
-        dynamic_walls: bool,
-    ) {
-        chunk.start = points.start;
-        chunk.offsets.clear();
-        chunk.index.clear();
-        chunk.dist2.clear();
-        chunk.candidates = 0;
-        chunk.offsets.push(0);
-        let mut cells = Vec::with_capacity(27);
-        let mut current_cell = usize::MAX;
-        let mut d2 = [0.0; BLOCK];
-        for i in points {
-            let ki = kind[i];
-            if ki.needs_neighbours(dynamic_walls) {
-                let pi = pos[i];
-                let cc = self.grid.cell_coords::<D>(pi);
-                let lin = self.grid.linear(cc);
-                if lin != current_cell {
-                    self.grid.adjacent_cells::<D>(cc, &mut cells);
-                    current_cell = lin;
+            chunk.start = points.start;
+            chunk.offsets.clear();
+            chunk.index.clear();
+            chunk.dist2.clear();
+            chunk.candidates = 0;
+            chunk.offsets.push(0);
+            let mut cells = std::mem::take(&mut chunk.cells);
+            let mut current_cell = usize::MAX;
+            let mut d2 = [0.0; BLOCK];
+            for i in points {
+                let ki = kind[i];
+                if ki.needs_neighbours(dynamic_walls) {
+                    let pi = pos[i];
+                    let cc = self.grid.cell_coords::<D>(pi);
+                    let lin = self.grid.linear(cc);
+                    if lin != current_cell {
+                        self.grid.adjacent_cells::<D>(cc, &mut cells);
+                        current_cell = lin;
+                    }
+                    chunk.candidates += self.neighbours::<D>(
+                        i,
+                        pi,
+                        ki,
+                        &cells,
+                        &mut chunk.index,
+                        &mut chunk.dist2,
+                        &mut d2,
+                    );
                 }
-                chunk.candidates += self.neighbours::<D>(
-                    i,
-                    pi,
-                    ki,
-                    &cells,
-                    &mut chunk.index,
-                    &mut chunk.dist2,
-                    &mut d2,
-                );
+                chunk.offsets.push(chunk.index.len() as u32);
             }
-            chunk.offsets.push(chunk.index.len() as u32);
-        }
-        chunk.grad_factor.clear();
-        chunk
-            .grad_factor
-            .extend(chunk.dist2.iter().map(|&d2| kernel.grad_factor(d2)));
+            chunk.cells = cells;
+            chunk.grad_factor.clear();
+            chunk
+                .grad_factor
+                .extend(chunk.dist2.iter().map(|&d2| kernel.grad_factor(d2)));
+        });
     }
 
     /// Appends the neighbours of point `i` (at `pi`, of kind `ki`) in the cell runs `cells`

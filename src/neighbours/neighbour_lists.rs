@@ -16,7 +16,7 @@ pub const MIN_CHUNKS_PER_TASK: usize = 4;
 
 /// Neighbours of the points `start .. start + offsets.len() - 1`, in CSR form.
 #[derive(Clone, Debug, Default)]
-pub struct NeighbourChunk {
+pub struct NeighbourChunk<V> {
     pub start: usize,
     pub offsets: Vec<u32>,
     pub index: Vec<u32>,
@@ -26,9 +26,11 @@ pub struct NeighbourChunk {
     pub(super) dist2: Vec<f64>,
     /// Candidates the build tested for the chunk's points.
     pub(super) candidates: usize,
+    /// Scratch of the build: the adjacent cell runs of the current cell.
+    pub(super) cells: Vec<(usize, usize, V)>,
 }
 
-impl NeighbourChunk {
+impl<V> NeighbourChunk<V> {
     pub fn len(&self) -> usize {
         self.offsets.len().saturating_sub(1)
     }
@@ -134,7 +136,7 @@ impl MinimumImage {
 #[derive(Clone, Debug)]
 pub struct NeighbourLists<D: Dim> {
     pub chunk_size: usize,
-    pub chunks: Vec<NeighbourChunk>,
+    pub chunks: Vec<NeighbourChunk<D::V>>,
     /// The minimum image of the last build's grid.
     image: MinimumImage,
     /// The positions the lists were built from: the board moves its points between the
@@ -193,7 +195,7 @@ impl<D: Dim> NeighbourLists<D> {
         f: impl Fn(usize, &mut T, Pairs<'_, D>) + Sync + Send,
     ) {
         let pos = &self.pos[..];
-        let per_chunk = |(out, chunk): (&mut [T], &NeighbourChunk)| {
+        let per_chunk = |(out, chunk): (&mut [T], &NeighbourChunk<D::V>)| {
             for (k, slot) in out.iter_mut().enumerate() {
                 let (js, factors) = chunk.of(k);
                 let i = chunk.start + k;
@@ -245,7 +247,7 @@ impl<D: Dim> NeighbourLists<D> {
         self.chunks.resize_with(nchunks, NeighbourChunk::default);
         let chunk_size = self.chunk_size;
         let scan = CandidateScan::new(grid, &self.columns, kernel.support());
-        let build_chunk = |(c, chunk): (usize, &mut NeighbourChunk)| {
+        let build_chunk = |(c, chunk): (usize, &mut NeighbourChunk<D::V>)| {
             let start = c * chunk_size;
             let end = (start + chunk_size).min(n);
             scan.fill_chunk::<D>(chunk, start..end, pos, kind, kernel, dynamic_walls);
