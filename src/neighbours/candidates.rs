@@ -147,15 +147,7 @@ impl<'a> CandidateScan<'a> {
                         self.grid.adjacent_cells::<D>(cc, &mut cells);
                         current_cell = lin;
                     }
-                    chunk.candidates += self.neighbours::<D>(
-                        i,
-                        pi,
-                        ki,
-                        &cells,
-                        &mut chunk.index,
-                        &mut chunk.dist2,
-                        &mut d2,
-                    );
+                    self.neighbours::<D>(i, pi, ki, &cells, chunk, &mut d2);
                 }
                 chunk.offsets.push(chunk.index.len() as u32);
             }
@@ -168,8 +160,8 @@ impl<'a> CandidateScan<'a> {
     }
 
     /// Appends the neighbours of point `i` (at `pi`, of kind `ki`) in the cell runs `cells`
-    /// ([`CellGrid::adjacent_cells`]) to `index`, and their |r_ij|^2 to `dist2`, in slot order;
-    /// returns the number of candidates tested.
+    /// ([`CellGrid::adjacent_cells`]) to the chunk's index, and their |r_ij|^2 to its scratch,
+    /// in slot order; counts the candidates tested. `d2` is scratch for one mask.
     #[inline(always)]
     fn neighbours<D: Dim>(
         &self,
@@ -177,11 +169,9 @@ impl<'a> CandidateScan<'a> {
         pi: D::V,
         ki: Kind,
         cells: &[(usize, usize, D::V)],
-        index: &mut Vec<u32>,
-        dist2: &mut Vec<f64>,
+        chunk: &mut NeighbourChunk<D::V>,
         d2: &mut [f64; BLOCK],
-    ) -> usize {
-        let mut tested = 0;
+    ) {
         let seen = self.seen[ki as usize];
         let cols = self.columns;
         let centre = components::<D>(pi);
@@ -192,7 +182,7 @@ impl<'a> CandidateScan<'a> {
             );
             // r_ij = (r_i - r_j) + shift, axis by axis.
             let seam = components::<D>(shift);
-            tested += b - a;
+            chunk.candidates += b - a;
             let mut s = a;
             while s < b {
                 let len = (b - s).min(BLOCK);
@@ -216,14 +206,13 @@ impl<'a> CandidateScan<'a> {
                         cols.index[slot] as usize
                     };
                     if cols.kind_bit[slot] & seen != 0 && j != i {
-                        index.push(j as u32);
-                        dist2.push(d2[k]);
+                        chunk.index.push(j as u32);
+                        chunk.dist2.push(d2[k]);
                     }
                 }
                 s += len;
             }
         }
-        tested
     }
 }
 
