@@ -96,74 +96,97 @@ fn seen_masks() -> [u8; 5] {
     masks
 }
 
-/// What the test of one build reads.
-pub struct CandidateScan<'a> {
+/// What one build reads.
+pub struct CandidateScan<'a, D: Dim> {
     grid: &'a CellGrid,
     columns: &'a SlotColumns,
+    pos: &'a [D::V],
+    kind: &'a [Kind],
+    kernel: &'a CubicSpline<D>,
+    dynamic_walls: bool,
     support2: f64,
     seen: [u8; 5],
     avx2: bool,
 }
 
-impl<'a> CandidateScan<'a> {
-    pub fn new(grid: &'a CellGrid, columns: &'a SlotColumns, support: f64) -> Self {
-        let avx2 = has_avx2();
+impl<'a, D: Dim> CandidateScan<'a, D> {
+    pub fn new(
+        grid: &'a CellGrid,
+        columns: &'a SlotColumns,
+        pos: &'a [D::V],
+        kind: &'a [Kind],
+        kernel: &'a CubicSpline<D>,
+        dynamic_walls: bool,
+    ) -> Self {
         Self {
             grid,
             columns,
-            support2: support * support,
+            pos,
+            kind,
+            kernel,
+            dynamic_walls,
+            support2: kernel.support() * kernel.support(),
             seen: seen_masks(),
-            avx2,
+            avx2: has_avx2(),
         }
     }
 
     /// Lists the neighbours of the points `points` (those whose kind needs them) into `chunk`.
-    pub fn fill_chunk<D: Dim>(
-        &self,
-        chunk: &mut NeighbourChunk<D::V>,
-        points: Range<usize>,
-        pos: &[D::V],
-        kind: &[Kind],
-        kernel: &CubicSpline<D>,
-        dynamic_walls: bool,
-    ) {
-        with_avx2(self.avx2, || {
-            chunk.start = points.start;
-            chunk.offsets.clear();
-            chunk.index.clear();
-            chunk.dist2.clear();
-            chunk.candidates = 0;
-            chunk.offsets.push(0);
-            let mut cells = std::mem::take(&mut chunk.cells);
-            let mut current_cell = usize::MAX;
-            let mut d2 = [0.0; BLOCK];
-            for i in points {
-                let ki = kind[i];
-                if ki.needs_neighbours(dynamic_walls) {
-                    let pi = pos[i];
-                    let cc = self.grid.cell_coords::<D>(pi);
-                    let lin = self.grid.linear(cc);
-                    if lin != current_cell {
-                        self.grid.adjacent_cells::<D>(cc, &mut cells);
-                        current_cell = lin;
-                    }
-                    self.neighbours::<D>(i, pi, ki, &cells, chunk, &mut d2);
+    pub fn fill_chunk(&self, chunk: &mut NeighbourChunk<D::V>, points: Range<usize>) {
+        #[cfg(target_arch = "x86_64")]
+        if self.avx2 {
+            // SAFETY: the processor has AVX2 (detected in `new`).
+            return unsafe { self.fill_chunk_avx2(chunk, points) };
+        }
+        self.fill_chunk_portable(chunk, points);
+    }
+
+    /// The same code compiled for AVX2 (the same operations, so the same results: Rust never
+    /// fuses a multiply and an add).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    unsafe fn fill_chunk_avx2(&self, chunk: &mut NeighbourChunk<D::V>, points: Range<usize>) {
+        self.fill_chunk_portable(chunk, points);
+    }
+
+    #[inline(always)]
+    fn fill_chunk_portable(&self, chunk: &mut NeighbourChunk<D::V>, points: Range<usize>) {
+        let (pos, kind) = (self.pos, self.kind);
+        chunk.start = points.start;
+        chunk.offsets.clear();
+        chunk.index.clear();
+        chunk.dist2.clear();
+        chunk.candidates = 0;
+        chunk.offsets.push(0);
+        let mut cells = std::mem::take(&mut chunk.cells);
+        let mut current_cell = usize::MAX;
+        let mut d2 = [0.0; BLOCK];
+        for i in points {
+            let ki = kind[i];
+            if ki.needs_neighbours(self.dynamic_walls) {
+                let pi = pos[i];
+                let cc = self.grid.cell_coords::<D>(pi);
+                let lin = self.grid.linear(cc);
+                if lin != current_cell {
+                    self.grid.adjacent_cells::<D>(cc, &mut cells);
+                    current_cell = lin;
                 }
-                chunk.offsets.push(chunk.index.len() as u32);
+                self.neighbours(i, pi, ki, &cells, chunk, &mut d2);
             }
-            chunk.cells = cells;
-            chunk.grad_factor.clear();
-            chunk
-                .grad_factor
-                .extend(chunk.dist2.iter().map(|&d2| kernel.grad_factor(d2)));
-        });
+            chunk.offsets.push(chunk.index.len() as u32);
+        }
+        chunk.cells = cells;
+        chunk.grad_factor.clear();
+        chunk
+            .grad_factor
+            .extend(chunk.dist2.iter().map(|&d2| self.kernel.grad_factor(d2)));
     }
 
     /// Appends the neighbours of point `i` (at `pi`, of kind `ki`) in the cell runs `cells`
     /// ([`CellGrid::adjacent_cells`]) to the chunk's index, and their |r_ij|^2 to its scratch,
     /// in slot order; counts the candidates tested. `d2` is scratch for one mask.
     #[inline(always)]
-    fn neighbours<D: Dim>(
+    fn neighbours(
         &self,
         i: usize,
         pi: D::V,

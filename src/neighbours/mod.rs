@@ -12,7 +12,7 @@ mod neighbour_lists;
 pub(crate) use candidates::{has_avx2, with_avx2};
 pub use cell_grid::{CellGrid, GridAxis};
 pub use neighbour_lists::{
-    MinimumImage, NeighbourChunk, NeighbourLists, Pair, Pairs, MIN_CHUNKS_PER_TASK,
+    MinimumImage, NeighbourChunk, NeighbourLists, Pair, Pairs, INLINE_BELOW_CHUNKS,
 };
 
 use std::cell::Cell;

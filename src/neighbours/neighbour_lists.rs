@@ -10,9 +10,11 @@ use crate::kernel::CubicSpline;
 use crate::particles::Kind;
 use rayon::prelude::*;
 
-/// Chunks per parallel task at least: below a few thousand points splitting costs more than it
-/// saves (the 2D scenes have about a thousand).
-pub const MIN_CHUNKS_PER_TASK: usize = 4;
+/// Below this many chunks a loop runs on the calling thread: a few thousand points (the 2D
+/// scenes have about a thousand) gain less from splitting than a rayon call costs. Above it
+/// every chunk is a task of its own, so that the last one to finish keeps the other threads
+/// waiting for no more than one chunk (a few tenths of a millisecond in 3D).
+pub const INLINE_BELOW_CHUNKS: usize = 4;
 
 /// Neighbours of the points `start .. start + offsets.len() - 1`, in CSR form.
 #[derive(Clone, Debug, Default)]
@@ -179,7 +181,7 @@ impl<D: Dim> NeighbourLists<D> {
     /// from outside the pool would cost a wake-up of its threads.
     #[inline]
     fn inline_below(&self, n: usize) -> bool {
-        n <= self.chunk_size * MIN_CHUNKS_PER_TASK
+        n <= self.chunk_size * INLINE_BELOW_CHUNKS
     }
 }
 
@@ -216,7 +218,7 @@ impl<D: Dim> NeighbourLists<D> {
         } else {
             out.par_chunks_mut(self.chunk_size)
                 .zip(self.chunks.par_iter())
-                .with_min_len(super::min_len(MIN_CHUNKS_PER_TASK))
+                .with_min_len(super::min_len(1))
                 .for_each(per_chunk);
         }
     }
@@ -246,18 +248,18 @@ impl<D: Dim> NeighbourLists<D> {
         let nchunks = n.div_ceil(self.chunk_size);
         self.chunks.resize_with(nchunks, NeighbourChunk::default);
         let chunk_size = self.chunk_size;
-        let scan = CandidateScan::new(grid, &self.columns, kernel.support());
+        let scan = CandidateScan::new(grid, &self.columns, pos, kind, kernel, dynamic_walls);
         let build_chunk = |(c, chunk): (usize, &mut NeighbourChunk<D::V>)| {
             let start = c * chunk_size;
             let end = (start + chunk_size).min(n);
-            scan.fill_chunk::<D>(chunk, start..end, pos, kind, kernel, dynamic_walls);
+            scan.fill_chunk(chunk, start..end);
         };
         if self.inline_below(n) {
             self.chunks.iter_mut().enumerate().for_each(build_chunk);
         } else {
             self.chunks
                 .par_iter_mut()
-                .with_min_len(super::min_len(MIN_CHUNKS_PER_TASK))
+                .with_min_len(super::min_len(1))
                 .enumerate()
                 .for_each(build_chunk);
         }
