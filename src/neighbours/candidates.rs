@@ -84,7 +84,7 @@ pub fn has_avx2() -> bool {
 
 /// `SEEN[k]` has bit `l` set when a point of kind `k` sums its interaction with kind `l`
 /// ([`Kind::sees`]).
-fn seen_masks() -> [u8; 5] {
+pub fn seen_masks() -> [u8; 5] {
     let mut masks = [0u8; 5];
     for k in Kind::ALL {
         for l in Kind::ALL {
@@ -96,46 +96,27 @@ fn seen_masks() -> [u8; 5] {
     masks
 }
 
-/// What one build reads.
+/// What one build reads: the grid, its slot columns, the points (positions, kinds), the
+/// kernel, whether walls need lists, the support squared, the kinds each kind sees
+/// ([`seen_masks`]) and whether to run compiled for AVX2 ([`has_avx2`]).
 pub struct CandidateScan<'a, D: Dim> {
-    grid: &'a CellGrid,
-    columns: &'a SlotColumns,
-    pos: &'a [D::V],
-    kind: &'a [Kind],
-    kernel: &'a CubicSpline<D>,
-    dynamic_walls: bool,
-    support2: f64,
-    seen: [u8; 5],
-    avx2: bool,
+    pub grid: &'a CellGrid,
+    pub columns: &'a SlotColumns,
+    pub pos: &'a [D::V],
+    pub kind: &'a [Kind],
+    pub kernel: &'a CubicSpline<D>,
+    pub dynamic_walls: bool,
+    pub support2: f64,
+    pub seen: [u8; 5],
+    pub avx2: bool,
 }
 
-impl<'a, D: Dim> CandidateScan<'a, D> {
-    pub fn new(
-        grid: &'a CellGrid,
-        columns: &'a SlotColumns,
-        pos: &'a [D::V],
-        kind: &'a [Kind],
-        kernel: &'a CubicSpline<D>,
-        dynamic_walls: bool,
-    ) -> Self {
-        Self {
-            grid,
-            columns,
-            pos,
-            kind,
-            kernel,
-            dynamic_walls,
-            support2: kernel.support() * kernel.support(),
-            seen: seen_masks(),
-            avx2: has_avx2(),
-        }
-    }
-
+impl<D: Dim> CandidateScan<'_, D> {
     /// Lists the neighbours of the points `points` (those whose kind needs them) into `chunk`.
     pub fn fill_chunk(&self, chunk: &mut NeighbourChunk<D::V>, points: Range<usize>) {
         #[cfg(target_arch = "x86_64")]
         if self.avx2 {
-            // SAFETY: the processor has AVX2 (detected in `new`).
+            // SAFETY: `avx2` is set only where the processor has it.
             return unsafe { self.fill_chunk_avx2(chunk, points) };
         }
         self.fill_chunk_portable(chunk, points);

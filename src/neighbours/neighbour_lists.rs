@@ -3,7 +3,7 @@
 //! f_ij (grad psi_h(r_ij) = r_ij f_ij, [`CubicSpline::grad_factor`]); r_ij is taken again from
 //! the positions when a sum reads the pair: 12 bytes a pair instead of 4 + 8n.
 
-use super::candidates::{CandidateScan, SlotColumns};
+use super::candidates::{has_avx2, seen_masks, CandidateScan, SlotColumns};
 use super::cell_grid::CellGrid;
 use crate::dim::{Dim, Vector};
 use crate::kernel::CubicSpline;
@@ -248,7 +248,17 @@ impl<D: Dim> NeighbourLists<D> {
         let nchunks = n.div_ceil(self.chunk_size);
         self.chunks.resize_with(nchunks, NeighbourChunk::default);
         let chunk_size = self.chunk_size;
-        let scan = CandidateScan::new(grid, &self.columns, pos, kind, kernel, dynamic_walls);
+        let scan = CandidateScan {
+            grid,
+            columns: &self.columns,
+            pos,
+            kind,
+            kernel,
+            dynamic_walls,
+            support2: kernel.support() * kernel.support(),
+            seen: seen_masks(),
+            avx2: has_avx2(),
+        };
         let build_chunk = |(c, chunk): (usize, &mut NeighbourChunk<D::V>)| {
             let start = c * chunk_size;
             let end = (start + chunk_size).min(n);
