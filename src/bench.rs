@@ -95,10 +95,11 @@ impl MachineLimits {
             best = best.min(t.elapsed().as_secs_f64());
         }
         let stream_gb_s = (data.len() * 8) as f64 / best / 1e9;
-        // 16 independent chains of a = a * b + c over 2^22 rounds: 2 flops each.
-        let mut acc = [1.0f64; 16];
+        // 64 independent chains of a = a * b + c over 2^20 rounds, 2 flops each: enough chains
+        // to hide the latency of a vector multiply and add, so this is a throughput.
+        let mut acc = [1.0f64; 64];
         let (b, c) = (std::hint::black_box(0.999_999), std::hint::black_box(1e-9));
-        let rounds = 1 << 22;
+        let rounds = 1 << 20;
         let t = Instant::now();
         with_avx2(has_avx2(), || {
             for _ in 0..rounds {
