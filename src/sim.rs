@@ -10,10 +10,11 @@ use crate::fluid::artificial_viscosity::ArtificialViscosity;
 use crate::fluid::{continuity, momentum, Tait};
 use crate::kernel::CubicSpline;
 use crate::leapfrog::{self, DensityUpdate};
-use crate::neighbours::{CellGrid, GridAxis, NeighbourLists};
+use crate::neighbours::{min_len, CellGrid, GridAxis, NeighbourLists};
 use crate::particles::{Particles, PermuteScratch};
 use crate::scene::{initial_points, BoundaryDensity, InitialPoints, SceneConfig};
 use crate::stability;
+use rayon::prelude::*;
 use std::time::{Duration, Instant};
 
 /// Wall-clock time spent in each phase of the step, summed over steps.
@@ -22,6 +23,8 @@ pub struct PhaseTimings {
     pub neighbours: Duration,
     pub density: Duration,
     pub forces: Duration,
+    /// The board: (3.22) sums, control and the body step.
+    pub bodies: Duration,
     pub integrate: Duration,
     pub boundaries: Duration,
     pub steps: u64,
@@ -60,7 +63,7 @@ pub struct Simulation<D: Dim> {
     inflows: Vec<Inflow<D>>,
     grid_axes: Vec<GridAxis>,
     grid: CellGrid,
-    lists: NeighbourLists<D::V>,
+    lists: NeighbourLists<D>,
     order: Vec<u32>,
     permute: PermuteScratch<D>,
     acc: Vec<D::V>,
@@ -133,13 +136,10 @@ impl<D: Dim> Simulation<D> {
             kernel: CubicSpline::new(f.h),
             eos: Tait::new(rho0, f.speed_of_sound, f.gamma),
             viscosity: (config.numerics.artificial_viscosity > 0.0).then(|| {
-                let axes: Vec<(usize, f64)> =
-                    periodic.axes.iter().map(|&(a, _, l)| (a, l)).collect();
                 ArtificialViscosity::new(
                     config.numerics.artificial_viscosity,
                     f.speed_of_sound,
                     f.h,
-                    &axes,
                 )
             }),
             gravity: vector::<D>(&config.time.gravity),
@@ -220,7 +220,10 @@ impl<D: Dim> Simulation<D> {
             &mut self.order,
         )?;
         if self.config.numerics.reorder {
-            self.particles.permute(&self.order, &mut self.permute);
+            // No point changed cell (a calm or small scene): the arrays are sorted already.
+            if !self.order.iter().enumerate().all(|(k, &o)| o as usize == k) {
+                self.particles.permute(&self.order, &mut self.permute);
+            }
             self.lists.build(
                 &self.grid,
                 None,
@@ -248,10 +251,12 @@ impl<D: Dim> Simulation<D> {
         let n = self.particles.len();
         let p = &self.particles;
         self.p_over_rho2.clear();
-        self.p_over_rho2.extend(
+        let eos = self.eos;
+        self.p_over_rho2.par_extend(
             p.rho
-                .iter()
-                .map(|&rho| self.eos.pressure(rho) / (rho * rho)),
+                .par_iter()
+                .with_min_len(min_len(4096))
+                .map(|&rho| eos.pressure(rho) / (rho * rho)),
         );
         self.acc.resize(n, D::V::ZERO);
         let b = self.body_force(self.time);
@@ -259,7 +264,7 @@ impl<D: Dim> Simulation<D> {
         let viscous = self
             .viscosity
             .as_ref()
-            .map(|visc| visc.state(&p.pos, &p.vel, &p.rho));
+            .map(|visc| visc.state(&p.vel, &p.rho));
         momentum::accelerations(
             &self.lists,
             &p.kind,
@@ -304,6 +309,7 @@ impl<D: Dim> Simulation<D> {
         }
         self.compute_accelerations();
         let b = self.body_force(self.time);
+        let t1 = Instant::now();
         if let Some(board) = &mut self.board {
             board
                 .step(&mut self.particles, &self.acc, b, self.time, dt)
@@ -316,6 +322,8 @@ impl<D: Dim> Simulation<D> {
                     other => other,
                 })?;
         }
+
+        self.timings.bodies += t1.elapsed();
 
         let t2 = Instant::now();
         if !self.started {
@@ -402,5 +410,10 @@ impl<D: Dim> Simulation<D> {
     /// Neighbour pairs listed in the last step (for benchmarks).
     pub fn pair_count(&self) -> usize {
         self.lists.pair_count()
+    }
+
+    /// Candidates the last list build tested (for benchmarks).
+    pub fn candidate_count(&self) -> usize {
+        self.lists.candidate_count()
     }
 }

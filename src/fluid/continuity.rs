@@ -1,6 +1,6 @@
 //! Density rate by the anti-symmetrised continuity equation (3.9).
 
-use crate::dim::Vector;
+use crate::dim::{Dim, Vector};
 use crate::neighbours::{min_len, NeighbourLists};
 use crate::particles::Kind;
 use rayon::prelude::*;
@@ -14,10 +14,10 @@ thread_local! {
 /// d rho_i / dt = rho_i sum_j (m_j / rho_j) (u_i - u_j) . grad psi_h(r_i - r_j)   (3.9)
 /// for fluid points, and with `dynamic_boundaries` for walls and body points too (their sums
 /// run over fluid neighbours); zero for every other kind (density held at rho0).
-pub fn density_rates<V: Vector>(
-    lists: &NeighbourLists<V>,
+pub fn density_rates<D: Dim>(
+    lists: &NeighbourLists<D>,
     kind: &[Kind],
-    vel: &[V],
+    vel: &[D::V],
     rho: &[f64],
     mass: &[f64],
     dynamic_boundaries: bool,
@@ -36,16 +36,16 @@ pub fn density_rates<V: Vector>(
     );
     {
         let volume = &volume[..];
-        lists.par_for_each_point(out, |i, slot, js, grads| {
+        lists.par_for_each_point(out, |i, slot, pairs| {
             if !kind[i].has_density_rate(dynamic_boundaries) {
                 *slot = 0.0;
                 return;
             }
             let ui = vel[i];
             let mut sum = 0.0;
-            for (&j, &g) in js.iter().zip(grads) {
-                let j = j as usize;
-                sum += volume[j] * (ui - vel[j]).dot(g); // (3.9)
+            for pair in pairs {
+                let j = pair.j;
+                sum += volume[j] * (ui - vel[j]).dot(pair.grad); // (3.9)
             }
             *slot = rho[i] * sum;
         });

@@ -5,11 +5,15 @@
 //! sums and the integrator, and the serial execution mode ([`serially`]) a batch of
 //! simulations uses when it already has one simulation per thread.
 
+mod candidates;
 mod cell_grid;
 mod neighbour_lists;
 
+pub(crate) use candidates::{has_avx2, with_avx2};
 pub use cell_grid::{CellGrid, GridAxis};
-pub use neighbour_lists::{NeighbourChunk, NeighbourLists, MIN_CHUNKS_PER_TASK};
+pub use neighbour_lists::{
+    MinimumImage, NeighbourChunk, NeighbourLists, Pair, Pairs, INLINE_BELOW_CHUNKS,
+};
 
 use std::cell::Cell;
 
