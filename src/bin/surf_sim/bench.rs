@@ -1,116 +1,105 @@
-//! `bench`: time steps of a scene at several thread counts, with and without the per-step
-//! reordering, and print point-steps per second and each phase's time.
+//! `bench`: time steps of scenes at several thread counts ([`surf_env::bench`]) and print
+//! point-steps per second, ms per step, the per-phase split, pairs per point, and bytes and
+//! flops per pair against what this machine's cores measurably do.
 
 use clap::Args;
-use surf_env::scene::SceneConfig;
-use surf_env::{AnySimulation, SimError};
+use indicatif::{ProgressBar, ProgressStyle};
+use std::fmt::Write;
+use std::path::PathBuf;
+use surf_env::bench::{self, BenchRow, MachineLimits};
+use surf_env::SimError;
 
 #[derive(Args)]
 pub struct BenchArgs {
-    #[arg(default_value = "surf_flow_3d")]
-    scene: String,
+    /// Scenes (built-in names or .toml paths), comma-separated.
+    #[arg(default_value = "surf_flow_3d", value_delimiter = ',')]
+    scenes: Vec<String>,
     /// Steps timed per configuration (after 10 warm-up steps).
     #[arg(long, default_value_t = 100)]
     steps: u64,
     /// Thread counts to time, comma-separated.
     #[arg(long, default_value = "1,2", value_delimiter = ',')]
     threads: Vec<usize>,
-    /// Also time without the per-step reordering of the arrays by cell.
+    /// Also time each configuration without the per-step reordering of the arrays by cell.
     #[arg(long)]
     compare_reorder: bool,
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
+    /// Also write the rows as CSV here.
+    #[arg(long)]
+    csv: Option<PathBuf>,
+}
+
+fn csv(rows: &[BenchRow]) -> String {
+    let mut s = String::from("scene,threads,points,point_steps_per_s,ms_per_step,neighbours_ms,density_ms,forces_ms,bodies_ms,integrate_ms,boundaries_ms,pairs_per_point,candidates_per_pair,bytes_per_pair,flops_per_pair\n");
+    for r in rows {
+        let p = r.phase_ms;
+        let _ = writeln!(
+            s,
+            "{},{},{:.0},{:.6e},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.6},{:.3},{:.3},{:.0},{:.0}",
+            r.scene,
+            r.threads,
+            r.points,
+            r.point_steps_per_s,
+            r.ms_per_step,
+            p[0],
+            p[1],
+            p[2],
+            p[3],
+            p[4],
+            p[5],
+            r.pairs_per_point,
+            r.candidates_per_pair,
+            r.cost.bytes,
+            r.cost.flops
+        );
+    }
+    s
 }
 
 pub fn bench(args: BenchArgs) -> Result<(), SimError> {
-    let BenchArgs {
-        ref scene,
-        steps,
-        ref threads,
-        compare_reorder,
-        ref set,
-    } = args;
-    if steps == 0 {
-        return Err(SimError::argument("--steps", "must be >= 1"));
-    }
-    if let Some(&t) = threads.iter().find(|&&t| t == 0) {
-        return Err(SimError::argument(
-            "--threads",
-            format!("thread counts must be >= 1, got {t}"),
-        ));
-    }
-    let reorders: &[bool] = if compare_reorder {
+    let reorders: &[bool] = if args.compare_reorder {
         &[true, false]
     } else {
         &[true]
     };
-    println!(
-        "{:<14} {:>7} {:>8} {:>8} {:>12} {:>9} {:>9} {:>9} {:>9} {:>9} {:>9}",
-        "scene",
-        "threads",
-        "reorder",
-        "points",
-        "pt-steps/s",
-        "ms/step",
-        "neigh ms",
-        "dens ms",
-        "force ms",
-        "integ ms",
-        "bound ms"
-    );
-    for &reorder in reorders {
-        for &n in threads {
-            let mut overrides = set.to_vec();
-            overrides.push(format!("numerics.reorder={reorder}"));
-            let cfg = SceneConfig::load_with(scene, &overrides)?;
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(n)
-                .build()
-                .map_err(|e| SimError::argument("--threads", e.to_string()))?;
-            let (elapsed, t, points) = pool.install(|| -> Result<_, SimError> {
-                let mut sim = AnySimulation::new(cfg)?;
-                for _ in 0..10 {
-                    sim.step()?;
-                }
-                let before = sim.timings();
-                let mut point_steps = 0usize;
-                let started = std::time::Instant::now();
-                for _ in 0..steps {
-                    point_steps += sim.point_count();
-                    sim.step()?;
-                }
-                let elapsed = started.elapsed().as_secs_f64();
-                let after = sim.timings();
-                let phase = |a: std::time::Duration, b: std::time::Duration| {
-                    (a - b).as_secs_f64() * 1e3 / steps as f64
-                };
-                Ok((
-                    elapsed,
-                    [
-                        phase(after.neighbours, before.neighbours),
-                        phase(after.density, before.density),
-                        phase(after.forces, before.forces),
-                        phase(after.integrate, before.integrate),
-                        phase(after.boundaries, before.boundaries),
-                    ],
-                    point_steps as f64 / steps as f64,
-                ))
-            })?;
-            println!(
-                "{:<14} {:>7} {:>8} {:>8.0} {:>12.3e} {:>9.2} {:>9.2} {:>9.2} {:>9.2} {:>9.2} {:>9.2}",
-                scene,
-                n,
-                reorder,
-                points,
-                points * steps as f64 / elapsed,
-                elapsed * 1e3 / steps as f64,
-                t[0],
-                t[1],
-                t[2],
-                t[3],
-                t[4]
-            );
+    let mut configs = Vec::new();
+    for scene in &args.scenes {
+        for &reorder in reorders {
+            for &threads in &args.threads {
+                configs.push((scene, reorder, threads));
+            }
         }
+    }
+    let bar = ProgressBar::new(configs.len() as u64);
+    bar.set_style(
+        ProgressStyle::with_template("{bar:30} {pos}/{len} {elapsed_precise} {msg}")
+            .expect("valid template"),
+    );
+    let mut rows = Vec::new();
+    for (scene, reorder, threads) in configs {
+        bar.set_message(format!("{scene}, {threads} thread(s), reorder {reorder}"));
+        let mut set = args.set.clone();
+        if !reorder {
+            set.push("numerics.reorder=false".into());
+        }
+        let mut r = bench::run(scene, args.steps, &[threads], &set)?;
+        for row in &mut r {
+            if !reorder {
+                row.scene += " (no reorder)";
+            }
+        }
+        rows.extend(r);
+        bar.inc(1);
+    }
+    bar.set_message("measuring the machine's limits");
+    let limits = MachineLimits::measure();
+    bar.finish_and_clear();
+    print!("{}", bench::report(&rows, &limits));
+    if let Some(path) = &args.csv {
+        std::fs::write(path, csv(&rows))
+            .map_err(|e| SimError::io(format!("writing {}", path.display()), e))?;
+        eprintln!("wrote {}", path.display());
     }
     Ok(())
 }
