@@ -107,6 +107,40 @@ impl LatticeInertia2 {
     }
 }
 
+/// Two principal moments closer than this, relative to the largest, count as equal: a lattice
+/// square or cube has them equal to round-off, distinct boxes differ by far more.
+const EQUAL_MOMENTS: f64 = 1e-9;
+
+/// Where principal moments are equal every axis of their eigenspace is principal, and the
+/// eigensolver returns an arbitrary basis of it (a cube's frame, and so its angle, would be
+/// random). Such a basis is replaced by the world (lattice) axes: all three for three equal
+/// moments; for two, the world axes other than the one nearest the distinct axis, projected
+/// onto the plane normal to it.
+fn align_equal_moments(vals: [f64; 3], vecs: &mut [DVec3; 3]) {
+    let tol = EQUAL_MOMENTS * vals.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let equal = |a: usize, b: usize| (vals[a] - vals[b]).abs() <= tol;
+    if equal(0, 1) && equal(1, 2) {
+        *vecs = [DVec3::X, DVec3::Y, DVec3::Z];
+        return;
+    }
+    let Some((i, j, lone)) = [(0, 1, 2), (0, 2, 1), (1, 2, 0)]
+        .into_iter()
+        .find(|&(a, b, _)| equal(a, b))
+    else {
+        return;
+    };
+    let v = vecs[lone].normalize();
+    let nearest = (0..3)
+        .max_by(|&a, &b| v[a].abs().total_cmp(&v[b].abs()))
+        .unwrap_or(2);
+    let first = (0..3).find(|&a| a != nearest).unwrap_or(0);
+    let mut e = DVec3::ZERO;
+    e[first] = 1.0;
+    let u = (e - v * v[first]).normalize();
+    vecs[i] = u;
+    vecs[j] = v.cross(u);
+}
+
 /// Builds the inertia of a 3D body from its lattice points (world frame, spacing `h`,
 /// density `rho_b`).
 ///
@@ -153,13 +187,14 @@ pub fn lattice_inertia3(
         RigidError::Numerical("inertia eigendecomposition did not converge".into())
     })?;
     let vals = [eig.eigenvalues[0], eig.eigenvalues[1], eig.eigenvalues[2]];
-    let vecs: [DVec3; 3] = std::array::from_fn(|c| {
+    let mut vecs: [DVec3; 3] = std::array::from_fn(|c| {
         DVec3::new(
             eig.eigenvectors[(0, c)],
             eig.eigenvectors[(1, c)],
             eig.eigenvectors[(2, c)],
         )
     });
+    align_equal_moments(vals, &mut vecs);
 
     const PERMS: [[usize; 3]; 6] = [
         [0, 1, 2],
@@ -234,8 +269,15 @@ pub fn lattice_inertia2(
         )));
     }
     // The in-plane principal axes of (3.20) are those of the second-moment matrix
-    // [[syy, syz], [syz, szz]]; alpha is the major axis' angle from +y.
-    let alpha = 0.5 * (2.0 * syz).atan2(syy - szz);
+    // [[syy, syz], [syz, szz]]; alpha is the major axis' angle from +y. Equal moments (a
+    // square): every axis is principal and atan2 of round-off would pick one at random, so the
+    // lattice axes are taken.
+    let spread = (syy - szz).hypot(2.0 * syz);
+    let alpha = if spread <= EQUAL_MOMENTS * (syy + szz) {
+        0.0
+    } else {
+        0.5 * (2.0 * syz).atan2(syy - szz)
+    };
     let major = DVec2::new(alpha.cos(), alpha.sin());
     let minor = major.perp();
     let axis = if major.y.abs() >= minor.y.abs() {
@@ -375,6 +417,36 @@ pub(crate) mod tests {
         assert!(rel(li.j, expect) < 1e-12);
         assert!(rel(li.mass, rho * 120.0 * h * h) < 1e-14);
         assert!((li.long_axis - DVec2::new(0.0, 1.0)).length() < 1e-12);
+    }
+
+    /// A square in the y-z slice: its principal axes are not unique.
+    fn square2(n: usize, h: f64, c: DVec2) -> Vec<DVec2> {
+        let mid = (n as f64 - 1.0) / 2.0;
+        (0..n * n)
+            .map(|k| DVec2::new((k / n) as f64 - mid, (k % n) as f64 - mid) * h + c)
+            .collect()
+    }
+
+    #[test]
+    fn a_square_gets_the_lattice_axes_as_its_frame() {
+        let li =
+            lattice_inertia2(&square2(10, 0.01, DVec2::new(0.23, -0.17)), 0.01, 500.0).unwrap();
+        assert_eq!(li.long_axis, DVec2::new(0.0, 1.0));
+    }
+
+    #[test]
+    fn a_cube_and_a_square_bar_get_the_lattice_axes_as_their_frame() {
+        let c = DVec3::new(0.1, -0.23, 0.37);
+        let cube = lattice_inertia3(&box3([6, 6, 6], 0.02, c), 0.02, 500.0).unwrap();
+        assert_eq!(cube.r0, DMat3::IDENTITY);
+        for n in [[4, 4, 12], [4, 12, 4], [12, 4, 4]] {
+            let bar = lattice_inertia3(&box3(n, 0.02, c), 0.02, 500.0).unwrap();
+            assert!(
+                (bar.r0 - DMat3::IDENTITY).abs_diff_eq(DMat3::ZERO, 1e-14),
+                "{n:?}: {}",
+                bar.r0
+            );
+        }
     }
 
     #[test]

@@ -1,6 +1,8 @@
 //! The initial points of a validated scene, on the lattice of the fluid spacing: the fluid
-//! blocks, the walls, the inflow buffers and the board, in that order.
+//! blocks (carved where the board stands), the walls, the inflow buffers and the board, in that
+//! order.
 
+use super::fluid_block::{BodyCarve, InitialDensity};
 use super::{lattice_points, Components, SceneConfig};
 use crate::boundary::Inflow;
 use crate::coupling::Board;
@@ -49,12 +51,23 @@ struct Lattice {
 }
 
 impl Lattice {
+    /// The blocks' points in their regions, less those where the board stands.
     fn push_fluid<D: Dim>(&self, config: &SceneConfig, particles: &mut Particles<D>) {
-        let Lattice { dx, rho0, mass } = *self;
+        let Lattice { dx, mass, .. } = *self;
+        let carve = BodyCarve::of(config);
         for block in &config.fluid_blocks {
-            let vel = velocity_or_zero::<D>(block.velocity.as_ref());
-            for p in lattice_points(&block.min, &block.max, dx) {
-                particles.push(Kind::Fluid, D::V::from_slice(&p), vel, rho0, mass, 0);
+            let uniform = velocity_or_zero::<D>(block.velocity.as_ref());
+            let density = InitialDensity::of(config, block);
+            for p in block.points(dx) {
+                if carve.as_ref().is_some_and(|c| c.covers(&p)) {
+                    continue;
+                }
+                let vel = match block.velocity_gradient {
+                    None => uniform,
+                    Some(_) => D::V::from_slice(&block.velocity_at(&p)),
+                };
+                let rho = density.at(&p);
+                particles.push(Kind::Fluid, D::V::from_slice(&p), vel, rho, mass, 0);
             }
         }
     }

@@ -1,7 +1,8 @@
 //! What a scene implies beyond its keys: point mass, buffer depth, the CFL limit, its faces on
 //! its own axes.
 
-use super::{DomainFace, Face, InflowConfig, SceneConfig};
+use super::faces::scene_axes;
+use super::{Axis, DomainFace, Face, FluidBlockConfig, InflowConfig, SceneConfig};
 use crate::error::{Result, SimError};
 
 impl SceneConfig {
@@ -30,10 +31,18 @@ impl SceneConfig {
         let blocks = self
             .fluid_blocks
             .iter()
-            .filter_map(|b| b.velocity.as_deref())
-            .map(norm);
+            .map(FluidBlockConfig::max_initial_speed);
         let inflows = self.inflows.iter().map(|i| norm(&i.velocity));
         blocks.chain(inflows).fold(0.0, f64::max)
+    }
+
+    /// The index of space's y (up) axis among the scene's axes: 1 in 3D and in an "xy" scene,
+    /// 0 in a "yz" one.
+    pub fn y_axis(&self) -> usize {
+        scene_axes(self.dimension, self.plane)
+            .iter()
+            .position(|&a| a == Axis::Y)
+            .unwrap_or(0)
     }
 
     /// The time-step limit 0.25 h / (c + |u|max).

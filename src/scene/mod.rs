@@ -4,6 +4,8 @@
 //! - `schema`: the keys and their defaults; `faces` and `components`: the typed values they hold.
 //! - `validate`: each value against its limit and the rest of the scene.
 //! - `derived`: what a scene implies (point mass, CFL limit, its faces on its axes).
+//! - `shapes`: the regions fluid blocks may take; `fluid_block`: a block's initial velocity and
+//!   density at a point.
 //! - `build`: the initial points of a validated scene; `time`: durations as step counts.
 
 mod build;
@@ -11,8 +13,10 @@ mod builtin;
 mod components;
 mod derived;
 mod faces;
+mod fluid_block;
 mod lattice;
 mod schema;
+mod shapes;
 mod time;
 mod validate;
 
@@ -23,9 +27,10 @@ pub use faces::{Axis, DomainFace, Face, Plane, UnknownFace};
 pub use lattice::lattice_points;
 pub use schema::{
     BoardConfig, BoardHold, BoundaryDensity, BoxConfig, ControlConfig, ControlMode, DomainConfig,
-    FluidConfig, FootDirection, InflowConfig, NumericsConfig, OutputConfig, SceneConfig,
-    TimeConfig,
+    FluidBlockConfig, FluidConfig, FootDirection, InflowConfig, NumericsConfig, OutputConfig,
+    SceneConfig, TimeConfig,
 };
+pub use shapes::{region_contains, Shape, ShapeOp};
 pub use time::steps_for;
 
 use crate::error::{Result, SimError};

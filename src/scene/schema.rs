@@ -3,7 +3,7 @@
 //! ([`Face`], [`Components`]); [`SceneConfig::validate`] checks the values against each other
 //! and their limits.
 
-use super::{Components, Face, Plane};
+use super::{Components, Face, Plane, Shape};
 use serde::{Deserialize, Serialize};
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
@@ -21,9 +21,9 @@ pub struct SceneConfig {
     pub fluid: FluidConfig,
     pub time: TimeConfig,
     pub domain: DomainConfig,
-    /// Boxes of fluid points at the start; at least one.
+    /// Blocks of fluid points at the start; at least one.
     #[serde(default)]
-    pub fluid_blocks: Vec<BoxConfig>,
+    pub fluid_blocks: Vec<FluidBlockConfig>,
     /// Boxes of fixed wall points.
     #[serde(default)]
     pub walls: Vec<BoxConfig>,
@@ -63,6 +63,11 @@ pub struct BoardConfig {
     /// Omelyan's iteration (3.18): at most this many iterations per step.
     #[serde(default = "default_rigid_iterations")]
     pub max_iterations: u32,
+    /// Fluid points of the initial blocks whose lattice cell (side one spacing, centred on the
+    /// point) overlaps the board's box by more than round-off are not created, so the board
+    /// does not start inside the water's points. No built-in scene has such points.
+    #[serde(default = "default_true", skip_serializing_if = "is_true")]
+    pub carve_fluid: bool,
 }
 
 /// The board during the relaxation, before its release.
@@ -217,7 +222,35 @@ pub struct DomainConfig {
     pub open_faces: Vec<Face>,
 }
 
-/// A box filled with lattice points: a block of fluid or a wall.
+/// A block of fluid: the lattice points of a box (min + (k + 1/2) spacing, as walls), or only
+/// those of them inside the region its `shapes` make, with an initial velocity and density.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct FluidBlockConfig {
+    pub min: Components,
+    pub max: Components,
+    /// u0, zero if absent: the initial velocity u_i(0) (at `velocity_origin` when a gradient is
+    /// given).
+    pub velocity: Option<Components>,
+    /// G, one row per velocity component (row i holds du_i/dx_j): u_i(0) = u0 + G (x - x_ref).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub velocity_gradient: Option<Vec<Components>>,
+    /// x_ref of the gradient; default the coordinate origin.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub velocity_origin: Option<Components>,
+    /// Start at hydrostatic pressure p = rho0 g (y_s - y) instead of rho0 everywhere: each point's
+    /// density is (3.12) inverted for p, g = -time.gravity along y and y_s the top of the block's
+    /// region (its highest added shape, at most `max`) taken as the free surface.
+    #[serde(default, skip_serializing_if = "std::ops::Not::not")]
+    pub hydrostatic: bool,
+    /// Keeps only the box's points inside these shapes, applied in order
+    /// ([`crate::scene::region_contains`]);
+    /// none: the whole box.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub shapes: Vec<Shape>,
+}
+
+/// A box filled with lattice points: a wall.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct BoxConfig {
@@ -287,6 +320,9 @@ fn default_min_neighbours() -> usize {
 }
 fn default_true() -> bool {
     true
+}
+fn is_true(b: &bool) -> bool {
+    *b
 }
 
 impl Default for NumericsConfig {

@@ -3,7 +3,7 @@
 //! CFL limit). The error names the offending key and its limit.
 
 use super::faces::scene_axes;
-use super::{lattice_points, BoardConfig, ControlConfig, Plane, SceneConfig};
+use super::{BoardConfig, ControlConfig, FluidBlockConfig, Plane, SceneConfig, Shape};
 use crate::checks::Limit;
 use crate::error::{Result, SimError};
 
@@ -41,6 +41,24 @@ fn check_box(key: &str, min: &[f64], max: &[f64], n: usize) -> Result<()> {
         }
     }
     Ok(())
+}
+
+/// A shape's vectors against the dimension, its radius, circles in 2D and spheres in 3D.
+fn validate_shape(key: &str, shape: &Shape, n: usize) -> Result<()> {
+    let (centre, radius, dimension) = match shape {
+        Shape::Box { min, max, .. } => return check_box(key, min, max, n),
+        Shape::Circle { centre, radius, .. } => (centre, *radius, 2),
+        Shape::Sphere { centre, radius, .. } => (centre, *radius, 3),
+    };
+    if n != dimension {
+        let other = if n == 2 { "circle" } else { "sphere" };
+        return Err(SimError::scene(
+            format!("{key}.kind"),
+            format!("a {n}D scene's round shape is kind = \"{other}\""),
+        ));
+    }
+    check_len(&format!("{key}.centre"), centre, n)?;
+    require(&format!("{key}.radius"), Limit::Positive, radius)
 }
 
 impl SceneConfig {
@@ -179,10 +197,7 @@ impl SceneConfig {
         let mut fluid_points = 0usize;
         for (k, b) in self.fluid_blocks.iter().enumerate() {
             let key = format!("fluid_blocks[{k}]");
-            check_box(&key, &b.min, &b.max, n)?;
-            if let Some(v) = &b.velocity {
-                check_len(&format!("{key}.velocity"), v, n)?;
-            }
+            self.validate_fluid_block(&key, b)?;
             for a in 0..n {
                 let tol = 1e-9 * (d.max[a] - d.min[a]);
                 if b.min[a] < d.min[a] - tol || b.max[a] > d.max[a] + tol {
@@ -195,7 +210,7 @@ impl SceneConfig {
                     ));
                 }
             }
-            fluid_points += lattice_points(&b.min, &b.max, self.fluid.spacing).len();
+            fluid_points += b.points(self.fluid.spacing).len();
         }
         if fluid_points == 0 {
             return Err(SimError::scene(
@@ -205,6 +220,51 @@ impl SceneConfig {
                     self.fluid.spacing
                 ),
             ));
+        }
+        Ok(())
+    }
+
+    /// A block's box, its velocity field, shapes and hydrostatic start.
+    fn validate_fluid_block(&self, key: &str, b: &FluidBlockConfig) -> Result<()> {
+        let n = self.dimension;
+        check_box(key, &b.min, &b.max, n)?;
+        if let Some(v) = &b.velocity {
+            check_len(&format!("{key}.velocity"), v, n)?;
+        }
+        if let Some(g) = &b.velocity_gradient {
+            if g.len() != n {
+                return Err(SimError::scene(
+                    format!("{key}.velocity_gradient"),
+                    format!("expected {n} rows (an n x n matrix), got {}", g.len()),
+                ));
+            }
+            for (i, row) in g.iter().enumerate() {
+                check_len(&format!("{key}.velocity_gradient[{i}]"), row, n)?;
+            }
+        }
+        if let Some(o) = &b.velocity_origin {
+            check_len(&format!("{key}.velocity_origin"), o, n)?;
+        }
+        for (i, shape) in b.shapes.iter().enumerate() {
+            validate_shape(&format!("{key}.shapes[{i}]"), shape, n)?;
+        }
+        if b.hydrostatic {
+            let g = -self.time.gravity[self.y_axis()];
+            if Limit::Positive.check(g).is_err() {
+                return Err(SimError::scene(
+                    format!("{key}.hydrostatic"),
+                    format!(
+                        "needs gravity pointing down along y, got time.gravity = {:?}",
+                        &*self.time.gravity
+                    ),
+                ));
+            }
+            if self.time.gravity_ramp > 0.0 {
+                return Err(SimError::scene(
+                    format!("{key}.hydrostatic"),
+                    "the start carries the full gravity's pressure: needs time.gravity_ramp = 0",
+                ));
+            }
         }
         Ok(())
     }
