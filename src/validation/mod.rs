@@ -2,4 +2,5 @@
 //! `surf-sim validate` command.
 
 pub mod dam_break;
+pub mod elliptical_drop;
 pub mod hydrostatic;
