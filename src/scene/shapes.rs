@@ -85,8 +85,8 @@ pub fn region_contains(shapes: &[Shape], p: &[f64], tol: f64) -> bool {
     let start = shapes.first().is_none_or(|s| s.op() == ShapeOp::Subtract);
     shapes
         .iter()
-        .filter(|s| s.contains(p, tol))
-        .last()
+        .rev()
+        .find(|s| s.contains(p, tol))
         .map_or(start, |s| s.op() == ShapeOp::Add)
 }
 
