@@ -4,7 +4,8 @@
 mod common;
 
 use common::scene;
-use surf_env::{Kind, SceneConfig, SimError, Simulation, Vector, D2};
+use glam::DVec3;
+use surf_env::{Kind, SceneConfig, SimError, Simulation, Vector, D2, D3};
 
 fn fluid_points(sim: &Simulation<D2>) -> Vec<(usize, [f64; 2])> {
     let p = &sim.particles;
@@ -30,33 +31,18 @@ fn the_drop_is_the_circle_of_lattice_sites_with_the_linear_velocity_field() {
     assert!(outermost <= r && outermost > r - dx, "{outermost}");
 }
 
-const BOX_MINUS_CIRCLE: &str = r#"
-name = "box_minus_circle"
-dimension = 2
-[fluid]
-rho0 = 1000.0
-speed_of_sound = 20.0
-h = 0.013
-spacing = 0.01
-[time]
-dt = 1e-4
-end = 0.01
-gravity = [0.0, -9.81]
-[domain]
-min = [0.0, 0.0]
-max = [0.4, 0.4]
-[[fluid_blocks]]
-min = [0.0, 0.0]
-max = [0.4, 0.2]
-shapes = [
-  { kind = "box", min = [0.0, 0.0], max = [0.4, 0.2] },
-  { kind = "circle", centre = [0.2, 0.1], radius = 0.05, op = "subtract" },
-]
-"#;
+/// `fluid_blocks` for `hydrostatic_2d`: its 0.4 x 0.2 box less a circle, with `extra` keys.
+fn box_minus_circle(circle: &str, extra: &str) -> String {
+    format!(
+        "fluid_blocks=[{{min=[0.0,0.0],max=[0.4,0.2]{extra},shapes=[\
+         {{kind=\"box\",min=[0.0,0.0],max=[0.4,0.2]}},\
+         {{kind=\"circle\",centre=[0.2,0.1],radius=0.05,op=\"subtract\"{circle}}}]}}]"
+    )
+}
 
 #[test]
 fn a_difference_of_shapes_leaves_the_hole_empty() {
-    let cfg = SceneConfig::from_toml(BOX_MINUS_CIRCLE).unwrap();
+    let cfg = scene("hydrostatic_2d", &[&box_minus_circle("", "")]);
     assert_eq!(SceneConfig::from_toml(&cfg.to_toml()).unwrap(), cfg);
     let sim = Simulation::<D2>::new(cfg).unwrap();
     let points = fluid_points(&sim);
@@ -73,6 +59,39 @@ fn a_difference_of_shapes_leaves_the_hole_empty() {
         .count();
     assert_eq!(points.len(), 800 - hole);
     assert!(hole > 70, "{hole}");
+}
+
+#[test]
+fn a_union_of_two_spheres_in_3d() {
+    // Two spheres of radius 4 spacings whose centres lie 6 spacings apart, in the 3D tank.
+    let spheres = "fluid_blocks=[{min=[0.0,0.0,0.0],max=[0.1,0.15,0.1],shapes=[\
+        {kind=\"sphere\",centre=[0.05,0.05,0.05],radius=0.04},\
+        {kind=\"sphere\",centre=[0.05,0.11,0.05],radius=0.04}]}]";
+    let sim = Simulation::<D3>::new(scene("hydrostatic_3d", &[spheres])).unwrap();
+    let p = &sim.particles;
+    let fluid: Vec<DVec3> = (0..p.len())
+        .filter(|&i| p.kind[i] == Kind::Fluid)
+        .map(|i| p.pos[i])
+        .collect();
+    let inside = |q: DVec3, y: f64| (q - DVec3::new(0.05, y, 0.05)).length() <= 0.04 + 1e-12;
+    assert!(fluid.iter().all(|&q| inside(q, 0.05) || inside(q, 0.11)));
+    let (lower, both) = (
+        fluid.iter().filter(|&&q| inside(q, 0.05)).count(),
+        fluid
+            .iter()
+            .filter(|&&q| inside(q, 0.05) && inside(q, 0.11))
+            .count(),
+    );
+    // The two equal lattice spheres share a lens: union = 2 x sphere - lens.
+    assert_eq!(fluid.len(), 2 * lower - both);
+    assert!(both > 0 && lower > 200, "{lower} {both}");
+    let msg = SceneConfig::load_with("hydrostatic_3d", &[spheres.replace("sphere", "circle")])
+        .unwrap_err()
+        .to_string();
+    assert!(
+        msg.contains("shapes[0].kind") && msg.contains("sphere"),
+        "{msg}"
+    );
 }
 
 /// The largest kinetic energy of the tank in its first 0.3 s (three sloshing periods of a
@@ -171,60 +190,42 @@ fn a_square_board_at_rest_reads_angle_zero() {
     assert_eq!(body.inclination_angle(), 0.0);
 }
 
-fn refused(toml: &str) -> String {
-    match SceneConfig::from_toml(toml) {
-        Ok(_) => panic!("must be refused:\n{toml}"),
-        Err(SimError::Scene { key, message }) => format!("{key}: {message}"),
-        Err(e) => e.to_string(),
+/// `hydrostatic_2d` with `overrides` must be refused naming `key` and saying `also`.
+fn assert_refused(overrides: &[&str], key: &str, also: &str) {
+    let o: Vec<String> = overrides.iter().map(|s| s.to_string()).collect();
+    match SceneConfig::load_with("hydrostatic_2d", &o) {
+        Err(SimError::Scene { key: k, message }) => {
+            assert_eq!(k, key, "{message}");
+            assert!(message.contains(also), "`{also}` not in: {message}");
+        }
+        other => panic!("{overrides:?} must be refused naming {key}, got {other:?}"),
     }
 }
 
 #[test]
 fn bad_shapes_and_fields_name_their_key() {
-    let swap = |from: &str, to: &str| {
-        assert!(BOX_MINUS_CIRCLE.contains(from));
-        BOX_MINUS_CIRCLE.replace(from, to)
-    };
-    let msg = refused(&swap("radius = 0.05", "radius = -0.05"));
-    assert!(
-        msg.starts_with("fluid_blocks[0].shapes[1].radius") && msg.contains("> 0"),
-        "{msg}"
+    let negative = box_minus_circle("", "").replace("radius=0.05", "radius=-0.05");
+    assert_refused(&[&negative], "fluid_blocks[0].shapes[1].radius", "> 0");
+    let sphere = box_minus_circle("", "").replace("\"circle\"", "\"sphere\"");
+    assert_refused(&[&sphere], "fluid_blocks[0].shapes[1].kind", "circle");
+    let centre = box_minus_circle("", "").replace("[0.2,0.1]", "[0.2,0.1,0.0]");
+    assert_refused(
+        &[&centre],
+        "fluid_blocks[0].shapes[1].centre",
+        "2 components",
     );
-    let msg = refused(&swap("kind = \"circle\"", "kind = \"sphere\""));
-    assert!(
-        msg.starts_with("fluid_blocks[0].shapes[1].kind") && msg.contains("circle"),
-        "{msg}"
+    let gradient = box_minus_circle("", ",velocity_gradient=[[1.0,0.0]]");
+    assert_refused(&[&gradient], "fluid_blocks[0].velocity_gradient", "2 rows");
+    let hydrostatic = box_minus_circle("", ",hydrostatic=true");
+    assert_refused(
+        &[&hydrostatic],
+        "fluid_blocks[0].hydrostatic",
+        "gravity_ramp = 0",
     );
-    let msg = refused(&swap("centre = [0.2, 0.1]", "centre = [0.2, 0.1, 0.0]"));
-    assert!(msg.starts_with("fluid_blocks[0].shapes[1].centre"), "{msg}");
-    let gradient = "max = [0.4, 0.2]\nvelocity_gradient = [[1.0, 0.0]]";
-    let msg = refused(&swap(
-        "max = [0.4, 0.2]\nshapes",
-        &format!("{gradient}\nshapes"),
-    ));
-    assert!(
-        msg.starts_with("fluid_blocks[0].velocity_gradient") && msg.contains("2 rows"),
-        "{msg}"
-    );
-    let ramped = swap(
-        "gravity = [0.0, -9.81]",
-        "gravity = [0.0, -9.81]\ngravity_ramp = 0.1",
-    );
-    let msg = refused(&ramped.replace(
-        "max = [0.4, 0.2]\nshapes",
-        "max = [0.4, 0.2]\nhydrostatic = true\nshapes",
-    ));
-    assert!(
-        msg.starts_with("fluid_blocks[0].hydrostatic") && msg.contains("gravity_ramp"),
-        "{msg}"
-    );
-    let upward = swap("gravity = [0.0, -9.81]", "gravity = [0.0, 9.81]");
-    let msg = refused(&upward.replace(
-        "max = [0.4, 0.2]\nshapes",
-        "max = [0.4, 0.2]\nhydrostatic = true\nshapes",
-    ));
-    assert!(
-        msg.starts_with("fluid_blocks[0].hydrostatic") && msg.contains("down"),
-        "{msg}"
-    );
+    let upward = [
+        "time.gravity=[0.0, 9.81]",
+        "time.gravity_ramp=0",
+        &hydrostatic,
+    ];
+    assert_refused(&upward, "fluid_blocks[0].hydrostatic", "down");
 }
