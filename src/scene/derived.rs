@@ -16,17 +16,17 @@ impl SceneConfig {
     /// memory or hang).
     pub(crate) fn check_point_budget(&self) -> Result<()> {
         let s = self.fluid.spacing;
+        let lattice = |min: &[f64], max: &[f64]| -> f64 {
+            min.iter()
+                .zip(max)
+                .map(|(lo, hi)| ((hi - lo).abs() / s).floor() + 1.0)
+                .product()
+        };
         let points: f64 = self
             .fluid_blocks
             .iter()
-            .chain(&self.walls)
-            .map(|b| {
-                b.min
-                    .iter()
-                    .zip(b.max.iter())
-                    .map(|(lo, hi)| ((hi - lo).abs() / s).floor() + 1.0)
-                    .product::<f64>()
-            })
+            .map(|b| lattice(&b.min, &b.max))
+            .chain(self.walls.iter().map(|b| lattice(&b.min, &b.max)))
             .sum();
         if points > MAX_POINTS {
             return Err(SimError::scene(
