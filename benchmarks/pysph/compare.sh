@@ -66,7 +66,7 @@ trap 'rm -f "$runs"' EXIT
 ours_once() { # threads -> s/step; bench prints a header and one row per thread count
     "$bin" --threads "$1" bench "$scene" --steps "$steps" --threads "$1" | awk '
         NR == 1 { for (i = 1; i <= NF; i++) if ($i == "ms/step") col = i; next }
-        col && NF >= col { printf "%.6f\n", $col / 1000; found = 1 }
+        col && NF >= col && !found { printf "%.6f\n", $col / 1000; found = 1 }
         END { if (!found) exit 1 }'
 }
 
