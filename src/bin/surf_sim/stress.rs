@@ -69,10 +69,10 @@ pub fn stress(args: StressArgs) -> Result<(), SimError> {
             )
             .expect("valid template"),
         );
-        bar.set_message("surf_flow_2d bookkeeping");
+        bar.set_message(format!("{} bookkeeping", args.long_scene));
         books.push(stress::bookkeeping(
-            "surf_flow_2d",
-            &[],
+            &args.long_scene,
+            &args.long_set,
             args.long_seconds,
             1000,
             |k, n| {
