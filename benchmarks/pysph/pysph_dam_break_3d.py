@@ -24,7 +24,6 @@ import time
 import tomllib
 
 import numpy as np
-
 from pysph.base.kernels import CubicSpline
 from pysph.base.nnps import DomainManager, LinkedListNNPS
 from pysph.base.utils import get_particle_array
@@ -218,7 +217,7 @@ def main():
     wall = particle_array("wall", case["wall_boxes"], case)
     # The kick of the first step starts from u_half(-dt/2) = u(0) - a(0) dt/2 (3.16); at t = 0
     # every pressure is zero, so a(0) = g.
-    for name, g in zip(("uhalf", "vhalf", "whalf"), case["gravity"]):
+    for name, g in zip(("uhalf", "vhalf", "whalf"), case["gravity"], strict=True):
         getattr(fluid, name)[:] = -g * 0.5 * dt
     arrays = [fluid, wall]
 
