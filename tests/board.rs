@@ -160,29 +160,67 @@ fn a_controlled_episode_records_z_every_step_for_the_positional_error() {
     assert_eq!(result.rows[0].split(',').count(), header.split(',').count());
 }
 
-#[test]
-fn a_free_board_floats_near_archimedes_draft() {
-    // rho_b / rho0 = 0.1 and thickness 0.1: the draft should be 1 cm = one spacing.
-    let cfg = scene("floating_board_2d", &[]);
-    let surface = cfg.fluid_blocks[0].max[0];
-    let half = 0.5 * cfg.board.as_ref().unwrap().size[0];
-    let dx = cfg.fluid.spacing;
+/// The draft of the free board of `floating_board_2d` at `spacing` (h and dt scaled with it),
+/// measured against the far-field water surface: the board covers part of the periodic width,
+/// so the water around it rises, and the initial level is not the datum. The surface is the
+/// mean over columns one spacing wide, farther than 3 spacings from the board's ends, of the
+/// highest fluid point plus half a spacing (the fluid's edge), averaged over t in (1.2, 3] s
+/// like the board's height.
+fn measured_draft(spacing: f64) -> f64 {
+    let k = spacing / 0.01;
+    let sets = [
+        format!("fluid.spacing={spacing}"),
+        format!("fluid.h={}", 0.013 * k),
+        format!("time.dt={}", 0.00015 * k),
+    ];
+    let sets: Vec<&str> = sets.iter().map(String::as_str).collect();
+    let cfg = scene("floating_board_2d", &sets);
+    let board = cfg.board.clone().unwrap();
+    let (half_thickness, half_length) = (0.5 * board.size[0], 0.5 * board.size[1]);
     let mut sim = Simulation::<D2>::new(cfg).unwrap();
-    let (mut sum, mut n) = (0.0, 0);
+    let (mut bottom, mut surface, mut n) = (0.0, 0.0, 0);
+    let mut step = 0u64;
     while sim.time < 3.0 {
         sim.step().unwrap();
-        if sim.time > 1.2 {
-            sum += sim.board.as_ref().unwrap().body_position_y();
+        step += 1;
+        if sim.time > 1.2 && step % 20 == 0 {
+            let b = sim.board.as_ref().unwrap();
+            bottom += b.body_position_y() - half_thickness;
+            let bz = b.z();
+            let mut columns: std::collections::BTreeMap<i64, f64> = Default::default();
+            let p = &sim.particles;
+            for i in 0..p.len() {
+                let (y, z) = (p.pos[i].x, p.pos[i].y);
+                if p.kind[i] == Kind::Fluid && (z - bz).abs() > half_length + 3.0 * spacing {
+                    let top = columns
+                        .entry((z / spacing).floor() as i64)
+                        .or_insert(f64::MIN);
+                    *top = top.max(y);
+                }
+            }
+            surface += columns.values().sum::<f64>() / columns.len() as f64 + 0.5 * spacing;
             n += 1;
         }
     }
-    let draft = surface - (sum / n as f64 - half);
-    println!("floating board: draft {draft:.4} m, Archimedes 0.0100 m");
+    (surface - bottom) / n as f64
+}
+
+#[test]
+fn a_free_board_floats_at_archimedes_draft_against_the_far_field_surface() {
+    // rho_b / rho0 = 0.1 and thickness 0.1 m: Archimedes' draft is 10 mm. Measured: 7.5 mm at
+    // dx 0.01 and 8.5 mm at dx 0.005 (-25 % and -15 %: converging, slowly, from below). The
+    // measurement this replaces took the initial water level as the datum and accepted 0-20 mm.
+    let coarse = measured_draft(0.01);
+    let fine = measured_draft(0.005);
+    println!("floating board draft: {coarse:.5} m at dx 0.01, {fine:.5} m at dx 0.005, Archimedes 0.01 m");
     assert!(
-        (draft - 0.01).abs() < dx,
-        "draft {draft} is more than one spacing from 0.01"
+        (fine - 0.01).abs() < (coarse - 0.01).abs(),
+        "the draft's error must fall with resolution: {coarse} -> {fine}"
     );
-    assert!(draft > 0.0, "the board must sit in the water");
+    assert!(
+        (fine - 0.01).abs() < 0.0025,
+        "draft {fine} at dx 0.005 is more than 2.5 mm from Archimedes 10 mm"
+    );
 }
 
 #[test]
