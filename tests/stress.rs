@@ -63,39 +63,13 @@ fn beyond_the_stable_time_step_the_run_stops_with_a_named_cause() {
 
 #[test]
 fn open_boundary_bookkeeping_is_exact_over_a_long_run() {
-    // The paper's flow without the board, 2 s: inflow in = present + outflowing + removed.
-    let config = scene("surf_flow_2d", &[]);
-    let mut sim = AnySimulation::new(config).unwrap();
-    let start = sim.diagnostics();
-    for _ in 0..8 {
-        for _ in 0..500 {
-            sim.step().unwrap();
-        }
-        let d = sim.diagnostics();
-        let c = d.counters;
-        assert_eq!(
-            d.fluid as i64,
-            start.fluid as i64 + c.inflow_to_fluid as i64 - c.fluid_to_ghost as i64
-                + c.ghost_to_fluid as i64,
-            "fluid points at step {}",
-            d.step
-        );
-        assert_eq!(
-            d.outflow_ghost as i64,
-            start.outflow_ghost as i64 + c.fluid_to_ghost as i64
-                - c.ghost_to_fluid as i64
-                - c.removed as i64,
-            "outflow ghosts at step {}",
-            d.step
-        );
-        assert_eq!(
-            d.inflow_ghost as i64,
-            start.inflow_ghost as i64 + c.inflow_refilled as i64 - c.inflow_to_fluid as i64,
-            "inflow ghosts at step {}",
-            d.step
-        );
-        assert!(c.inflow_to_fluid > 0 && c.fluid_to_ghost > 0, "{c:?}");
-    }
+    // The paper's flow without the board, 2 s (4,000 steps), checked every 500 steps: inflow
+    // in = present + outflowing + removed (the identities of `surf_env::stress::bookkeeping`).
+    let b = surf_env::stress::bookkeeping("surf_flow_2d", &[], 2.0, 500, |_, _| {}).unwrap();
+    assert_eq!(b.steps, 4000, "{:?}", b.blow_up);
+    assert!(b.mismatches.is_empty(), "{:?}", b.mismatches);
+    let c = b.counters;
+    assert!(c.inflow_to_fluid > 0 && c.fluid_to_ghost > 0, "{c:?}");
 }
 
 #[test]

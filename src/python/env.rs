@@ -212,22 +212,16 @@ impl PyEnv {
         Ok((restore, (spec, state).into_pyobject(py)?))
     }
 
-    fn __copy__(slf: &Bound<'_, Self>) -> PyResult<Self> {
-        let py = slf.py();
-        let this = slf.borrow();
-        let mut copy = Self::build(
-            py,
-            &PySpec {
-                inner: this.env.spec.clone(),
-            },
-        )?;
-        let state = this.env.state_bytes()?;
-        copy.restore(py, &state)?;
-        Ok(copy)
+    fn __copy__(&self, py: Python<'_>) -> PyResult<Self> {
+        let env = guarded(py, None, |_| self.env.try_clone())?;
+        Ok(Self {
+            env,
+            pool: pool(self.env.spec.num_threads)?,
+        })
     }
 
-    fn __deepcopy__(slf: &Bound<'_, Self>, _memo: &Bound<'_, PyAny>) -> PyResult<Self> {
-        Self::__copy__(slf)
+    fn __deepcopy__(&self, py: Python<'_>, _memo: &Bound<'_, PyAny>) -> PyResult<Self> {
+        self.__copy__(py)
     }
 }
 

@@ -104,12 +104,9 @@ impl Batch {
                 format!("must be between 1 and {}, got {num_envs}", limits::MAX_ENVS),
             ));
         }
+        // The scene is loaded and checked once; the other envs copy it.
         let first = Env::new(spec)?;
-        let mut envs = Vec::with_capacity(num_envs);
-        for _ in 1..num_envs {
-            // The scene is loaded and checked once; each env gets its own copy of the spec.
-            envs.push(Env::new(first.spec.clone())?);
-        }
+        let mut envs: Vec<Env> = (1..num_envs).map(|_| first.fresh_copy()).collect();
         envs.insert(0, first);
         Ok(Self { envs })
     }

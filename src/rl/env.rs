@@ -89,6 +89,17 @@ struct Progress {
     finished: bool,
 }
 
+impl Progress {
+    /// No episode yet: Z~ is the scene's.
+    fn before_reset(config: &SceneConfig) -> Self {
+        Progress {
+            target_z: config.control.as_ref().map_or(0.0, |c| c.target_z),
+            finished: true,
+            ..Default::default()
+        }
+    }
+}
+
 /// One environment.
 pub struct Env {
     pub spec: EnvSpec,
@@ -105,19 +116,14 @@ impl Env {
         let config = spec.scene_config()?;
         let max_steps = spec.max_steps(&config);
         let scale = observation::obs_scale(&config);
-        let target_z = config.control.as_ref().map_or(0.0, |c| c.target_z);
         Ok(Self {
             spec,
+            progress: Progress::before_reset(&config),
             config,
             relaxed: None,
             sim: None,
             max_steps,
             scale,
-            progress: Progress {
-                target_z,
-                finished: true,
-                ..Default::default()
-            },
         })
     }
 
@@ -135,10 +141,6 @@ impl Env {
 
     pub fn target_z(&self) -> f64 {
         self.progress.target_z
-    }
-
-    pub fn sim(&self) -> Option<&AnySimulation> {
-        self.sim.as_ref()
     }
 
     /// Simulation time now (None before the first reset or after a blow-up).
@@ -196,13 +198,7 @@ impl Env {
             ));
         }
         let bytes = self.ensure_relaxed(cancel)?;
-        let mut config = self.config.clone();
-        config
-            .control
-            .as_mut()
-            .expect("checked by the spec")
-            .target_z = target_z;
-        let mut sim = AnySimulation::from_snapshot_bytes(config, &bytes)?;
+        let mut sim = self.restore_sim(&bytes, target_z)?;
         self.sim = None;
         self.progress.finished = true;
         self.progress.target_z = target_z;
@@ -343,20 +339,43 @@ impl Env {
     pub fn restore(&mut self, state: &[u8]) -> Result<()> {
         let (progress, sim): (Progress, Option<Vec<u8>>) = postcard::from_bytes(state)
             .map_err(|e| SimError::Snapshot(format!("the env's state is damaged: {e}")))?;
-        self.sim = match sim {
-            Some(bytes) => {
-                let mut config = self.config.clone();
-                config
-                    .control
-                    .as_mut()
-                    .expect("checked by the spec")
-                    .target_z = progress.target_z;
-                Some(AnySimulation::from_snapshot_bytes(config, &bytes)?)
-            }
-            None => None,
-        };
+        self.sim = sim
+            .map(|bytes| self.restore_sim(&bytes, progress.target_z))
+            .transpose()?;
         self.progress = progress;
         Ok(())
+    }
+
+    /// A simulation restored from snapshot `bytes` of this env's scene, aiming at `target_z`.
+    fn restore_sim(&self, bytes: &[u8], target_z: f64) -> Result<AnySimulation> {
+        let mut config = self.config.clone();
+        config
+            .control
+            .as_mut()
+            .expect("checked by the spec")
+            .target_z = target_z;
+        AnySimulation::from_snapshot_bytes(config, bytes)
+    }
+
+    /// A new env of the same spec and (already loaded) scene, sharing the relaxed snapshot,
+    /// before its first reset.
+    pub fn fresh_copy(&self) -> Env {
+        Env {
+            spec: self.spec.clone(),
+            config: self.config.clone(),
+            relaxed: self.relaxed.clone(),
+            sim: None,
+            max_steps: self.max_steps,
+            scale: self.scale,
+            progress: Progress::before_reset(&self.config),
+        }
+    }
+
+    /// An independent env in this env's state: it continues bitwise as this one would.
+    pub fn try_clone(&self) -> Result<Env> {
+        let mut copy = self.fresh_copy();
+        copy.restore(&self.state_bytes()?)?;
+        Ok(copy)
     }
 }
 
