@@ -34,7 +34,7 @@ import numpy as np
 DEFAULT_SCENE = "surf_board_2d"
 
 
-def _callbacks(args: argparse.Namespace, out: Path, eval_env: Any) -> list[Any]:
+def _callbacks(args: argparse.Namespace, out: Path, eval_env: Any, num_envs: int) -> list[Any]:
     from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback, EvalCallback
     from tqdm import tqdm
 
@@ -67,11 +67,12 @@ def _callbacks(args: argparse.Namespace, out: Path, eval_env: Any) -> list[Any]:
         def _on_training_end(self) -> None:
             self.bar.close()
 
-    every = max(args.eval_every // args.num_envs, 1)
+    # SB3 counts callback frequencies in calls, one per step of the whole batch.
+    every = max(args.eval_every // num_envs, 1)
     return [
         WallClockBudget(args.minutes * 60.0),
         TqdmBar(args.steps),
-        CheckpointCallback(max(args.checkpoint_every // args.num_envs, 1), str(out / "checkpoints"), "model"),
+        CheckpointCallback(max(args.checkpoint_every // num_envs, 1), str(out / "checkpoints"), "model"),
         EvalCallback(
             eval_env,
             n_eval_episodes=args.eval_episodes,
@@ -266,7 +267,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     started = time.perf_counter()
     start_steps = int(model.num_timesteps)
     model.learn(
-        args.steps, callback=_callbacks(args, args.out, eval_env), reset_num_timesteps=args.init_from is None
+        args.steps, callback=_callbacks(args, args.out, eval_env, num_envs), reset_num_timesteps=args.init_from is None
     )
     wall = time.perf_counter() - started
     model.save(str(args.out / "model.zip"))

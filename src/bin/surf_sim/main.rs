@@ -4,6 +4,7 @@
 mod baseline;
 mod bench;
 mod check;
+mod front_case;
 mod ode_model;
 mod run;
 mod stress;
@@ -49,6 +50,9 @@ enum Command {
     /// Stress runs: the largest stable time step of scenes (dt doubled until a run blows up,
     /// then bisected) and the exact point bookkeeping of a long open-flow run; Markdown report.
     Stress(stress::StressArgs),
+    /// One point of the run-time-against-error front (`benchmarks/front.py` runs them all): a
+    /// validation problem or a surf scene at a spacing and time-step factor, printed as TOML.
+    FrontCase(front_case::FrontCaseArgs),
     /// Print a scene as TOML with every default filled in.
     Show(check::ShowArgs),
     /// Validate a scene and print its point counts.
@@ -101,6 +105,7 @@ fn dispatch(command: Command) -> Result<(), SimError> {
         Command::Bench(args) => bench::bench(args),
         Command::Validate(args) => validate::validate(args),
         Command::Stress(args) => stress::stress(args),
+        Command::FrontCase(args) => front_case::front_case(args),
         Command::Show(args) => check::show(args),
         Command::Check(args) => check::check(args),
     }
