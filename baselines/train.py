@@ -267,7 +267,9 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     started = time.perf_counter()
     start_steps = int(model.num_timesteps)
     model.learn(
-        args.steps, callback=_callbacks(args, args.out, eval_env, num_envs), reset_num_timesteps=args.init_from is None
+        args.steps,
+        callback=_callbacks(args, args.out, eval_env, num_envs),
+        reset_num_timesteps=args.init_from is None,
     )
     wall = time.perf_counter() - started
     model.save(str(args.out / "model.zip"))

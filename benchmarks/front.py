@@ -80,8 +80,14 @@ def run_case(exe: Path, problem: str, variant: str, dx: float, dt: float) -> dic
         cmd += ["--set", s]
     started = time.perf_counter()
     proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
-    row = {"key": case_key(problem, variant, dx, dt), "problem": problem, "variant": variant,
-           "dx_factor": dx, "dt_factor": dt, "process_seconds": time.perf_counter() - started}
+    row = {
+        "key": case_key(problem, variant, dx, dt),
+        "problem": problem,
+        "variant": variant,
+        "dx_factor": dx,
+        "dt_factor": dt,
+        "process_seconds": time.perf_counter() - started,
+    }
     if proc.returncode != 0:
         row["error"] = proc.stderr.strip().splitlines()[-1] if proc.stderr.strip() else "failed"
         return row
@@ -150,8 +156,9 @@ def report(rows: dict[str, dict], variants: list[str], out_md: Path, out_png: Pa
         "front-case` process on one thread of this 2-core machine, its wall time that of the whole",
         "run (the surf scene's 1.5 s relaxation included). dx and dt are factors of the scene's own",
         "(h and dt follow dx, then dt is scaled). `*`: on the front (no other case of the problem is",
-        "both faster and more accurate). Variants: " + "; ".join(f"`{v}` = {VARIANTS[v] or 'the scene as shipped'}"
-                                                               for v in variants) + ".",
+        "both faster and more accurate). Variants: "
+        + "; ".join(f"`{v}` = {VARIANTS[v] or 'the scene as shipped'}" for v in variants)
+        + ".",
         "",
         f"![error against wall time]({os.path.relpath(out_png, out_md.parent)})",
         "",
@@ -161,13 +168,19 @@ def report(rows: dict[str, dict], variants: list[str], out_md: Path, out_png: Pa
         if row["variant"] in variants and row["problem"] in PROBLEMS:
             by_problem.setdefault(row["problem"], []).append(row)
     for problem, (main, _, what) in PROBLEMS.items():
-        cases = sorted(by_problem.get(problem, []), key=lambda r: (r["variant"], -r["dx_factor"], -r["dt_factor"]))
+        cases = sorted(
+            by_problem.get(problem, []), key=lambda r: (r["variant"], -r["dx_factor"], -r["dt_factor"])
+        )
         if not cases:
             continue
         errs = [error_of(r, rows) for r in cases]
         flags = on_front([(r.get("wall_seconds", math.nan), e) for r, e in zip(cases, errs, strict=True)])
-        lines += [f"## {problem}: {what}", "", "| variant | dx | dt | points | wall s | error | other | ended |",
-                  "|---|---|---|---|---|---|---|---|"]
+        lines += [
+            f"## {problem}: {what}",
+            "",
+            "| variant | dx | dt | points | wall s | error | other | ended |",
+            "|---|---|---|---|---|---|---|---|",
+        ]
         for r, e, f in zip(cases, errs, flags, strict=True):
             metrics = r.get("metrics", {})
             other = ", ".join(f"{k} {v:.3g}" for k, v in sorted(metrics.items()) if k != main)
@@ -180,8 +193,10 @@ def report(rows: dict[str, dict], variants: list[str], out_md: Path, out_png: Pa
             )
         lines.append("")
         for v in variants:
-            at = sorted((r for r, e in zip(cases, errs, strict=True) if r["variant"] == v and r["dt_factor"] == 1.0),
-                        key=lambda r: -r["dx_factor"])
+            at = sorted(
+                (r for r, e in zip(cases, errs, strict=True) if r["variant"] == v and r["dt_factor"] == 1.0),
+                key=lambda r: -r["dx_factor"],
+            )
             if len(at) >= 3:
                 es = [error_of(r, rows) for r in at]
                 o = ", ".join(f"{x:+.2f}" for x in orders([r["dx_factor"] for r in at], es))
@@ -191,7 +206,9 @@ def report(rows: dict[str, dict], variants: list[str], out_md: Path, out_png: Pa
     plot(by_problem, rows, variants, out_png)
 
 
-def plot(by_problem: dict[str, list[dict]], rows: dict[str, dict], variants: list[str], out_png: Path) -> None:
+def plot(
+    by_problem: dict[str, list[dict]], rows: dict[str, dict], variants: list[str], out_png: Path
+) -> None:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -206,9 +223,18 @@ def plot(by_problem: dict[str, list[dict]], rows: dict[str, dict], variants: lis
         for v in variants:
             mine = [(w, e, r) for w, e, r in pts if r["variant"] == v and not math.isnan(e) and e > 0]
             if mine:
-                ax.scatter([w for w, _, _ in mine], [e for _, e, _ in mine], marker=markers[v], label=v,
-                           c=[math.log(r["dx_factor"]) for _, _, r in mine], cmap="viridis", vmin=-0.8, vmax=0.8,
-                           edgecolors="k", linewidths=0.4)
+                ax.scatter(
+                    [w for w, _, _ in mine],
+                    [e for _, e, _ in mine],
+                    marker=markers[v],
+                    label=v,
+                    c=[math.log(r["dx_factor"]) for _, _, r in mine],
+                    cmap="viridis",
+                    vmin=-0.8,
+                    vmax=0.8,
+                    edgecolors="k",
+                    linewidths=0.4,
+                )
         good = [(w, e) for w, e, _ in pts if not math.isnan(e) and e > 0]
         flags = on_front(good)
         front = sorted(p for p, f in zip(good, flags, strict=True) if f)
@@ -235,7 +261,9 @@ def main() -> None:
     ap.add_argument("--dt", default="2,1,0.5", help="time-step factors")
     ap.add_argument("--quick", action="store_true", help="dx 1 and dt 1 only")
     ap.add_argument("--jobs", type=int, default=1, help="cases run at once (each on one thread)")
-    ap.add_argument("--docs", action="store_true", help="write docs/accuracy_front.md and docs/figures/front.png")
+    ap.add_argument(
+        "--docs", action="store_true", help="write docs/accuracy_front.md and docs/figures/front.png"
+    )
     args = ap.parse_args()
     variants = args.variants.split(",")
     problems = args.problems.split(",")
@@ -248,7 +276,11 @@ def main() -> None:
     dts = [1.0] if args.quick else [float(x) for x in args.dt.split(",")]
     cases = []
     for problem in problems:
-        dxs = [1.0] if args.quick else ([float(x) for x in args.dx.split(",")] if args.dx else PROBLEMS[problem][1])
+        dxs = (
+            [1.0]
+            if args.quick
+            else ([float(x) for x in args.dx.split(",")] if args.dx else PROBLEMS[problem][1])
+        )
         cases += [(problem, v, dx, dt) for v in variants for dx in dxs for dt in dts]
         if PROBLEMS[problem][0] == "z_rms" and not args.quick:
             cases.append((problem, *SURF_REFERENCE))
@@ -257,7 +289,7 @@ def main() -> None:
     rows = load_rows(store)
     todo = [c for c in dict.fromkeys(cases) if case_key(*c) not in rows]
     # Cheap cases first: coarse, long steps.
-    todo.sort(key=lambda c: (c[2] ** -2 / c[3]))
+    todo.sort(key=lambda c: c[2] ** -2 / c[3])
     exe = surf_sim()
     from tqdm import tqdm
 
@@ -268,11 +300,17 @@ def main() -> None:
             f.write(json.dumps(row) + "\n")
             f.flush()
             rows[row["key"]] = row
-            bar.set_postfix_str(f"{row['problem']} {row['variant']} dx {row['dx_factor']:g} dt {row['dt_factor']:g}")
+            bar.set_postfix_str(
+                f"{row['problem']} {row['variant']} dx {row['dx_factor']:g} dt {row['dt_factor']:g}"
+            )
             bar.update(1)
         bar.close()
-    build = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True,
-                           text=True).stdout.strip() or "unknown"
+    build = (
+        subprocess.run(
+            ["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True
+        ).stdout.strip()
+        or "unknown"
+    )
     md, png = args.out / "front.md", args.out / "front.png"
     if args.docs:
         md, png = ROOT / "docs" / "accuracy_front.md", ROOT / "docs" / "figures" / "front.png"
