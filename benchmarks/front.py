@@ -48,7 +48,14 @@ VARIANTS = {
     "delta": ["numerics.density_diffusion=0.1"],
     "adami": ['numerics.boundary_density="adami"'],
     "wendland": ['numerics.kernel="wendland_c2"'],
+    # the step adapted by the CFL and force criteria (0.25 each), the scene's dt x factor its cap;
+    # scenes with a board need a fixed step and are skipped
+    "adaptive": ["time.adaptive.cfl=0.25", "time.adaptive.force=0.25"],
+    "robust_adaptive": ['numerics.profile="robust"', INVISCID, "time.adaptive.cfl=0.25"],
 }
+#: Variants that board scenes cannot take.
+NO_BOARD = {"adaptive", "robust_adaptive"}
+BOARD_PROBLEMS = {"floating_box_2d", "surf_board_2d"}
 PROBLEMS = {
     # name: (main error, dx factors, what the error is)
     "hydrostatic_2d": ("worst_layer", [2.0, 1.0, 0.5], "worst layer vs weight above"),
@@ -216,7 +223,7 @@ def plot(
 
     problems = [p for p in PROBLEMS if p in by_problem]
     fig, axes = plt.subplots(1, len(problems), figsize=(4.2 * len(problems), 3.8), squeeze=False)
-    markers = dict(zip(VARIANTS, "osD^v", strict=True))
+    markers = dict(zip(VARIANTS, "osD^vPX", strict=True))
     for ax, problem in zip(axes[0], problems, strict=True):
         cases = by_problem[problem]
         pts = [(r.get("wall_seconds", math.nan), error_of(r, rows), r) for r in cases]
@@ -281,7 +288,8 @@ def main() -> None:
             if args.quick
             else ([float(x) for x in args.dx.split(",")] if args.dx else PROBLEMS[problem][1])
         )
-        cases += [(problem, v, dx, dt) for v in variants for dx in dxs for dt in dts]
+        usable = [v for v in variants if not (v in NO_BOARD and problem in BOARD_PROBLEMS)]
+        cases += [(problem, v, dx, dt) for v in usable for dx in dxs for dt in dts]
         if PROBLEMS[problem][0] == "z_rms" and not args.quick:
             cases.append((problem, *SURF_REFERENCE))
     args.out.mkdir(parents=True, exist_ok=True)

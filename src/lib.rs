@@ -5,6 +5,7 @@
 // Structure-of-arrays loops index several arrays with one point index.
 #![allow(clippy::needless_range_loop)]
 
+pub mod adaptive_step;
 pub mod any_sim;
 pub mod bench;
 pub mod boundary;

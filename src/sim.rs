@@ -1,6 +1,7 @@
 //! The simulation: state, the scene it was built from, and the step in the paper's order
 //! (Figure 3): neighbours, density and pressure, accelerations, bodies, leapfrog, boundaries.
 
+use crate::adaptive_step::adapted_dt;
 use crate::boundary::adami_walls::AdamiWalls;
 use crate::boundary::{BoundaryCounters, FreeBoundary, Inflow, Periodic};
 use crate::coupling::Board;
@@ -55,6 +56,8 @@ pub struct Simulation<D: Dim> {
     pub board: Option<Board<D>>,
     /// Whether the half-step start (3.16) has been done.
     pub(crate) started: bool,
+    /// The step tau taken last (the scene's dt unless `[time.adaptive]`).
+    pub(crate) dt_last: f64,
     kernel: Kernel<D>,
     eos: Tait,
     /// Not the paper's (inviscid) scheme: only if a scene sets `numerics.artificial_viscosity`.
@@ -188,12 +191,14 @@ impl<D: Dim> Simulation<D> {
             timings: PhaseTimings::default(),
             board,
             started: false,
+            dt_last: config.time.dt,
             config,
         })
     }
 
+    /// The time step: the scene's, or with `[time.adaptive]` the one taken last.
     pub fn dt(&self) -> f64 {
-        self.config.time.dt
+        self.dt_last
     }
 
     pub fn kernel(&self) -> &Kernel<D> {
@@ -339,7 +344,7 @@ impl<D: Dim> Simulation<D> {
 
     /// One step t -> t + tau, in the order of the paper's Figure 3.
     pub fn step(&mut self) -> Result<()> {
-        let dt = self.dt();
+        let mut dt = self.config.time.dt;
         let t0 = Instant::now();
         self.update_neighbours()?;
         self.timings.neighbours += t0.elapsed();
@@ -349,6 +354,30 @@ impl<D: Dim> Simulation<D> {
             self.compute_density_rates(false);
         }
         self.compute_accelerations();
+        // The step across which u(t + tau/2) is kicked: tau, or with an adaptive step the mean
+        // of the last and the new one (the variable-step leapfrog).
+        let mut kick_dt = dt;
+        if let Some(criteria) = self.config.time.adaptive {
+            let f = &self.config.fluid;
+            dt = adapted_dt(
+                &self.particles,
+                &self.acc,
+                criteria,
+                f.h,
+                f.speed_of_sound,
+                dt,
+            );
+            // land on the scene's end rather than step past it
+            let left = self.config.time.end - self.time;
+            if left > 1e-12 * self.config.time.end {
+                dt = dt.min(left);
+            }
+            kick_dt = if self.started {
+                0.5 * (self.dt_last + dt)
+            } else {
+                dt
+            };
+        }
         let b = self.body_force(self.time);
         let t1 = Instant::now();
         if let Some(board) = &mut self.board {
@@ -371,7 +400,7 @@ impl<D: Dim> Simulation<D> {
             leapfrog::half_step_start(&mut self.particles, &self.acc, dt); // (3.16)
             self.started = true;
         }
-        leapfrog::kick(&mut self.particles, &self.acc, dt);
+        leapfrog::kick(&mut self.particles, &self.acc, kick_dt);
         self.timings.integrate += t2.elapsed();
         if staggered {
             self.compute_density_rates(true);
@@ -398,7 +427,12 @@ impl<D: Dim> Simulation<D> {
 
         let t4 = Instant::now();
         self.step += 1;
-        self.time = self.step as f64 * dt;
+        self.dt_last = dt;
+        self.time = if self.config.time.adaptive.is_some() {
+            self.time + dt
+        } else {
+            self.step as f64 * dt
+        };
         let lists = &self.lists;
         let check = stability::find_problem(
             &self.particles,

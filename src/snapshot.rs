@@ -20,7 +20,7 @@ use serde::{Deserialize, Serialize};
 use std::path::Path;
 
 const MAGIC: &[u8; 8] = b"SURFSNAP";
-pub const FORMAT_VERSION: u32 = 1;
+pub const FORMAT_VERSION: u32 = 2;
 
 #[derive(Serialize, Deserialize)]
 #[serde(bound = "")]
@@ -34,6 +34,8 @@ struct SnapshotFile<D: Dim> {
     step: u64,
     counters: BoundaryCounters,
     started: bool,
+    /// The step taken last (differs from the scene's with `[time.adaptive]`).
+    dt_last: f64,
     particles: Particles<D>,
     board: Option<Board<D>>,
 }
@@ -75,6 +77,7 @@ impl<D: Dim> Simulation<D> {
             step: self.step,
             counters: self.counters,
             started: self.started,
+            dt_last: self.dt_last,
             particles: self.particles.clone(),
             board: self.board.clone(),
         };
@@ -134,6 +137,7 @@ impl<D: Dim> Simulation<D> {
         sim.step = file.step;
         sim.counters = file.counters;
         sim.started = file.started;
+        sim.dt_last = file.dt_last;
         sim.particles = file.particles;
         match (&mut sim.board, file.board) {
             (Some(fresh), Some(saved_board)) => {

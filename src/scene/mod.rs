@@ -31,8 +31,9 @@ pub use hydraulics::{crest_estimate, CrestEstimate};
 pub use lattice::lattice_points;
 pub use numerics::{BoundaryDensity, NumericsConfig, Profile, ProfileValues};
 pub use schema::{
-    BoardConfig, BoardHold, BoxConfig, ControlConfig, ControlMode, DomainConfig, FluidBlockConfig,
-    FluidConfig, FootDirection, InflowConfig, OutputConfig, ProbeConfig, SceneConfig, TimeConfig,
+    AdaptiveStep, BoardConfig, BoardHold, BoxConfig, ControlConfig, ControlMode, DomainConfig,
+    FluidBlockConfig, FluidConfig, FootDirection, InflowConfig, OutputConfig, ProbeConfig,
+    SceneConfig, TimeConfig,
 };
 pub use shapes::{region_contains, Shape, ShapeOp};
 pub use time::steps_for;

@@ -209,6 +209,25 @@ pub struct TimeConfig {
     /// Gravity rises smoothly from 0 to its full value over this time (0: on from the start).
     #[serde(default)]
     pub gravity_ramp: f64,
+    /// Not the paper's (its tau is fixed): a step adapted to the flow every step, with `dt` the
+    /// first and the largest step (`[time.adaptive]`). Only for scenes without a board.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub adaptive: Option<AdaptiveStep>,
+}
+
+/// tau = min(dt, cfl h / (c + max|u|), force sqrt(h / max|du/dt|)) over the fluid points: the
+/// CFL and force criteria of Monaghan (1989, 1992), as in DualSPHysics (Crespo et al. 2015).
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct AdaptiveStep {
+    #[serde(default = "default_criterion")]
+    pub cfl: f64,
+    #[serde(default = "default_criterion")]
+    pub force: f64,
+}
+
+fn default_criterion() -> f64 {
+    0.25
 }
 
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]

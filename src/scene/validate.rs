@@ -491,6 +491,27 @@ impl SceneConfig {
 
     fn validate_cfl(&self) -> Result<()> {
         let (t, limit) = (&self.time, self.cfl_dt());
+        if let Some(a) = &t.adaptive {
+            if self.board.is_some() {
+                return Err(SimError::scene(
+                    "time.adaptive",
+                    "a board scene counts its control interval and episodes in steps of a fixed dt: remove [time.adaptive] or the [board]",
+                ));
+            }
+            for (name, value) in [
+                ("time.adaptive.cfl", a.cfl),
+                ("time.adaptive.force", a.force),
+            ] {
+                if !(value.is_finite() && value > 0.0 && value <= 1.0) {
+                    return Err(SimError::scene(
+                        name,
+                        format!("must be in (0, 1], got {value}"),
+                    ));
+                }
+            }
+            // dt is only the largest step: the criteria bound every step.
+            return Ok(());
+        }
         if t.dt > limit && !t.allow_dt_above_cfl {
             return Err(SimError::scene(
                 "time.dt",

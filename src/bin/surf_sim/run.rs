@@ -65,6 +65,9 @@ pub fn run(args: RunArgs) -> Result<(), SimError> {
     let dt = sim.dt();
     let steps_per_row = ((every / dt).round() as u64).max(1);
     let total_steps = (end / dt).round() as u64;
+    // With an adaptive step the run and its rows go by simulated time, the bar in 1/1000 of it.
+    let adaptive = sim.config().time.adaptive.is_some();
+    let mut next_row = every;
 
     let csv_path = out.join("diagnostics.csv");
     let mut csv = std::fs::File::create(&csv_path)
@@ -90,7 +93,7 @@ pub fn run(args: RunArgs) -> Result<(), SimError> {
     let bar = if quiet {
         ProgressBar::hidden()
     } else {
-        ProgressBar::new(total_steps)
+        ProgressBar::new(if adaptive { 1000 } else { total_steps })
     };
     bar.set_style(
         ProgressStyle::with_template(
@@ -110,9 +113,16 @@ pub fn run(args: RunArgs) -> Result<(), SimError> {
         None => None,
     };
     let result = (|| -> Result<(), SimError> {
-        while sim.steps() < total_steps {
+        let finished = |sim: &AnySimulation| match adaptive {
+            true => sim.time() >= end - 1e-9 * end,
+            false => sim.steps() >= total_steps,
+        };
+        while !finished(&sim) {
             sim.step()?;
-            bar.inc(1);
+            match adaptive {
+                true => bar.set_position((1000.0 * sim.time() / end) as u64),
+                false => bar.inc(1),
+            }
             if let (Some(f), Some((_, row))) = (board_csv.as_mut(), sim.board_row()) {
                 writeln!(f, "{row}").map_err(|e| SimError::io("writing board.csv", e))?;
             }
@@ -123,7 +133,14 @@ pub fn run(args: RunArgs) -> Result<(), SimError> {
                 ));
                 break;
             }
-            if sim.steps() % steps_per_row == 0 || sim.steps() == total_steps {
+            let row_due = match adaptive {
+                true => sim.time() >= next_row - 1e-9 * every || finished(&sim),
+                false => sim.steps() % steps_per_row == 0 || sim.steps() == total_steps,
+            };
+            if row_due {
+                while next_row <= sim.time() + 1e-9 * every {
+                    next_row += every;
+                }
                 bar.set_message(format!("{:.4} s", sim.time()));
                 write_row(&mut csv, &sim.diagnostics())?;
                 if let (Some(f), Some((_, row))) = (probe_csv.as_mut(), sim.probe_row()) {
