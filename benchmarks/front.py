@@ -160,10 +160,12 @@ def report(rows: dict[str, dict], variants: list[str], out_md: Path, out_png: Pa
         "# The run-time-against-error front",
         "",
         f"Written by `python3 benchmarks/front.py` (build {build}); every case one `surf-sim",
-        "front-case` process on one thread of this 2-core machine, its wall time that of the whole",
-        "run (the surf scene's 1.5 s relaxation included). dx and dt are factors of the scene's own",
-        "(h and dt follow dx, then dt is scaled). `*`: on the front (no other case of the problem is",
-        "both faster and more accurate). Variants: "
+        "front-case` process on one thread of this 2-core machine; its cost is the process's CPU",
+        "time (insensitive to other work on the machine; on a quiet machine it is the wall time),",
+        "the whole run (the surf scene's 1.5 s relaxation included). dx and dt are factors of the",
+        "scene's own (h and dt follow dx, then dt is scaled; adaptive variants: dt 4 is the cap, 4x",
+        "the scene's step, and the criteria choose each step). `*`: on the front (no other case",
+        "of the problem is both faster and more accurate). Variants: "
         + "; ".join(f"`{v}` = {VARIANTS[v] or 'the scene as shipped'}" for v in variants)
         + ".",
         "",
@@ -181,11 +183,11 @@ def report(rows: dict[str, dict], variants: list[str], out_md: Path, out_png: Pa
         if not cases:
             continue
         errs = [error_of(r, rows) for r in cases]
-        flags = on_front([(r.get("wall_seconds", math.nan), e) for r, e in zip(cases, errs, strict=True)])
+        flags = on_front([(r.get("cpu_seconds", math.nan), e) for r, e in zip(cases, errs, strict=True)])
         lines += [
             f"## {problem}: {what}",
             "",
-            "| variant | dx | dt | points | wall s | error | other | ended |",
+            "| variant | dx | dt | points | CPU s | error | other | ended |",
             "|---|---|---|---|---|---|---|---|",
         ]
         for r, e, f in zip(cases, errs, flags, strict=True):
@@ -193,7 +195,7 @@ def report(rows: dict[str, dict], variants: list[str], out_md: Path, out_png: Pa
             other = ", ".join(f"{k} {v:.3g}" for k, v in sorted(metrics.items()) if k != main)
             ended = r.get("error") or r.get("stopped") or "end"
             ended = ended if len(ended) < 90 else ended[:87] + "..."
-            wall = r.get("wall_seconds", math.nan)
+            wall = r.get("cpu_seconds", math.nan)
             lines.append(
                 f"| {r['variant']} | {r['dx_factor']:g} | {r['dt_factor']:g} | {r.get('points', '')} | "
                 f"{wall:.1f} | {'*' if f else ''}{100 * e:.2f} % | {other} | {ended} |"
@@ -226,7 +228,7 @@ def plot(
     markers = dict(zip(VARIANTS, "osD^vPX", strict=True))
     for ax, problem in zip(axes[0], problems, strict=True):
         cases = by_problem[problem]
-        pts = [(r.get("wall_seconds", math.nan), error_of(r, rows), r) for r in cases]
+        pts = [(r.get("cpu_seconds", math.nan), error_of(r, rows), r) for r in cases]
         for v in variants:
             mine = [(w, e, r) for w, e, r in pts if r["variant"] == v and not math.isnan(e) and e > 0]
             if mine:
@@ -250,7 +252,7 @@ def plot(
         ax.set_xscale("log")
         ax.set_yscale("log")
         ax.set_title(problem, fontsize=10)
-        ax.set_xlabel("wall time (s, 1 thread)")
+        ax.set_xlabel("CPU time (s, one thread)")
         ax.grid(True, which="both", alpha=0.3)
     axes[0][0].set_ylabel("relative error (surf: Z RMS, m)")
     axes[0][0].legend(fontsize=8, title="variant (colour: dx)", title_fontsize=8)
@@ -288,8 +290,13 @@ def main() -> None:
             if args.quick
             else ([float(x) for x in args.dx.split(",")] if args.dx else PROBLEMS[problem][1])
         )
-        usable = [v for v in variants if not (v in NO_BOARD and problem in BOARD_PROBLEMS)]
-        cases += [(problem, v, dx, dt) for v in usable for dx in dxs for dt in dts]
+        for v in variants:
+            if v in NO_BOARD:
+                # the criteria choose the step; its cap is 4x the scene's (dt factor 4)
+                if problem not in BOARD_PROBLEMS:
+                    cases += [(problem, v, dx, 4.0) for dx in dxs]
+            else:
+                cases += [(problem, v, dx, dt) for dx in dxs for dt in dts]
         if PROBLEMS[problem][0] == "z_rms" and not args.quick:
             cases.append((problem, *SURF_REFERENCE))
     args.out.mkdir(parents=True, exist_ok=True)

@@ -70,6 +70,9 @@ struct CaseResult {
     points: usize,
     steps: u64,
     wall_seconds: f64,
+    /// CPU seconds of this (one-thread) process: the cost axis of the front, insensitive to
+    /// other work on the machine.
+    cpu_seconds: f64,
     stopped: String,
     /// Surf scenes: the board's Z every `z_every` seconds from the release on.
     z_every: f64,
@@ -103,6 +106,7 @@ pub fn front_case(args: FrontCaseArgs) -> Result<(), SimError> {
         points: 0,
         steps: 0,
         wall_seconds: 0.0,
+        cpu_seconds: 0.0,
         stopped: String::new(),
         z_every: 0.0,
         z: vec![],
@@ -111,6 +115,7 @@ pub fn front_case(args: FrontCaseArgs) -> Result<(), SimError> {
     let mut sim = Simulation::<D2>::new(cfg.clone())?;
     result.points = sim.particles.len();
     let started = Instant::now();
+    let cpu_start = process_cpu_seconds();
     let measured = match args.problem {
         Problem::Hydrostatic2d => hydrostatic_metrics(&mut sim, &base, &mut result.metrics),
         Problem::DamBreak2d => dam_break_metrics(&mut sim, &base, &mut result.metrics),
@@ -119,6 +124,7 @@ pub fn front_case(args: FrontCaseArgs) -> Result<(), SimError> {
         Problem::SurfBoard2d | Problem::SheetWave2d => surf_metrics(&mut sim, &args, &mut result),
     };
     result.wall_seconds = started.elapsed().as_secs_f64();
+    result.cpu_seconds = process_cpu_seconds() - cpu_start;
     result.steps = sim.step;
     match measured {
         Ok(()) => {}
@@ -131,6 +137,23 @@ pub fn front_case(args: FrontCaseArgs) -> Result<(), SimError> {
         .map_err(|e| SimError::argument("front-case", format!("serialising the result: {e}")))?;
     print!("{text}");
     Ok(())
+}
+
+/// CPU time of this process (all its threads); the wall clock where that is not available.
+fn process_cpu_seconds() -> f64 {
+    #[cfg(unix)]
+    {
+        let mut t = libc::timespec {
+            tv_sec: 0,
+            tv_nsec: 0,
+        };
+        // SAFETY: `t` is a valid timespec to write; the clock id is a constant libc knows.
+        if unsafe { libc::clock_gettime(libc::CLOCK_PROCESS_CPUTIME_ID, &mut t) } == 0 {
+            return t.tv_sec as f64 + 1e-9 * t.tv_nsec as f64;
+        }
+    }
+    static START: std::sync::OnceLock<Instant> = std::sync::OnceLock::new();
+    START.get_or_init(Instant::now).elapsed().as_secs_f64()
 }
 
 fn hydrostatic_metrics(
