@@ -65,7 +65,7 @@ pub struct Simulation<D: Dim> {
     /// Not the paper's: only if a scene sets `numerics.density_diffusion`.
     diffusion: Option<DensityDiffusion>,
     /// Not the paper's: only if a scene sets `numerics.boundary_density = "adami"`.
-    adami: Option<AdamiWalls>,
+    adami: Option<AdamiWalls<D::V>>,
     /// Not the paper's: only if a scene sets `numerics.shifting`.
     shifting: Option<Shifting<D>>,
     gravity: D::V,
@@ -334,8 +334,8 @@ impl<D: Dim> Simulation<D> {
             &mut self.drho_windows,
             &mut self.drho,
         );
-        if let Some(diffusion) = &self.diffusion {
-            let b = self.body_force(self.time);
+        let b = self.body_force(self.time);
+        if let Some(diffusion) = &mut self.diffusion {
             let p = &self.particles;
             diffusion.add_rates(&self.lists, &p.kind, &p.rho, &p.mass, b, &mut self.drho);
         }
@@ -551,6 +551,83 @@ mod tests {
             };
         });
         (acc, drho)
+    }
+
+    /// delta-SPH (Fourtakas term) and the Adami extrapolation as pair sums equal their
+    /// per-point sums over the directed lists, as they were first written, to rounding.
+    #[test]
+    fn delta_sph_and_adami_walls_match_their_directed_sums() {
+        let robust = ["numerics.profile=\"robust\"".to_string()];
+        let cfg = SceneConfig::load_with("hydrostatic_2d", &robust).unwrap();
+        let mut sim = Simulation::<D2>::new(cfg).unwrap();
+        for _ in 0..300 {
+            sim.step().unwrap();
+        }
+        sim.update_neighbours().unwrap();
+        let b = sim.body_force(sim.time);
+        let (kernel, eos) = (&sim.kernel, sim.eos);
+        let p = &sim.particles;
+        let before = p.rho.clone();
+        let mut expected = before.clone();
+        sim.lists
+            .par_for_each_point(&mut expected, |i, slot, pairs| {
+                if !matches!(p.kind[i], Kind::Wall | Kind::Rigid) {
+                    return;
+                }
+                let (mut weight, mut pressure, mut moment) = (0.0, 0.0, glam::DVec2::ZERO);
+                for pair in pairs {
+                    let w = kernel.value(pair.r.length());
+                    weight += w;
+                    pressure += eos.pressure(before[pair.j]) * w;
+                    moment += pair.r * (before[pair.j] * w);
+                }
+                *slot = if weight > 0.0 {
+                    eos.density(((pressure + b.dot(moment)) / weight).max(0.0))
+                } else {
+                    eos.rho0
+                };
+            });
+        let mut rho = before.clone();
+        let walls = sim.adami.as_mut().unwrap();
+        walls.extrapolate_densities(&sim.lists, kernel, &eos, &p.kind, b, &mut rho);
+        let mut walls_seen = 0;
+        for i in 0..rho.len() {
+            let d = (rho[i] - expected[i]).abs();
+            assert!(d <= 1e-12 * expected[i], "wall density of {i} off by {d:e}");
+            walls_seen += usize::from(p.kind[i] == Kind::Wall && rho[i] != before[i]);
+        }
+        assert!(walls_seen > 50, "only {walls_seen} wall densities changed");
+
+        let diffusion = sim.diffusion.as_mut().unwrap();
+        let f = &sim.config.fluid;
+        let hydrostatic = f.rho0 / (f.speed_of_sound * f.speed_of_sound);
+        let (scale, eta2) = (diffusion.scale_for_tests(), 0.01 * f.h * f.h);
+        let mut reference = vec![0.0; p.len()];
+        sim.lists
+            .par_for_each_point(&mut reference, |i, slot, pairs| {
+                if p.kind[i] != Kind::Fluid {
+                    return;
+                }
+                let mut sum = 0.0;
+                for pair in pairs.filter(|pair| p.kind[pair.j] == Kind::Fluid) {
+                    let (j, r) = (pair.j, pair.r);
+                    let dynamic = (before[j] - before[i]) + hydrostatic * b.dot(r);
+                    sum += dynamic * -r.dot(pair.grad) / (r.length_squared() + eta2)
+                        * (p.mass[j] / before[j]);
+                }
+                *slot = scale * sum;
+            });
+        let mut drho = vec![0.0; p.len()];
+        diffusion.add_rates(&sim.lists, &p.kind, &before, &p.mass, b, &mut drho);
+        let top = reference.iter().map(|d| d.abs()).fold(0.0, f64::max);
+        assert!(top > 0.0);
+        for i in 0..drho.len() {
+            let d = (drho[i] - reference[i]).abs();
+            assert!(
+                d <= 1e-11 * top,
+                "diffusion of {i} off by {d:e} (largest {top:e})"
+            );
+        }
     }
 
     fn check_against_directed<D: Dim>(scene: &str, overrides: &[String], steps: usize) {

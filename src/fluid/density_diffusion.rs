@@ -22,11 +22,11 @@
 //! 0.04).
 
 use crate::dim::{Dim, Vector};
-use crate::neighbours::NeighbourLists;
+use crate::neighbours::{NeighbourLists, PairTerm, SumWindows};
 use crate::particles::Kind;
 
-/// The term's constants, derived once when the simulation is built.
-#[derive(Clone, Debug)]
+/// The term's constants, derived once when the simulation is built, and its scratch.
+#[derive(Debug)]
 pub struct DensityDiffusion {
     /// 2 delta h c0.
     scale: f64,
@@ -34,6 +34,48 @@ pub struct DensityDiffusion {
     eta2: f64,
     /// rho0 / c0^2: rho^H_ij = -rho0 / c0^2 (b . r_ij).
     hydrostatic: f64,
+    windows: SumWindows<f64>,
+    sums: Vec<f64>,
+}
+
+/// The pair term: with r = r_i - r_j and D_ij = (rho_j - rho_i) - rho^H_ij, i receives
+/// D_ij (r_ji . grad_i W) / (r^2 + eta^2) V_j and j receives D_ji (...) V_i, D_ji = -D_ij
+/// (rho^H is odd in r) and r_ji . grad_i W = r_ij . grad_j W: one evaluation a pair.
+struct Diffusion<'a, V> {
+    kind: &'a [Kind],
+    rho: &'a [f64],
+    mass: &'a [f64],
+    /// (rho0 / c0^2) b.
+    hydrostatic_b: V,
+    eta2: f64,
+}
+
+impl<V: Vector> PairTerm<V> for Diffusion<'_, V> {
+    type Sum = f64;
+    type Point = (bool, f64, f64);
+
+    #[inline(always)]
+    fn point(&self, i: usize) -> (bool, f64, f64) {
+        let rho = self.rho[i];
+        (self.kind[i] == Kind::Fluid, rho, self.mass[i] / rho)
+    }
+
+    #[inline(always)]
+    fn pair(
+        &self,
+        &(fluid_i, rho_i, v_i): &(bool, f64, f64),
+        j: usize,
+        r: V,
+        grad: V,
+    ) -> (f64, f64) {
+        if !fluid_i || self.kind[j] != Kind::Fluid {
+            return (0.0, 0.0);
+        }
+        let rho_j = self.rho[j];
+        let dynamic = (rho_j - rho_i) + self.hydrostatic_b.dot(r);
+        let weight = dynamic * -r.dot(grad) / (r.length_squared() + self.eta2);
+        (weight * (self.mass[j] / rho_j), -weight * v_i)
+    }
 }
 
 impl DensityDiffusion {
@@ -42,13 +84,21 @@ impl DensityDiffusion {
             scale: 2.0 * delta * h * speed_of_sound,
             eta2: 0.01 * h * h,
             hydrostatic: rho0 / (speed_of_sound * speed_of_sound),
+            windows: SumWindows::default(),
+            sums: Vec::new(),
         }
+    }
+
+    /// 2 delta h c0 (for the tests that rebuild the sum).
+    #[cfg(test)]
+    pub(crate) fn scale_for_tests(&self) -> f64 {
+        self.scale
     }
 
     /// Adds the diffusion to `drho` of every fluid point; other kinds are left as they are.
     /// `body_force` is b of (3.11) at the step's time (the hydrostatic correction's g).
     pub fn add_rates<D: Dim>(
-        &self,
+        &mut self,
         lists: &NeighbourLists<D>,
         kind: &[Kind],
         rho: &[f64],
@@ -56,23 +106,22 @@ impl DensityDiffusion {
         body_force: D::V,
         drho: &mut [f64],
     ) {
-        lists.par_for_each_point(drho, |i, slot, pairs| {
-            if kind[i] != Kind::Fluid {
-                return;
-            }
-            let rho_i = rho[i];
-            let mut sum = 0.0;
-            for pair in pairs {
-                let j = pair.j;
-                if kind[j] != Kind::Fluid {
-                    continue;
-                }
-                let r = pair.r;
-                let dynamic = (rho[j] - rho_i) + self.hydrostatic * body_force.dot(r);
-                let r_ji_grad = -r.dot(pair.grad);
-                sum += dynamic * r_ji_grad / (r.length_squared() + self.eta2) * (mass[j] / rho[j]);
-            }
-            *slot += self.scale * sum;
+        let term = Diffusion {
+            kind,
+            rho,
+            mass,
+            hydrostatic_b: body_force * self.hydrostatic,
+            eta2: self.eta2,
+        };
+        self.sums.resize(drho.len(), 0.0);
+        let scale = self.scale;
+        lists.pair_sums(&term, &mut self.windows, &mut self.sums, |_, sum| {
+            scale * sum
         });
+        for ((slot, &add), &k) in drho.iter_mut().zip(&self.sums).zip(kind) {
+            if k == Kind::Fluid {
+                *slot += add;
+            }
+        }
     }
 }
