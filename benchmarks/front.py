@@ -52,6 +52,8 @@ VARIANTS = {
     # scenes with a board need a fixed step and are skipped
     "adaptive": ["time.adaptive.cfl=0.25", "time.adaptive.force=0.25"],
     "robust_adaptive": ['numerics.profile="robust"', INVISCID, "time.adaptive.cfl=0.25"],
+    # the robust profile with the smoothing length at twice the spacing (the scenes: 1-1.3)
+    "robust_h2": ['numerics.profile="robust"', INVISCID, "h/dx=2"],
 }
 #: Variants that board scenes cannot take.
 NO_BOARD = {"adaptive", "robust_adaptive"}
@@ -71,11 +73,18 @@ def case_key(problem: str, variant: str, dx: float, dt: float) -> str:
     return f"{problem}|{variant}|{dx:g}|{dt:g}"
 
 
-def surf_sim() -> Path:
-    exe = ROOT / "target" / "release" / "surf-sim"
-    if not exe.exists():
-        subprocess.run(["cargo", "build", "--release", "--bin", "surf-sim"], cwd=ROOT, check=True)
-    return exe
+def surf_sim(out: Path) -> Path:
+    """The binary the cases run: a copy in OUT (``$SURF_SIM`` if set), so that a rebuild of the
+    tree during a long sweep cannot mix two builds in one front."""
+    import shutil
+
+    if os.environ.get("SURF_SIM"):
+        return Path(os.environ["SURF_SIM"])
+    built = ROOT / "target" / "release" / "surf-sim"
+    subprocess.run(["cargo", "build", "--release", "--bin", "surf-sim"], cwd=ROOT, check=True)
+    pinned = out / "surf-sim"
+    shutil.copy2(built, pinned)
+    return pinned
 
 
 def run_case(exe: Path, problem: str, variant: str, dx: float, dt: float) -> dict:
@@ -84,7 +93,10 @@ def run_case(exe: Path, problem: str, variant: str, dx: float, dt: float) -> dic
         sets.append("time.allow_dt_above_cfl=true")
     cmd = [str(exe), "--threads", "1", "front-case", problem, "--dx-factor", str(dx), "--dt-factor", str(dt)]
     for s in sets:
-        cmd += ["--set", s]
+        if s.startswith("h/dx="):
+            cmd += ["--h-over-dx", s.removeprefix("h/dx=")]
+        else:
+            cmd += ["--set", s]
     started = time.perf_counter()
     proc = subprocess.run(cmd, cwd=ROOT, capture_output=True, text=True)
     row = {
@@ -225,7 +237,7 @@ def plot(
 
     problems = [p for p in PROBLEMS if p in by_problem]
     fig, axes = plt.subplots(1, len(problems), figsize=(4.2 * len(problems), 3.8), squeeze=False)
-    markers = dict(zip(VARIANTS, "osD^vPX", strict=True))
+    markers = dict(zip(VARIANTS, "osD^vPXh", strict=True))
     for ax, problem in zip(axes[0], problems, strict=True):
         cases = by_problem[problem]
         pts = [(r.get("cpu_seconds", math.nan), error_of(r, rows), r) for r in cases]
@@ -305,7 +317,7 @@ def main() -> None:
     todo = [c for c in dict.fromkeys(cases) if case_key(*c) not in rows]
     # Cheap cases first: coarse, long steps.
     todo.sort(key=lambda c: c[2] ** -2 / c[3])
-    exe = surf_sim()
+    exe = surf_sim(args.out)
     from tqdm import tqdm
 
     print(f"{len(cases)} cases, {len(cases) - len(todo)} already in {store}", file=sys.stderr)

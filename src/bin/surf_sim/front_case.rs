@@ -54,6 +54,9 @@ pub struct FrontCaseArgs {
     /// Override a scene value (the numerics of the case), e.g. --set 'numerics.profile="robust"'.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
+    /// The smoothing length as a multiple of the spacing (default: the scene's h/dx).
+    #[arg(long)]
+    h_over_dx: Option<f64>,
     /// Surf scenes: the target Z~ and the seconds of control after the release.
     #[arg(long, default_value_t = -0.2)]
     target: f64,
@@ -92,7 +95,17 @@ pub fn front_case(args: FrontCaseArgs) -> Result<(), SimError> {
             ));
         }
     }
-    let base = SceneConfig::load_with(args.problem.scene(), &args.set)?;
+    let mut base = SceneConfig::load_with(args.problem.scene(), &args.set)?;
+    if let Some(ratio) = args.h_over_dx {
+        if !(ratio.is_finite() && (0.5..=4.0).contains(&ratio)) {
+            return Err(SimError::argument(
+                "--h-over-dx",
+                format!("must be in [0.5, 4], got {ratio}"),
+            ));
+        }
+        base.fluid.h = ratio * base.fluid.spacing;
+        base.validate()?;
+    }
     let mut cfg = at_spacing(&base, base.fluid.spacing * args.dx_factor)?;
     cfg.time.dt *= args.dt_factor;
     if let Some(control) = cfg.control.as_mut() {
