@@ -107,3 +107,45 @@ def test_a_closed_pipe_ends_the_output_quietly():
     err = p.stderr.read().decode()
     p.wait(timeout=30)
     assert "panicked" not in err and "Broken pipe" not in err, err
+
+
+def test_front_case_measures_the_drop_and_refuses_bad_factors():
+    import tomllib
+
+    res = surf_sim("--threads", "1", "front-case", "elliptical_drop_2d", "--dx-factor", "2")
+    row = tomllib.loads(res.stdout)
+    assert row["problem"] == "elliptical_drop_2d" and row["dx"] == pytest.approx(0.05)
+    assert row["stopped"] == "" and row["cpu_seconds"] > 0
+    # R/20 at t = 0.0076 s: the semi-axes within 1 % of the exact solution (0.67 % measured)
+    assert 0 < row["metrics"]["semi_axis"] < 0.01
+    bad = surf_sim("front-case", "dam_break_2d", "--dx-factor", "0", check=False)
+    assert bad.returncode != 0 and "--dx-factor" in bad.stderr and "(0, 8]" in bad.stderr
+    bad = surf_sim("front-case", "dam_break_2d", "--h-over-dx", "9", check=False)
+    assert bad.returncode != 0 and "--h-over-dx" in bad.stderr
+
+
+def test_the_front_sweep_resumes_and_reports(tmp_path):
+    cmd = [
+        "python3",
+        str(ROOT / "benchmarks" / "front.py"),
+        "--out",
+        str(tmp_path),
+        "--problems",
+        "elliptical_drop_2d",
+        "--variants",
+        "paper,adaptive",
+        "--dx",
+        "2",
+        "--dt",
+        "1",
+    ]
+    env = {**os.environ, "SURF_SIM": str(BIN)}
+    first = subprocess.run(cmd, capture_output=True, text=True, env=env, cwd=ROOT)
+    assert first.returncode == 0, first.stderr
+    assert "2 cases, 0 already" in first.stderr
+    again = subprocess.run(cmd, capture_output=True, text=True, env=env, cwd=ROOT)
+    assert "2 cases, 2 already" in again.stderr
+    report = (tmp_path / "front.md").read_text()
+    assert "## elliptical_drop_2d" in report and "| paper | 2 | 1 |" in report
+    assert "| adaptive | 2 | 4 |" in report
+    assert (tmp_path / "front.png").stat().st_size > 10_000
