@@ -194,7 +194,12 @@ def report(rows: dict[str, dict], variants: list[str], out_md: Path, out_png: Pa
         )
         if not cases:
             continue
-        errs = [error_of(r, rows) for r in cases]
+        errs = [
+            math.nan
+            if main == "z_rms" and r["key"] == case_key(problem, *SURF_REFERENCE)
+            else error_of(r, rows)
+            for r in cases
+        ]
         flags = on_front([(r.get("cpu_seconds", math.nan), e) for r, e in zip(cases, errs, strict=True)])
         lines += [
             f"## {problem}: {what}",
@@ -208,9 +213,11 @@ def report(rows: dict[str, dict], variants: list[str], out_md: Path, out_png: Pa
             ended = r.get("error") or r.get("stopped") or "end"
             ended = ended if len(ended) < 90 else ended[:87] + "..."
             wall = r.get("cpu_seconds", math.nan)
+            is_reference = main == "z_rms" and r["key"] == case_key(problem, *SURF_REFERENCE)
+            shown = "reference" if is_reference else (f"{e:.4f} m" if main == "z_rms" else f"{100 * e:.2f} %")
             lines.append(
                 f"| {r['variant']} | {r['dx_factor']:g} | {r['dt_factor']:g} | {r.get('points', '')} | "
-                f"{wall:.1f} | {'*' if f else ''}{100 * e:.2f} % | {other} | {ended} |"
+                f"{wall:.1f} | {'*' if f and not is_reference else ''}{shown} | {other} | {ended} |"
             )
         lines.append("")
         for v in variants:
@@ -230,46 +237,59 @@ def report(rows: dict[str, dict], variants: list[str], out_md: Path, out_png: Pa
 def plot(
     by_problem: dict[str, list[dict]], rows: dict[str, dict], variants: list[str], out_png: Path
 ) -> None:
+    """One panel per problem: error against CPU time, colour = variant, marker = spacing (coarse
+    circle, the scene's square, fine triangle), the front as a grey staircase."""
     import matplotlib
 
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    from matplotlib.lines import Line2D
 
     problems = [p for p in PROBLEMS if p in by_problem]
-    fig, axes = plt.subplots(1, len(problems), figsize=(4.2 * len(problems), 3.8), squeeze=False)
-    markers = dict(zip(VARIANTS, "osD^vPXh", strict=True))
-    for ax, problem in zip(axes[0], problems, strict=True):
+    ncols = 3
+    nrows = (len(problems) + ncols - 1) // ncols
+    fig, axes = plt.subplots(nrows, ncols, figsize=(5.0 * ncols, 4.0 * nrows), squeeze=False)
+    colours = {v: f"C{k}" for k, v in enumerate(VARIANTS)}
+    for ax, problem in zip(axes.flat, problems, strict=False):
         cases = by_problem[problem]
+        factors = sorted({r["dx_factor"] for r in cases}, reverse=True)
+        marker_of = dict(zip(factors, "os^v", strict=False))
         pts = [(r.get("cpu_seconds", math.nan), error_of(r, rows), r) for r in cases]
-        for v in variants:
-            mine = [(w, e, r) for w, e, r in pts if r["variant"] == v and not math.isnan(e) and e > 0]
-            if mine:
-                ax.scatter(
-                    [w for w, _, _ in mine],
-                    [e for _, e, _ in mine],
-                    marker=markers[v],
-                    label=v,
-                    c=[math.log(r["dx_factor"]) for _, _, r in mine],
-                    cmap="viridis",
-                    vmin=-0.8,
-                    vmax=0.8,
-                    edgecolors="k",
-                    linewidths=0.4,
-                )
-        good = [(w, e) for w, e, _ in pts if not math.isnan(e) and e > 0]
-        flags = on_front(good)
-        front = sorted(p for p, f in zip(good, flags, strict=True) if f)
+        pts = [(w, e, r) for w, e, r in pts if not math.isnan(e) and e > 0]
+        for w, e, r in pts:
+            ax.scatter(
+                w,
+                e,
+                marker=marker_of[r["dx_factor"]],
+                color=colours[r["variant"]],
+                s=36,
+                edgecolors="k",
+                linewidths=0.4,
+                alpha=0.9,
+            )
+        flags = on_front([(w, e) for w, e, _ in pts])
+        front = sorted((w, e) for (w, e, _), f in zip(pts, flags, strict=True) if f)
         if front:
-            ax.step([w for w, _ in front], [e for _, e in front], where="post", color="0.4", lw=1)
+            ax.step([w for w, _ in front], [e for _, e in front], where="post", color="0.5", lw=1, zorder=0)
         ax.set_xscale("log")
         ax.set_yscale("log")
-        ax.set_title(problem, fontsize=10)
+        ax.set_title(f"{problem}: {PROBLEMS[problem][2]}", fontsize=9)
         ax.set_xlabel("CPU time (s, one thread)")
+        ax.set_ylabel("Z RMS (m)" if PROBLEMS[problem][0] == "z_rms" else "relative error")
         ax.grid(True, which="both", alpha=0.3)
-    axes[0][0].set_ylabel("relative error (surf: Z RMS, m)")
-    axes[0][0].legend(fontsize=8, title="variant (colour: dx)", title_fontsize=8)
+        ax.legend(
+            handles=[
+                Line2D([], [], marker=marker_of[f], ls="", color="0.3", label=f"dx x {f:g}") for f in factors
+            ],
+            fontsize=7,
+            loc="upper right",
+        )
+    for ax in list(axes.flat)[len(problems) :]:
+        ax.axis("off")
+    handles = [Line2D([], [], marker="o", ls="", color=colours[v], label=v) for v in variants]
+    fig.legend(handles=handles, loc="lower right", fontsize=9, title="variant", ncols=2)
     fig.tight_layout()
-    fig.savefig(out_png, dpi=110)
+    fig.savefig(out_png, dpi=100)
     plt.close(fig)
 
 
