@@ -22,39 +22,143 @@ pub fn find_problem<D: Dim>(
     h: f64,
     domain: &FreeBoundary<D>,
 ) -> Option<(usize, String)> {
-    (0..p.len())
+    // A cheap screen first: a sound point passes every bound with a margin, and NaN fails each
+    // comparison. Only the points it flags (spray with a density error, none in a healthy
+    // run of most scenes) get the exact checks below, in index order: the first problem found
+    // is the one of the lowest index, as a full scan would give.
+    let (h2_screen, margin) = (0.99 * h * h, 0.5 * h);
+    let screen = |i: usize| {
+        if p.kind[i] != Kind::Fluid {
+            return false;
+        }
+        let (x, u, rho) = (p.pos[i], p.vel_half[i], p.rho[i]);
+        let err = (rho / rho0 - 1.0).abs();
+        let travel2 = u.length_squared() * (dt * dt);
+        !(err <= max_density_error && travel2 <= h2_screen && domain.within(x, margin))
+    };
+    let flagged: Vec<usize> = (0..p.len())
         .into_par_iter()
         .with_min_len(4096)
-        .filter_map(|i| {
-            if p.kind[i] != Kind::Fluid {
-                return None;
-            }
-            let (x, u, rho) = (p.pos[i], p.vel_half[i], p.rho[i]);
-            if !x.is_finite() || !u.is_finite() || !rho.is_finite() {
-                return Some((i, format!("fluid point {i} has a non-finite position, velocity or density")));
-            }
-            let err = (rho / rho0 - 1.0).abs();
-            if err > max_density_error && neighbours(i) >= min_neighbours {
-                return Some((
+        .filter(|&i| screen(i))
+        .collect();
+    flagged.into_iter().find_map(|i| {
+        exact_check(
+            p,
+            i,
+            rho0,
+            max_density_error,
+            min_neighbours,
+            neighbours,
+            dt,
+            h,
+            domain,
+        )
+    })
+}
+
+/// The checks of one fluid point, with the cause of the first that fails.
+#[allow(clippy::too_many_arguments)]
+fn exact_check<D: Dim>(
+    p: &Particles<D>,
+    i: usize,
+    rho0: f64,
+    max_density_error: f64,
+    min_neighbours: usize,
+    neighbours: &(dyn Fn(usize) -> usize + Sync),
+    dt: f64,
+    h: f64,
+    domain: &FreeBoundary<D>,
+) -> Option<(usize, String)> {
+    let (x, u, rho) = (p.pos[i], p.vel_half[i], p.rho[i]);
+    if !x.is_finite() || !u.is_finite() || !rho.is_finite() {
+        return Some((
+            i,
+            format!("fluid point {i} has a non-finite position, velocity or density"),
+        ));
+    }
+    let err = (rho / rho0 - 1.0).abs();
+    if err > max_density_error && neighbours(i) >= min_neighbours {
+        return Some((
                     i,
                     format!(
                         "fluid point {i} at {x:?} has |rho/rho0 - 1| = {err:.3} > numerics.max_density_error = {max_density_error} ({} neighbours)",
                         neighbours(i)
                     ),
                 ));
-            }
-            let travel = u.length() * dt;
-            if travel > h {
-                return Some((
+    }
+    let travel = u.length() * dt;
+    if travel > h {
+        return Some((
                     i,
                     format!("fluid point {i} moved {travel:.3e} in one step, more than h = {h}: it outruns the kernel (speed {:.3})", u.length()),
                 ));
-            }
-            let (dist, open) = domain.outside(x);
-            if dist > h && !open {
-                return Some((i, format!("fluid point {i} leaked {dist:.3e} through a closed face of the domain (more than h)")));
-            }
-            None
+    }
+    let (dist, open) = domain.outside(x);
+    if dist > h && !open {
+        return Some((i, format!("fluid point {i} leaked {dist:.3e} through a closed face of the domain (more than h)")));
+    }
+    None
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dim::D2;
+    use glam::DVec2;
+
+    fn domain() -> FreeBoundary<D2> {
+        FreeBoundary {
+            min: DVec2::ZERO,
+            max: DVec2::ONE,
+            open: [[false, false], [false, true], [false, false]],
+            periodic: [false; 3],
+            h: 0.01,
+            removal_distance: 0.01,
+        }
+    }
+
+    /// `n` sound fluid points at rest in the unit box, then `spoil` applied.
+    fn check(spoil: impl Fn(&mut Particles<D2>)) -> Option<(usize, String)> {
+        let mut p = Particles::<D2>::default();
+        for k in 0..50 {
+            let x = DVec2::new(0.1 + 0.015 * k as f64, 0.5);
+            p.push(Kind::Fluid, x, DVec2::ZERO, 1000.0, 0.1, 0);
+        }
+        spoil(&mut p);
+        for i in 0..p.len() {
+            p.vel_half[i] = p.vel[i];
+        }
+        find_problem(&p, 1000.0, 0.25, 4, &|_| 10, 1e-3, 0.01, &domain())
+    }
+
+    #[test]
+    fn the_screen_passes_sound_states_and_every_problem_reaches_the_exact_check() {
+        assert!(check(|_| {}).is_none());
+        // the lowest index wins, whatever kinds of problem come later
+        let (i, cause) = check(|p| {
+            p.rho[30] = f64::NAN;
+            p.rho[7] = 1300.0;
         })
-        .min_by_key(|(i, _)| *i)
+        .unwrap();
+        assert_eq!(i, 7);
+        assert!(cause.contains("max_density_error"), "{cause}");
+        let (_, cause) = check(|p| p.vel[3] = DVec2::new(f64::INFINITY, 0.0)).unwrap();
+        assert!(cause.contains("non-finite"), "{cause}");
+        // 11 m/s x 1 ms = 1.1 h: outruns the kernel; 9.9 m/s does not
+        let (_, cause) = check(|p| p.vel[3] = DVec2::new(11.0, 0.0)).unwrap();
+        assert!(cause.contains("outruns the kernel"), "{cause}");
+        assert!(check(|p| p.vel[3] = DVec2::new(9.9, 0.0)).is_none());
+        // 1.2 h below the closed bottom is a leak; 0.8 h below is not, nor 2 h above the open top
+        let (_, cause) = check(|p| p.pos[3].y = -0.012).unwrap();
+        assert!(cause.contains("leaked"), "{cause}");
+        assert!(check(|p| p.pos[3].y = -0.008).is_none());
+        assert!(check(|p| p.pos[3].y = 1.02).is_none());
+        // walls are not checked
+        assert!(check(|p| p.kind[5] = Kind::Wall).is_none());
+        assert!(check(|p| {
+            p.kind[5] = Kind::Wall;
+            p.rho[5] = f64::NAN;
+        })
+        .is_none());
+    }
 }

@@ -24,6 +24,16 @@ impl<D: Dim> FreeBoundary<D> {
         self.open.iter().any(|f| f[0] || f[1])
     }
 
+    /// Whether `p` lies within `margin` of the domain on every non-periodic axis (NaN: no).
+    #[inline(always)]
+    pub fn within(&self, p: D::V, margin: f64) -> bool {
+        (0..D::N).all(|axis| {
+            let x = p.comp(axis);
+            self.periodic[axis]
+                || (x >= self.min.comp(axis) - margin && x <= self.max.comp(axis) + margin)
+        })
+    }
+
     /// How far `p` lies outside the domain (0 inside), and whether it is outside through an
     /// open face.
     #[inline]
