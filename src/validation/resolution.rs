@@ -9,6 +9,13 @@ use crate::scene::{Components, SceneConfig};
 /// reaches outside the domain is made as thick as the kernel support (2h, whole spacings)
 /// outside it, so that a coarser lattice still gives the fluid a full wall.
 pub fn at_spacing(config: &SceneConfig, dx: f64) -> Result<SceneConfig> {
+    // The scene's own spacing is the scene itself: rebuilding its walls could move their
+    // lattice by a rounding step (-0.8 - 0.04 is not -0.84), and a chaotic run with it.
+    if dx == config.fluid.spacing {
+        let c = config.clone();
+        c.validate()?;
+        return Ok(c);
+    }
     let mut c = config.clone();
     let ratio = dx / config.fluid.spacing;
     c.fluid.spacing = dx;
