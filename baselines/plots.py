@@ -81,3 +81,65 @@ def plot_learning_curve(run_dir: Path, title: str) -> Path | None:
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path
+
+
+def plot_seed_curves(
+    run_dirs: Sequence[Path], title: str, path: Path, reference: dict[str, float] | None = None
+):
+    """The evaluation curves of several training runs (seeds) in one plot: the mean evaluation
+    return per interval (EvalCallback's ``evaluations.npz``) divided by the intervals of an
+    episode, i.e. the mean |Z - Z~| of the evaluation episodes, against environment steps;
+    ``reference`` adds horizontal lines (label -> held (4.2) of a fixed law)."""
+    import json
+
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+    import numpy as np
+
+    fig, ax = plt.subplots(figsize=(6.4, 3.8))
+    for k, run_dir in enumerate(run_dirs):
+        run_dir = Path(run_dir)
+        d = np.load(run_dir / "evaluations.npz")
+        intervals = d["ep_lengths"].mean(axis=1)
+        meta = run_dir / "run.json"
+        label = f"seed {json.loads(meta.read_text())['seed']}" if meta.exists() else run_dir.name
+        error = -d["results"].mean(axis=1) / np.maximum(intervals, 1)
+        ax.plot(d["timesteps"], error, "o-", ms=3, color=f"C{k}", label=label)
+    for k, (label, value) in enumerate((reference or {}).items()):
+        ax.axhline(value, color="0.3", ls=["--", ":", "-."][k % 3], lw=1, label=label)
+    ax.set_yscale("log")
+    ax.set_xlabel("environment steps")
+    ax.set_ylabel("evaluation: mean |Z - Z~| per interval (m)")
+    ax.set_title(title)
+    ax.legend(fontsize=8)
+    ax.grid(alpha=0.3, which="both")
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+    return path
+
+
+if __name__ == "__main__":
+    import argparse
+
+    ap = argparse.ArgumentParser(description="Evaluation curves of several training runs in one PNG.")
+    ap.add_argument("runs", nargs="+", type=Path, help="training folders (baselines.train --out)")
+    ap.add_argument("--out", type=Path, required=True)
+    ap.add_argument("--title", default="")
+    ap.add_argument(
+        "--reference",
+        action="append",
+        default=[],
+        metavar="LABEL=VALUE",
+        help="a horizontal line, e.g. 'ODE (5, -0.07)=0.197'",
+    )
+    args = ap.parse_args()
+    refs = {}
+    for item in args.reference:
+        label, _, value = item.rpartition("=")
+        if not label:
+            ap.error(f"--reference must be LABEL=VALUE, got {item!r}")
+        refs[label] = float(value)
+    print(plot_seed_curves(args.runs, args.title, args.out, refs))
