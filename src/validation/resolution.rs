@@ -9,9 +9,10 @@ use crate::scene::{Components, SceneConfig};
 /// reaches outside the domain is made as thick as the kernel support (2h, whole spacings)
 /// outside it, so that a coarser lattice still gives the fluid a full wall.
 pub fn at_spacing(config: &SceneConfig, dx: f64) -> Result<SceneConfig> {
-    // The scene's own spacing is the scene itself: rebuilding its walls could move their
-    // lattice by a rounding step (-0.8 - 0.04 is not -0.84), and a chaotic run with it.
-    if dx == config.fluid.spacing {
+    // The scene's own spacing, with walls as thick as its support already, is the scene
+    // itself: rebuilding its walls could move their lattice by a rounding step (-0.8 - 0.04
+    // is not -0.84), and a chaotic run with it.
+    if dx == config.fluid.spacing && walls_cover_support(config) {
         let c = config.clone();
         c.validate()?;
         return Ok(c);
@@ -40,6 +41,19 @@ pub fn at_spacing(config: &SceneConfig, dx: f64) -> Result<SceneConfig> {
     }
     c.validate()?;
     Ok(c)
+}
+
+/// Whether every wall box reaching outside the domain does so by at least the kernel support
+/// 2h on each side it reaches out of.
+fn walls_cover_support(config: &SceneConfig) -> bool {
+    let support = 2.0 * config.fluid.h * (1.0 - 1e-9);
+    let (lo, hi) = (&config.domain.min, &config.domain.max);
+    config.walls.iter().all(|wall| {
+        (0..wall.min.len()).all(|a| {
+            (wall.min[a] >= lo[a] || lo[a] - wall.min[a] >= support)
+                && (wall.max[a] <= hi[a] || wall.max[a] - hi[a] >= support)
+        })
+    })
 }
 
 /// The observed order of convergence between successive runs: log(e_coarse / e_fine) /
