@@ -41,63 +41,39 @@ pub fn find_problem<D: Dim>(
         .with_min_len(4096)
         .filter(|&i| screen(i))
         .collect();
-    flagged.into_iter().find_map(|i| {
-        exact_check(
-            p,
-            i,
-            rho0,
-            max_density_error,
-            min_neighbours,
-            neighbours,
-            dt,
-            h,
-            domain,
-        )
-    })
-}
-
-/// The checks of one fluid point, with the cause of the first that fails.
-#[allow(clippy::too_many_arguments)]
-fn exact_check<D: Dim>(
-    p: &Particles<D>,
-    i: usize,
-    rho0: f64,
-    max_density_error: f64,
-    min_neighbours: usize,
-    neighbours: &(dyn Fn(usize) -> usize + Sync),
-    dt: f64,
-    h: f64,
-    domain: &FreeBoundary<D>,
-) -> Option<(usize, String)> {
-    let (x, u, rho) = (p.pos[i], p.vel_half[i], p.rho[i]);
-    if !x.is_finite() || !u.is_finite() || !rho.is_finite() {
-        return Some((
-            i,
-            format!("fluid point {i} has a non-finite position, velocity or density"),
-        ));
-    }
-    let err = (rho / rho0 - 1.0).abs();
-    if err > max_density_error && neighbours(i) >= min_neighbours {
-        return Some((
-                    i,
-                    format!(
-                        "fluid point {i} at {x:?} has |rho/rho0 - 1| = {err:.3} > numerics.max_density_error = {max_density_error} ({} neighbours)",
-                        neighbours(i)
-                    ),
-                ));
-    }
-    let travel = u.length() * dt;
-    if travel > h {
-        return Some((
-                    i,
-                    format!("fluid point {i} moved {travel:.3e} in one step, more than h = {h}: it outruns the kernel (speed {:.3})", u.length()),
-                ));
-    }
-    let (dist, open) = domain.outside(x);
-    if dist > h && !open {
-        return Some((i, format!("fluid point {i} leaked {dist:.3e} through a closed face of the domain (more than h)")));
-    }
-    None
+    // The exact checks of one flagged fluid point: the cause of the first that fails.
+    let exact = |i: usize| -> Option<String> {
+        let (x, u, rho) = (p.pos[i], p.vel_half[i], p.rho[i]);
+        if !x.is_finite() || !u.is_finite() || !rho.is_finite() {
+            return Some(format!(
+                "fluid point {i} has a non-finite position, velocity or density"
+            ));
+        }
+        let err = (rho / rho0 - 1.0).abs();
+        if err > max_density_error && neighbours(i) >= min_neighbours {
+            return Some(format!(
+                "fluid point {i} at {x:?} has |rho/rho0 - 1| = {err:.3} > numerics.max_density_error = {max_density_error} ({} neighbours)",
+                neighbours(i)
+            ));
+        }
+        let travel = u.length() * dt;
+        if travel > h {
+            return Some(format!(
+                "fluid point {i} moved {travel:.3e} in one step, more than h = {h}: it outruns the kernel (speed {:.3})",
+                u.length()
+            ));
+        }
+        let (dist, open) = domain.outside(x);
+        if dist > h && !open {
+            return Some(format!(
+                "fluid point {i} leaked {dist:.3e} through a closed face of the domain (more than h)"
+            ));
+        }
+        None
+    };
+    flagged
+        .into_iter()
+        .find_map(|i| exact(i).map(|cause| (i, cause)))
 }
 
 #[cfg(test)]

@@ -35,6 +35,11 @@ impl<V: Vector> AddAssign for Extrapolation<V> {
     }
 }
 
+/// The kinds whose density is extrapolated: walls and body points.
+fn extrapolated(kind: Kind) -> bool {
+    matches!(kind, Kind::Wall | Kind::Rigid)
+}
+
 /// The scratch of the extrapolation, kept from step to step.
 #[derive(Debug, Default)]
 pub struct AdamiWalls<V> {
@@ -71,7 +76,6 @@ impl<D: Dim> PairTerm<D::V> for WallTerm<'_, D> {
         r: D::V,
         _grad: D::V,
     ) -> (Self::Sum, Self::Sum) {
-        let boundary = |k: Kind| matches!(k, Kind::Wall | Kind::Rigid);
         let kind_j = self.kind[j];
         // fluid point f seen from wall point w, r_wf = r_w - r_f
         let from = |p_f: f64, rho_f: f64, r_wf: D::V| {
@@ -83,9 +87,9 @@ impl<D: Dim> PairTerm<D::V> for WallTerm<'_, D> {
             }
         };
         let none = Extrapolation::default();
-        if boundary(kind_i) && kind_j == Kind::Fluid {
+        if extrapolated(kind_i) && kind_j == Kind::Fluid {
             (from(self.pressure[j], self.rho[j], r), none)
-        } else if boundary(kind_j) && kind_i == Kind::Fluid {
+        } else if extrapolated(kind_j) && kind_i == Kind::Fluid {
             (none, from(p_i, rho_i, -r))
         } else {
             (none, none)
@@ -123,7 +127,7 @@ impl<V: Vector> AdamiWalls<V> {
         };
         lists.pair_sums(&term, &mut self.windows, &mut self.sums, |_, s| s);
         for ((slot, s), &k) in rho.iter_mut().zip(&self.sums).zip(kind) {
-            if matches!(k, Kind::Wall | Kind::Rigid) {
+            if extrapolated(k) {
                 *slot = if s.weight > 0.0 {
                     let p = (s.pressure + body_force.dot(s.moment)) / s.weight;
                     eos.density(p.max(0.0))
