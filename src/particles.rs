@@ -115,9 +115,8 @@ impl<D: Dim> Particles<D> {
     pub fn permute(&mut self, order: &[u32], scratch: &mut PermuteScratch<D>) {
         // A gather: each slot reads one source, so the parallel copy is deterministic.
         fn apply<T: Copy + Send + Sync>(v: &mut Vec<T>, order: &[u32], tmp: &mut Vec<T>) {
-            use rayon::prelude::*;
-            tmp.clear();
-            tmp.par_extend(order.par_iter().with_min_len(4096).map(|&o| v[o as usize]));
+            let src = &v[..];
+            crate::neighbours::fill_with(tmp, order.len(), |k| src[order[k] as usize]);
             std::mem::swap(v, tmp);
         }
         apply(&mut self.pos, order, &mut scratch.vecs);

@@ -36,11 +36,17 @@ pub fn find_problem<D: Dim>(
         let travel2 = u.length_squared() * (dt * dt);
         !(err <= max_density_error && travel2 <= h2_screen && domain.within(x, margin))
     };
-    let flagged: Vec<usize> = (0..p.len())
-        .into_par_iter()
-        .with_min_len(4096)
-        .filter(|&i| screen(i))
-        .collect();
+    // Inline below a task's worth of points: a 2D scene's thousand are cheaper than a rayon
+    // collect.
+    let flagged: Vec<usize> = if p.len() < 4096 {
+        (0..p.len()).filter(|&i| screen(i)).collect()
+    } else {
+        (0..p.len())
+            .into_par_iter()
+            .with_min_len(4096)
+            .filter(|&i| screen(i))
+            .collect()
+    };
     // The exact checks of one flagged fluid point: the cause of the first that fails.
     let exact = |i: usize| -> Option<String> {
         let (x, u, rho) = (p.pos[i], p.vel_half[i], p.rho[i]);

@@ -28,7 +28,7 @@ impl Tait {
     pub fn pressure(&self, rho: f64) -> f64 {
         let ratio = rho / self.rho0;
         let power = match self.int_gamma {
-            Some(g) => ratio.powi(g),
+            Some(g) => powi_inline(ratio, g),
             None => ratio.powf(self.gamma),
         };
         self.stiffness * (power - 1.0)
@@ -40,9 +40,39 @@ impl Tait {
     }
 }
 
+/// `x.powi(n)` for n >= 1 by the square-and-multiply loop of compiler-rt's `__powidf2`, which
+/// `powi` calls for an exponent known only at run time: the same products in the same order,
+/// so the same bits, without the call (about 1 % of a 2D step).
+#[inline(always)]
+fn powi_inline(mut x: f64, mut n: i32) -> f64 {
+    let mut r = 1.0;
+    loop {
+        if n & 1 != 0 {
+            r *= x;
+        }
+        n /= 2;
+        if n == 0 {
+            return r;
+        }
+        x *= x;
+    }
+}
+
 #[cfg(test)]
 mod tests {
-    use super::Tait;
+    use super::{powi_inline, Tait};
+
+    #[test]
+    fn the_inline_power_is_powi_bit_for_bit() {
+        let exponent = std::hint::black_box(1..=16);
+        for n in exponent {
+            for k in 0..20_000 {
+                let x = 0.9 + 0.2 * (k as f64 / 20_000.0) + 1e-7 * (k % 7) as f64;
+                let x = std::hint::black_box(x);
+                assert_eq!(powi_inline(x, n).to_bits(), x.powi(n).to_bits(), "{x}^{n}");
+            }
+        }
+    }
 
     #[test]
     fn tait_is_zero_at_rest_and_matches_formula() {

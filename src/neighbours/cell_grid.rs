@@ -24,6 +24,11 @@ pub struct CellGrid {
     pub periodic_len: [Option<f64>; 3],
     /// Points of cell `c` are `cell_start[c]..cell_start[c + 1]` after sorting.
     pub cell_start: Vec<u32>,
+    /// The runs of [`Self::adjacent_cells`] and [`Self::forward_cells`] of a cell away from
+    /// every grid edge, relative to its linear index: the same for every such cell, so they
+    /// are laid out once per layout rather than once per scanned cell. Empty when the grid has
+    /// no such cell (an axis under 3 cells).
+    interior_runs: [Vec<(isize, isize)>; 2],
     keys: Vec<u32>,
     counts: Vec<u32>,
 }
@@ -37,6 +42,7 @@ impl CellGrid {
         self.dims = other.dims;
         self.periodic_len = other.periodic_len;
         self.cell_start.clone_from(&other.cell_start);
+        self.interior_runs.clone_from(&other.interior_runs);
     }
 
     /// Lays out cells for `pos` and returns the counting-sort order (new index -> old index).
@@ -128,12 +134,44 @@ impl CellGrid {
             .iter()
             .try_fold(1usize, |acc, &d| acc.checked_mul(d));
         match total {
-            Some(t) if t <= MAX_CELLS => Ok(()),
+            Some(t) if t <= MAX_CELLS => {
+                self.lay_out_interior_runs::<D>();
+                Ok(())
+            }
             _ => Err(SimError::Spread {
                 dims: self.dims,
                 limit: MAX_CELLS,
             }),
         }
+    }
+
+    /// Fills [`Self::interior_runs`] from the general stencil of one interior cell: away from
+    /// the edges no neighbour is cut off or shifted across a seam, so every interior cell's
+    /// runs are that cell's, moved by the difference of linear indices.
+    fn lay_out_interior_runs<D: Dim>(&mut self) {
+        let interior = (0..D::N).all(|axis| self.dims[axis] >= 3);
+        let mut runs = Vec::new();
+        for (forward, out) in [false, true].into_iter().zip(0..2) {
+            let mut relative = std::mem::take(&mut self.interior_runs[out]);
+            relative.clear();
+            if interior {
+                let mut c = [0usize; 3];
+                c[..D::N].fill(1);
+                let lin = self.linear(c) as isize;
+                self.general_stencil::<D>(c, forward, &mut runs);
+                relative.extend(
+                    runs.iter()
+                        .map(|&(a, b, _)| (a as isize - lin, b as isize - lin)),
+                );
+            }
+            self.interior_runs[out] = relative;
+        }
+    }
+
+    /// Whether `c` is at least one cell from every edge of the grid.
+    #[inline(always)]
+    fn is_interior<D: Dim>(&self, c: [usize; 3]) -> bool {
+        (0..D::N).all(|axis| c[axis] >= 1 && c[axis] + 1 < self.dims[axis])
     }
 
     /// The cell of `p`, clamped to the grid. `f.max(0.0) as usize` truncates a non-negative
@@ -180,6 +218,26 @@ impl CellGrid {
     }
 
     fn stencil<D: Dim>(&self, c: [usize; 3], forward: bool, out: &mut Vec<(usize, usize, D::V)>) {
+        let runs = &self.interior_runs[usize::from(forward)];
+        if !runs.is_empty() && self.is_interior::<D>(c) {
+            out.clear();
+            let lin = self.linear(c) as isize;
+            out.extend(
+                runs.iter()
+                    .map(|&(a, b)| ((lin + a) as usize, (lin + b) as usize, D::V::ZERO)),
+            );
+            return;
+        }
+        self.general_stencil::<D>(c, forward, out);
+    }
+
+    /// The stencil of any cell, edges and seams included.
+    fn general_stencil<D: Dim>(
+        &self,
+        c: [usize; 3],
+        forward: bool,
+        out: &mut Vec<(usize, usize, D::V)>,
+    ) {
         out.clear();
         let reach = |axis: usize| -> i64 { i64::from(axis < D::N) };
         let (r0, r1, r2) = (reach(0), reach(1), reach(2));
@@ -246,7 +304,53 @@ impl CellGrid {
 #[cfg(test)]
 mod tests {
     use super::{CellGrid, GridAxis};
-    use crate::dim::{Dim, D2};
+    use crate::dim::{Dim, Vector, D2, D3};
+
+    /// The laid-out interior runs give every cell exactly the general stencil, on open and
+    /// periodic grids, in 2D and 3D, including grids too small to have an interior cell.
+    fn check_stencils<D: Dim>(extent: [f64; 3], periodic: [bool; 3]) {
+        let support = 0.1;
+        let axes: Vec<GridAxis> = (0..D::N)
+            .map(|a| match periodic[a] {
+                true => GridAxis::Periodic {
+                    min: 0.0,
+                    length: extent[a],
+                },
+                false => GridAxis::Open,
+            })
+            .collect();
+        let pos = vec![D::V::ZERO, D::V::from_slice(&extent[..D::N]) * 0.999];
+        let mut grid = CellGrid::default();
+        grid.sort::<D>(&pos, &axes, support, &mut Vec::new())
+            .unwrap();
+        let (mut fast, mut general) = (Vec::new(), Vec::new());
+        let d = grid.dims;
+        for z in 0..d[2] {
+            for y in 0..d[1] {
+                for x in 0..d[0] {
+                    for forward in [false, true] {
+                        grid.stencil::<D>([x, y, z], forward, &mut fast);
+                        grid.general_stencil::<D>([x, y, z], forward, &mut general);
+                        assert_eq!(
+                            fast, general,
+                            "cell {x},{y},{z} of {d:?}, forward {forward}"
+                        );
+                    }
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn interior_stencils_are_the_general_stencil() {
+        check_stencils::<D2>([0.75, 0.5, 0.0], [false, false, false]);
+        check_stencils::<D2>([0.75, 0.5, 0.0], [true, false, false]);
+        check_stencils::<D2>([0.35, 0.5, 0.0], [true, true, false]);
+        check_stencils::<D2>([0.15, 0.5, 0.0], [false, false, false]);
+        check_stencils::<D3>([0.6, 0.45, 0.3], [false, false, false]);
+        check_stencils::<D3>([0.6, 0.45, 0.3], [false, true, false]);
+        check_stencils::<D3>([0.35, 0.35, 0.35], [true, true, true]);
+    }
 
     /// `cell_coords` without `floor` puts every point where floor-then-clamp would.
     #[test]
