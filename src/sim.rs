@@ -653,6 +653,56 @@ mod tests {
         }
     }
 
+    /// The four-lane sums (AVX2) are the pair-by-pair sums bit for bit.
+    #[cfg(target_arch = "x86_64")]
+    fn check_lanes<D: Dim>(scene: &str, overrides: &[String], steps: usize) {
+        use crate::neighbours::LANES_ENABLED;
+        use std::sync::atomic::Ordering::Relaxed;
+        struct Restore;
+        impl Drop for Restore {
+            fn drop(&mut self) {
+                LANES_ENABLED.store(true, Relaxed);
+            }
+        }
+        let cfg = SceneConfig::load_with(scene, overrides).unwrap();
+        let mut sim = Simulation::<D>::new(cfg).unwrap();
+        for _ in 0..steps {
+            sim.step().unwrap();
+        }
+        sim.update_neighbours().unwrap();
+        let mut sums = |lanes: bool| {
+            let _restore = Restore;
+            LANES_ENABLED.store(lanes, Relaxed);
+            sim.compute_accelerations();
+            sim.compute_density_rates(false);
+            let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+            let acc: Vec<f64> = sim.acc.iter().flat_map(|a| a.to_vec()).collect();
+            (bits(&acc), bits(&sim.drho))
+        };
+        let (by_lanes, by_pairs) = (sums(true), sums(false));
+        let nonzero = by_pairs.0.iter().filter(|&&b| b != 0).count();
+        assert!(nonzero > 100, "{scene}: only {nonzero} non-zero components");
+        assert!(by_lanes.0 == by_pairs.0, "{scene}: accelerations differ");
+        assert!(by_lanes.1 == by_pairs.1, "{scene}: density rates differ");
+    }
+
+    #[cfg(target_arch = "x86_64")]
+    #[test]
+    fn lanes_match_the_pair_by_pair_sums_bit_for_bit() {
+        if !crate::neighbours::has_avx2() {
+            return;
+        }
+        check_lanes::<D2>("hydrostatic_2d", &[], 20);
+        check_lanes::<D2>("surf_board_2d", &[], 20);
+        check_lanes::<D2>(
+            "surf_board_2d",
+            &["numerics.artificial_viscosity=0".into()],
+            20,
+        );
+        check_lanes::<D3>("surf_board_3d_coarse", &[], 5);
+        check_lanes::<D3>("dam_break_3d", &[], 5);
+    }
+
     /// The symmetric pair sums equal the per-point sums to rounding: periodic seams, walls,
     /// ghosts, the board, viscosity and dynamic boundaries, inline and split into tasks.
     #[test]

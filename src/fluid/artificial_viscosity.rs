@@ -63,6 +63,46 @@ impl<V: Vector> ViscousState<'_, V> {
         f64::from_bits(pi.to_bits() & approaching)
     }
 
+    /// The number of points the state's arrays hold.
+    pub fn points(&self) -> usize {
+        self.vel.len().min(self.rho.len())
+    }
+
+    /// [`Self::pair_pi`] for four pairs (i, j_l): lane by lane the same operations.
+    ///
+    /// # Safety
+    /// AVX2, and every j_l indexes the state's arrays.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    pub unsafe fn four_pi<D: crate::dim::Dim<V = V>>(
+        &self,
+        i: usize,
+        pairs: &crate::neighbours::FourPairs,
+    ) -> std::arch::x86_64::__m256d {
+        use crate::neighbours::{dot, gather, gather_comp};
+        use std::arch::x86_64::*;
+        let vi = self.vel[i];
+        let mut du = [_mm256_setzero_pd(); 3];
+        for (axis, du) in du.iter_mut().enumerate().take(D::N) {
+            let uj = gather_comp::<D>(self.vel, &pairs.j, axis);
+            *du = _mm256_sub_pd(_mm256_set1_pd(vi.comp(axis)), uj);
+        }
+        let ur = dot::<D>(&du, &pairs.r);
+        let r2 = dot::<D>(&pairs.r, &pairs.r);
+        let c = self.params;
+        let rho_sum = _mm256_add_pd(_mm256_set1_pd(self.rho[i]), gather(self.rho, &pairs.j));
+        let denominator = _mm256_mul_pd(
+            _mm256_mul_pd(
+                _mm256_add_pd(r2, _mm256_set1_pd(c.eps)),
+                _mm256_set1_pd(0.5),
+            ),
+            rho_sum,
+        );
+        let pi = _mm256_div_pd(_mm256_mul_pd(_mm256_set1_pd(-c.alpha_c_h), ur), denominator);
+        let approaching = _mm256_cmp_pd::<_CMP_LT_OQ>(ur, _mm256_setzero_pd());
+        _mm256_and_pd(pi, approaching)
+    }
+
     /// m_j Pi_ij grad psi_ij for the pair (i, j), zero for separating pairs. r_ij is the
     /// pair's minimum image (periodic axes), as the lists give it. The term is computed for
     /// every pair and then selected: in 2D, where about half the pairs approach in no

@@ -1,7 +1,7 @@
 //! Density rate by the anti-symmetrised continuity equation (3.9).
 
 use crate::dim::{Dim, Vector};
-use crate::neighbours::{fill_with, NeighbourLists, PairTerm, SumWindows};
+use crate::neighbours::{fill_with, LaneTerm, NeighbourLists, PairTerm, SumWindows};
 use crate::particles::Kind;
 use std::cell::RefCell;
 
@@ -33,6 +33,42 @@ impl<V: Vector> PairTerm<V> for Continuity<'_, V> {
     }
 }
 
+/// [`Continuity::pair`] for four pairs: lane by lane the same operations.
+#[cfg(target_arch = "x86_64")]
+impl<D: Dim> LaneTerm<D> for Continuity<'_, D::V> {
+    #[inline(always)]
+    unsafe fn four_pairs(
+        &self,
+        &(ui, vi): &(D::V, f64),
+        pairs: &crate::neighbours::FourPairs,
+    ) -> (crate::neighbours::LaneSums, crate::neighbours::LaneSums) {
+        use crate::neighbours::{dot, gather, gather_comp};
+        use std::arch::x86_64::*;
+        let mut du = [_mm256_setzero_pd(); 3];
+        for (axis, du) in du.iter_mut().enumerate().take(D::N) {
+            let uj = gather_comp::<D>(self.vel, &pairs.j, axis);
+            *du = _mm256_sub_pd(_mm256_set1_pd(ui.comp(axis)), uj);
+        }
+        let d = dot::<D>(&du, &pairs.grad);
+        let to_i = _mm256_mul_pd(gather(self.volume, &pairs.j), d);
+        let to_j = _mm256_mul_pd(_mm256_set1_pd(vi), d);
+        let zero = _mm256_setzero_pd();
+        ([to_i, zero, zero], [to_j, zero, zero])
+    }
+
+    fn points(&self) -> usize {
+        self.vel.len().min(self.volume.len())
+    }
+
+    #[inline(always)]
+    fn lane_sum(c: &[[f64; 4]; 3], l: usize) -> f64 {
+        c[0][l]
+    }
+}
+
+#[cfg(not(target_arch = "x86_64"))]
+impl<D: Dim> LaneTerm<D> for Continuity<'_, D::V> {}
+
 /// d rho_i / dt = rho_i sum_j (m_j / rho_j) (u_i - u_j) . grad psi_h(r_i - r_j)   (3.9)
 /// for fluid points, and with `dynamic_boundaries` for walls and body points too (their sums
 /// run over fluid neighbours); zero for every other kind (density held at rho0).
@@ -56,7 +92,7 @@ pub fn density_rates<D: Dim>(
         vel,
         volume: &volume,
     };
-    lists.pair_sums(&term, windows, out, |i, sum| {
+    lists.pair_sums_lanes(&term, windows, out, |i, sum| {
         if kind[i].has_density_rate(dynamic_boundaries) {
             rho[i] * sum
         } else {

@@ -3,7 +3,7 @@
 
 use crate::dim::{Dim, Vector};
 use crate::fluid::artificial_viscosity::ViscousState;
-use crate::neighbours::{NeighbourLists, PairTerm, SumWindows};
+use crate::neighbours::{LaneTerm, NeighbourLists, PairTerm, SumWindows};
 use crate::particles::Kind;
 
 /// The pair term of (3.11): with s_ij = p_i / rho_i^2 + p_j / rho_j^2 (the same from both
@@ -49,6 +49,67 @@ impl<V: Vector, const VISCOUS: bool> PairTerm<V> for Momentum<'_, V, VISCOUS> {
     }
 }
 
+/// [`Momentum::pair`] for four pairs: lane by lane the same operations.
+#[cfg(target_arch = "x86_64")]
+impl<D: Dim, const VISCOUS: bool> LaneTerm<D> for Momentum<'_, D::V, VISCOUS> {
+    #[inline(always)]
+    unsafe fn four_pairs(
+        &self,
+        &(i, pi, mi, fluid_i): &Self::Point,
+        pairs: &crate::neighbours::FourPairs,
+    ) -> (crate::neighbours::LaneSums, crate::neighbours::LaneSums) {
+        use crate::neighbours::{gather, select};
+        use std::arch::x86_64::*;
+        let s = _mm256_add_pd(_mm256_set1_pd(pi), gather(self.p_over_rho2, &pairs.j));
+        let mj = gather(self.mass, &pairs.j);
+        let (si, sj) = match self.viscosity {
+            Some(visc) if VISCOUS => {
+                let viscous = visc.four_pi::<D>(i, pairs);
+                let with = _mm256_add_pd(s, viscous);
+                let fluid_j = pairs
+                    .j
+                    .map(|j| -i64::from(self.kind[j as usize] == Kind::Fluid));
+                let fluid_j = _mm256_castsi256_pd(_mm256_loadu_si256(fluid_j.as_ptr().cast()));
+                (if fluid_i { with } else { s }, select(fluid_j, with, s))
+            }
+            _ => (s, s),
+        };
+        let (ki, kj) = (_mm256_mul_pd(mj, si), _mm256_mul_pd(_mm256_set1_pd(mi), sj));
+        let sign = _mm256_set1_pd(-0.0);
+        let (mut to_i, mut to_j) = ([_mm256_setzero_pd(); 3], [_mm256_setzero_pd(); 3]);
+        for axis in 0..D::N {
+            to_i[axis] = _mm256_mul_pd(pairs.grad[axis], ki);
+            // -(x): the sign bit flipped, as the scalar negation does.
+            to_j[axis] = _mm256_xor_pd(_mm256_mul_pd(pairs.grad[axis], kj), sign);
+        }
+        (to_i, to_j)
+    }
+
+    fn points(&self) -> usize {
+        let own = self
+            .kind
+            .len()
+            .min(self.mass.len())
+            .min(self.p_over_rho2.len());
+        match self.viscosity {
+            Some(visc) if VISCOUS => own.min(visc.points()),
+            _ => own,
+        }
+    }
+
+    #[inline(always)]
+    fn lane_sum(c: &[[f64; 4]; 3], l: usize) -> D::V {
+        let mut v = D::V::ZERO;
+        for axis in 0..D::N {
+            v.set_comp(axis, c[axis][l]);
+        }
+        v
+    }
+}
+
+#[cfg(not(target_arch = "x86_64"))]
+impl<D: Dim, const VISCOUS: bool> LaneTerm<D> for Momentum<'_, D::V, VISCOUS> {}
+
 /// du_i/dt = -sum_j m_j (p_i / rho_i^2 + p_j / rho_j^2) grad psi_h(r_i - r_j) + b   (3.11)
 ///
 /// `p_over_rho2[j]` is p_j / rho_j^2. For fluid points `body_force` is added, and with
@@ -78,7 +139,7 @@ pub fn accelerations<D: Dim>(
             p_over_rho2,
             viscosity,
         };
-        lists.pair_sums(&term, windows, out, finish);
+        lists.pair_sums_lanes(&term, windows, out, finish);
     } else {
         let term = Momentum::<D::V, false> {
             kind,
@@ -86,6 +147,6 @@ pub fn accelerations<D: Dim>(
             p_over_rho2,
             viscosity: None,
         };
-        lists.pair_sums(&term, windows, out, finish);
+        lists.pair_sums_lanes(&term, windows, out, finish);
     }
 }

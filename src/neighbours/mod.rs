@@ -9,6 +9,7 @@ mod candidates;
 mod cell_grid;
 mod half_pairs;
 mod neighbour_lists;
+mod pair_lanes;
 mod pair_sums;
 
 pub(crate) use candidates::{has_avx2, with_avx2};
@@ -17,7 +18,11 @@ pub use half_pairs::HALF_CHUNK;
 pub use neighbour_lists::{
     MinimumImage, NeighbourChunk, NeighbourLists, Pair, Pairs, INLINE_BELOW_CHUNKS,
 };
-pub use pair_sums::{PairTerm, SumWindows};
+#[cfg(target_arch = "x86_64")]
+pub use pair_lanes::{dot, gather, gather_comp, select, FourPairs, LaneSums};
+#[cfg(target_arch = "x86_64")]
+pub use pair_sums::LANES_ENABLED;
+pub use pair_sums::{LaneTerm, PairTerm, SumWindows};
 
 use rayon::prelude::*;
 use std::cell::Cell;

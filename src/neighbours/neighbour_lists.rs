@@ -116,6 +116,12 @@ impl MinimumImage {
         image
     }
 
+    /// Half the period and the period of `axis` (infinite and zero on an open axis).
+    #[inline(always)]
+    pub fn axis(&self, axis: usize) -> (f64, f64) {
+        (self.half[axis], self.len[axis])
+    }
+
     /// `d` by the minimum image.
     #[inline(always)]
     pub fn apply<D: Dim>(&self, mut d: D::V) -> D::V {

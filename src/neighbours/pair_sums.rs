@@ -14,6 +14,18 @@ use crate::dim::Dim;
 use rayon::prelude::*;
 use std::ops::AddAssign;
 
+#[cfg(target_arch = "x86_64")]
+pub use super::pair_lanes::LaneTerm;
+
+/// A pair term with a four-lane form; off x86-64 there is none, and the sums run pair by pair.
+#[cfg(not(target_arch = "x86_64"))]
+pub trait LaneTerm<D: Dim>: PairTerm<D::V> {}
+
+/// Whether [`NeighbourLists::pair_sums_lanes`] takes its four-lane path (tests compare it with
+/// the pair-by-pair one).
+#[cfg(target_arch = "x86_64")]
+pub static LANES_ENABLED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(true);
+
 /// The term of one pair of a sum: what point `i` and point `j` receive from their pair.
 pub trait PairTerm<V>: Sync {
     /// What a point sums (a scalar or a vector).
@@ -43,12 +55,43 @@ impl<D: Dim> NeighbourLists<D> {
         out: &mut [P::Sum],
         finish: impl Fn(usize, P::Sum) -> P::Sum + Sync + Send,
     ) {
+        let avx2 = has_avx2();
+        self.reduce(scratch, out, finish, |chunk, window| {
+            with_avx2(avx2, || self.accumulate(chunk, term, window));
+        });
+    }
+
+    /// [`Self::pair_sums`] four pairs at a time where the processor has AVX2 (the same bits).
+    pub fn pair_sums_lanes<P: LaneTerm<D>>(
+        &self,
+        term: &P,
+        scratch: &mut SumWindows<P::Sum>,
+        out: &mut [P::Sum],
+        finish: impl Fn(usize, P::Sum) -> P::Sum + Sync + Send,
+    ) {
+        #[cfg(target_arch = "x86_64")]
+        if has_avx2() && LANES_ENABLED.load(std::sync::atomic::Ordering::Relaxed) {
+            return self.reduce(scratch, out, finish, |chunk, window| {
+                // SAFETY: the processor has AVX2.
+                unsafe { self.accumulate_lanes(chunk, term, window) }
+            });
+        }
+        self.pair_sums(term, scratch, out, finish);
+    }
+
+    /// Runs `accumulate` on every chunk into its window, then adds each point's windows in
+    /// chunk order and applies `finish`.
+    fn reduce<S: Copy + Default + AddAssign + Send + Sync>(
+        &self,
+        scratch: &mut SumWindows<S>,
+        out: &mut [S],
+        finish: impl Fn(usize, S) -> S + Sync + Send,
+        accumulate: impl Fn(&HalfChunk<D::V>, &mut Vec<S>) + Sync + Send,
+    ) {
         let half = &self.half[..];
         scratch.windows.resize_with(half.len(), Vec::new);
-        let avx2 = has_avx2();
-        let accumulate = |(chunk, window): (&HalfChunk<D::V>, &mut Vec<P::Sum>)| {
-            with_avx2(avx2, || self.accumulate(chunk, term, window));
-        };
+        let accumulate =
+            |(chunk, window): (&HalfChunk<D::V>, &mut Vec<S>)| accumulate(chunk, window);
         let windows = &mut scratch.windows[..];
         let inline = self.inline_below(out.len());
         if inline {
@@ -61,10 +104,10 @@ impl<D: Dim> NeighbourLists<D> {
         }
         let windows = &scratch.windows[..];
         let size = self.chunk_size;
-        let combine = |(c, out): (usize, &mut [P::Sum])| {
+        let combine = |(c, out): (usize, &mut [S])| {
             let base = c * size;
             let end = base + out.len();
-            out.fill(P::Sum::default());
+            out.fill(S::default());
             for (chunk, window) in half.iter().zip(windows) {
                 let w = &chunk.window;
                 let (a, b) = (base.max(w.start), end.min(w.end));

@@ -1,0 +1,172 @@
+//! The pair sums four pairs at a time (AVX2): a first point's pairs are taken in groups of four,
+//! each pair in its own lane of a 256-bit vector, the second points' data gathered by index.
+//!
+//! Every lane does the scalar term's operations in the scalar order (Rust never fuses a multiply
+//! and an add), and the lanes' results are then added to the sums one pair at a time in pair
+//! order, as the scalar loop adds them: the sums are the same bit for bit
+//! (`lanes_match_the_scalar_sums` in `sim.rs`). A group short of four pairs repeats its last
+//! pair in the spare lanes, whose results are not used.
+
+#![cfg(target_arch = "x86_64")]
+
+use super::half_pairs::HalfChunk;
+use super::neighbour_lists::{MinimumImage, NeighbourLists};
+use super::pair_sums::PairTerm;
+use crate::dim::{Dim, Vector};
+use std::arch::x86_64::*;
+
+/// Four pairs (i, j_l) of one first point i, by lane.
+pub struct FourPairs {
+    /// The second points j_l.
+    pub j: [u32; 4],
+    /// r = r_i - r_j_l (minimum image), by axis; past `D::N` unset.
+    pub r: [__m256d; 3],
+    /// grad psi_h(r) = r f_ij, by axis.
+    pub grad: [__m256d; 3],
+}
+
+/// Up to three components of four lanes: what four pairs give one of their points.
+pub type LaneSums = [__m256d; 3];
+
+/// A pair term with a four-lane form: [`PairTerm::pair`] for four pairs at once.
+pub trait LaneTerm<D: Dim>: PairTerm<D::V> {
+    /// The contributions to i and to each j_l of four pairs, as [`PairTerm::pair`] computes
+    /// them lane by lane, component by component.
+    ///
+    /// # Safety
+    /// The processor has AVX2, and every j_l indexes the term's arrays.
+    unsafe fn four_pairs(&self, i: &Self::Point, pairs: &FourPairs) -> (LaneSums, LaneSums);
+
+    /// The number of points the term's arrays hold (the shortest of them): every second point
+    /// a gather reads is below it.
+    fn points(&self) -> usize;
+
+    /// The sum of lane `l` of `c`, `c` stored as `[component][lane]`.
+    fn lane_sum(c: &[[f64; 4]; 3], l: usize) -> Self::Sum;
+}
+
+/// Column `v[j_l]` of four lanes. Four scalar loads: on the machines measured they beat the
+/// AVX2 gather instruction.
+///
+/// # Safety
+/// AVX2, and every `j_l` is within `v`.
+#[inline(always)]
+pub unsafe fn gather(v: &[f64], j: &[u32; 4]) -> __m256d {
+    let at = |l: usize| *v.get_unchecked(j[l] as usize);
+    _mm256_set_pd(at(3), at(2), at(1), at(0))
+}
+
+/// Component `axis` of `v[j_l]` of four lanes, for `v` of glam vectors.
+///
+/// # Safety
+/// AVX2, every `j_l` within `v`, `axis < D::N`.
+#[inline(always)]
+pub unsafe fn gather_comp<D: Dim>(v: &[D::V], j: &[u32; 4], axis: usize) -> __m256d {
+    let at = |l: usize| v.get_unchecked(j[l] as usize).comp(axis);
+    _mm256_set_pd(at(3), at(2), at(1), at(0))
+}
+
+/// a . b over the first `D::N` axes, summed left to right as glam's `dot` does.
+///
+/// # Safety
+/// The processor has AVX.
+#[inline(always)]
+pub unsafe fn dot<D: Dim>(a: &[__m256d; 3], b: &[__m256d; 3]) -> __m256d {
+    let mut d = _mm256_add_pd(_mm256_mul_pd(a[0], b[0]), _mm256_mul_pd(a[1], b[1]));
+    if D::N == 3 {
+        d = _mm256_add_pd(d, _mm256_mul_pd(a[2], b[2]));
+    }
+    d
+}
+
+/// `x` where `mask` (all ones per lane) is set, `y` elsewhere.
+///
+/// # Safety
+/// The processor has AVX.
+#[inline(always)]
+pub unsafe fn select(mask: __m256d, x: __m256d, y: __m256d) -> __m256d {
+    _mm256_blendv_pd(y, x, mask)
+}
+
+/// [`MinimumImage::apply`] on one axis of four lanes: x + shift, the shift selected.
+#[inline(always)]
+unsafe fn image_axis(image: &MinimumImage, axis: usize, x: __m256d) -> __m256d {
+    let (half, len) = image.axis(axis);
+    let above = _mm256_cmp_pd::<_CMP_GT_OQ>(x, _mm256_set1_pd(half));
+    let below = _mm256_cmp_pd::<_CMP_LT_OQ>(x, _mm256_set1_pd(-half));
+    let zero = _mm256_setzero_pd();
+    let shift = select(
+        above,
+        _mm256_set1_pd(-len),
+        select(below, _mm256_set1_pd(len), zero),
+    );
+    _mm256_add_pd(x, shift)
+}
+
+impl<D: Dim> NeighbourLists<D> {
+    /// [`NeighbourLists::accumulate`] four pairs at a time.
+    ///
+    /// # Safety
+    /// The processor has AVX2.
+    #[target_feature(enable = "avx2")]
+    pub(super) unsafe fn accumulate_lanes<P: LaneTerm<D>>(
+        &self,
+        chunk: &HalfChunk<D::V>,
+        term: &P,
+        window: &mut Vec<P::Sum>,
+    ) {
+        let pos = &self.pos[..];
+        let image = self.image;
+        let lo = chunk.window.start;
+        // The gathers read unchecked: every point of the chunk's pairs lies in its window.
+        assert!(chunk.window.end <= pos.len().min(term.points()));
+        window.clear();
+        window.resize(chunk.window.len(), P::Sum::default());
+        let (mut to_i, mut to_j) = ([[0.0; 4]; 3], [[0.0; 4]; 3]);
+        for (k, &i) in chunk.first.iter().enumerate() {
+            let (a, b) = (chunk.offsets[k] as usize, chunk.offsets[k + 1] as usize);
+            if a == b {
+                continue;
+            }
+            let i = i as usize;
+            let (xi, p) = (pos[i], term.point(i));
+            let centre =
+                [0, 1, 2].map(|axis| _mm256_set1_pd(if axis < D::N { xi.comp(axis) } else { 0.0 }));
+            let mut own = P::Sum::default();
+            let mut s = a;
+            while s < b {
+                let n = (b - s).min(4);
+                let (j, f) = if n == 4 {
+                    let j: [u32; 4] = chunk.second[s..s + 4].try_into().unwrap_or_default();
+                    (j, _mm256_loadu_pd(chunk.factor[s..s + 4].as_ptr()))
+                } else {
+                    let slot = |l: usize| s + l.min(n - 1);
+                    let f = [0, 1, 2, 3].map(|l| chunk.factor[slot(l)]);
+                    (
+                        [0, 1, 2, 3].map(|l| chunk.second[slot(l)]),
+                        _mm256_loadu_pd(f.as_ptr()),
+                    )
+                };
+                let mut r = [_mm256_setzero_pd(); 3];
+                let mut grad = [_mm256_setzero_pd(); 3];
+                for axis in 0..D::N {
+                    let xj = gather_comp::<D>(pos, &j, axis);
+                    r[axis] = image_axis(&image, axis, _mm256_sub_pd(centre[axis], xj));
+                    grad[axis] = _mm256_mul_pd(r[axis], f);
+                }
+                let pairs = FourPairs { j, r, grad };
+                let (li, lj) = term.four_pairs(&p, &pairs);
+                for c in 0..3 {
+                    _mm256_storeu_pd(to_i[c].as_mut_ptr(), li[c]);
+                    _mm256_storeu_pd(to_j[c].as_mut_ptr(), lj[c]);
+                }
+                for (l, &jl) in j.iter().enumerate().take(n) {
+                    own += P::lane_sum(&to_i, l);
+                    window[jl as usize - lo] += P::lane_sum(&to_j, l);
+                }
+                s += n;
+            }
+            window[i - lo] += own;
+        }
+    }
+}
