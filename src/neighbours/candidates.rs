@@ -239,10 +239,14 @@ pub(super) fn scan_run<D: Dim>(
         let z = if D::N == 3 { &c[2] } else { &c[0] };
         let padded = s + len.div_ceil(LANES) * LANES;
         let block = [&c[0][s..padded], &c[1][s..padded], &z[s..padded]];
-        let mut bits = if D::N == 2 {
-            inside_n::<2>(centre, seam, block, len, support2, d2)
-        } else {
-            inside_n::<3>(centre, seam, block, len, support2, d2)
+        // Without a seam the shift is not added: (c - x) + 0.0 differs from c - x only in the
+        // sign of a zero, which squaring removes, so |r|^2 has the same bits.
+        let across = seam != [0.0; 3];
+        let mut bits = match (D::N, across) {
+            (2, false) => inside_n::<2, false>(centre, seam, block, len, support2, d2),
+            (2, true) => inside_n::<2, true>(centre, seam, block, len, support2, d2),
+            (_, false) => inside_n::<3, false>(centre, seam, block, len, support2, d2),
+            (_, true) => inside_n::<3, true>(centre, seam, block, len, support2, d2),
         };
         while bits != 0 {
             let k = bits.trailing_zeros() as usize;
@@ -262,7 +266,7 @@ pub(super) fn components<D: Dim>(v: D::V) -> [f64; 3] {
 
 /// |r|^2 = x*x + y*y (+ z*z) summed left to right, as [`Vector::length_squared`] does.
 #[inline(always)]
-fn inside_n<const N: usize>(
+fn inside_n<const N: usize, const SEAM: bool>(
     centre: [f64; 3],
     seam: [f64; 3],
     cols: [&[f64]; 3],
@@ -282,11 +286,18 @@ fn inside_n<const N: usize>(
         );
         let mut group = 0u64;
         for l in 0..LANES {
-            let x = (centre[0] - xs[l]) + seam[0];
-            let y = (centre[1] - ys[l]) + seam[1];
+            let along = |axis: usize, x: f64| {
+                let d = centre[axis] - x;
+                if SEAM {
+                    d + seam[axis]
+                } else {
+                    d
+                }
+            };
+            let (x, y) = (along(0, xs[l]), along(1, ys[l]));
             let mut r2 = x * x + y * y;
             if N == 3 {
-                let z = (centre[2] - zs[l]) + seam[2];
+                let z = along(2, zs[l]);
                 r2 += z * z;
             }
             d2[k0 + l] = r2;

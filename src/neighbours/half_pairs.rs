@@ -74,7 +74,8 @@ impl<D: Dim> CandidateScan<'_, D> {
         let mut candidates = 0;
         offsets.push(0);
         let mut cells = std::mem::take(&mut chunk.cells);
-        let mut current_cell = usize::MAX;
+        // Slots are in cell order: the cell (and its stencil) changes only where its slots end.
+        let mut cell_end = 0;
         let mut d2 = [0.0; BLOCK];
         chunk.start = slots.start;
         for s in slots {
@@ -82,11 +83,10 @@ impl<D: Dim> CandidateScan<'_, D> {
             first.push(i as u32);
             let mask = keep[self.kind[i] as usize];
             let pi = self.pos[i];
-            let cc = self.grid.cell_coords::<D>(pi);
-            let lin = self.grid.linear(cc);
-            if lin != current_cell {
+            if s >= cell_end {
+                let cc = self.grid.cell_coords::<D>(pi);
                 self.grid.forward_cells::<D>(cc, &mut cells);
-                current_cell = lin;
+                cell_end = self.grid.cell_start[self.grid.linear(cc) + 1] as usize;
             }
             let centre = components::<D>(pi);
             for (run, &(first_cell, end, shift)) in cells.iter().enumerate() {

@@ -133,17 +133,20 @@ impl<D: Dim> NeighbourLists<D> {
             let centre =
                 [0, 1, 2].map(|axis| _mm256_set1_pd(if axis < D::N { xi.comp(axis) } else { 0.0 }));
             let mut own = P::Sum::default();
-            let mut s = a;
-            while s < b {
-                let n = (b - s).min(4);
+            let (js, fs) = (&chunk.second[a..b], &chunk.factor[a..b]);
+            let mut s = 0;
+            while s < js.len() {
+                let n = (js.len() - s).min(4);
                 let (j, f) = if n == 4 {
-                    let j: [u32; 4] = chunk.second[s..s + 4].try_into().unwrap_or_default();
-                    (j, _mm256_loadu_pd(chunk.factor[s..s + 4].as_ptr()))
+                    // SAFETY: s + 4 <= js.len() = fs.len().
+                    let j = [0, 1, 2, 3].map(|l| *js.get_unchecked(s + l));
+                    (j, _mm256_loadu_pd(fs.as_ptr().add(s)))
                 } else {
-                    let slot = |l: usize| s + l.min(n - 1);
-                    let f = [0, 1, 2, 3].map(|l| chunk.factor[slot(l)]);
+                    // The spare lanes repeat the last pair; their results are not used.
+                    let last = |l: usize| s + l.min(n - 1);
+                    let f = [0, 1, 2, 3].map(|l| fs[last(l)]);
                     (
-                        [0, 1, 2, 3].map(|l| chunk.second[slot(l)]),
+                        [0, 1, 2, 3].map(|l| js[last(l)]),
                         _mm256_loadu_pd(f.as_ptr()),
                     )
                 };
@@ -160,9 +163,11 @@ impl<D: Dim> NeighbourLists<D> {
                     _mm256_storeu_pd(to_i[c].as_mut_ptr(), li[c]);
                     _mm256_storeu_pd(to_j[c].as_mut_ptr(), lj[c]);
                 }
-                for (l, &jl) in j.iter().enumerate().take(n) {
+                for (l, &jl) in j[..n].iter().enumerate() {
                     own += P::lane_sum(&to_i, l);
-                    window[jl as usize - lo] += P::lane_sum(&to_j, l);
+                    // SAFETY: the chunk's window spans every point of its pairs (it is their
+                    // minimum to maximum, `fill_half_chunk`), and `window` is that long.
+                    *window.get_unchecked_mut(jl as usize - lo) += P::lane_sum(&to_j, l);
                 }
                 s += n;
             }

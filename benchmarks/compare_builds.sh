@@ -1,0 +1,65 @@
+#!/usr/bin/env bash
+# Two builds side by side in one run, interleaved round by round (old, new, old, new, ...), so
+# that load from elsewhere on the machine hits both alike; each figure is the best round.
+#
+#   benchmarks/compare_builds.sh OLD_SURF_SIM NEW_SURF_SIM [OLD_PYTHON NEW_PYTHON]
+#
+# OLD_/NEW_SURF_SIM: `surf-sim` binaries (e.g. a `git worktree` of the old commit built with
+# `cargo build --release`). OLD_/NEW_PYTHON: interpreters with each build's wheel installed
+# (for the vector env); omitted, the vector env is not timed. ROUNDS (default 3) sets the rounds.
+# Prints a Markdown table: the paper's 3D scene on 1 and 2 threads (`surf-sim bench`, point-steps
+# per second), one 10 s 2D episode (`surf-sim baseline --targets -0.2`, wall seconds, relaxation
+# cached beforehand) and the native vector env at N = 32 (`benchmarks/bench_env.py`).
+set -euo pipefail
+OLD=${1:?usage: compare_builds.sh OLD_SURF_SIM NEW_SURF_SIM [OLD_PYTHON NEW_PYTHON]}
+NEW=${2:?usage: compare_builds.sh OLD_SURF_SIM NEW_SURF_SIM [OLD_PYTHON NEW_PYTHON]}
+OLD_PY=${3:-}
+NEW_PY=${4:-}
+ROUNDS=${ROUNDS:-3}
+HERE=$(cd "$(dirname "$0")" && pwd)
+T=$(mktemp -d)
+trap 'rm -rf "$T"' EXIT
+
+best_max() { sort -g | tail -1; }
+best_min() { sort -g | head -1; }
+
+for b in old new; do
+    bin=$OLD; [ $b = new ] && bin=$NEW
+    # The relaxation once per build, outside the timing.
+    "$bin" baseline --targets -0.2 --duration 0.01 --quiet --out "$T/warm_$b" --cache "$T/cache_$b" > /dev/null
+done
+
+for r in $(seq "$ROUNDS"); do
+    for b in old new; do
+        bin=$OLD; [ $b = new ] && bin=$NEW
+        "$bin" bench surf_board_3d --threads 1,2 --steps 30 2>/dev/null |
+            awk -v b=$b '$1 == "surf_board_3d" { print $4 > ("'"$T"'/3d_" b "_" $2) }'
+        for t in 1 2; do cat "$T/3d_${b}_$t" >> "$T/3d_${b}_${t}_all"; done
+        /usr/bin/time -f "%e" -o "$T/ep" "$bin" baseline --targets -0.2 --quiet --out "$T/ep_$b" \
+            --cache "$T/cache_$b" > /dev/null
+        cat "$T/ep" >> "$T/episode_$b"
+        if [ -n "$OLD_PY" ]; then
+            py=$OLD_PY; [ $b = new ] && py=$NEW_PY
+            "$py" "$HERE/bench_env.py" --sizes 32 --no-async --intervals 20 --cores 2 --rounds 1 \
+                --seconds 3 --json "$T/env_$b.json" > /dev/null
+            "$py" -c "import json,sys; d=json.load(open(sys.argv[1])); print(max(r['env_steps_per_s'] for r in d if r['env']=='SurfVectorEnv' and r['num_envs']==32))" \
+                "$T/env_$b.json" >> "$T/env_$b"
+        fi
+        echo "round $r $b done" >&2
+    done
+done
+
+ratio() { awk -v a="$1" -v b="$2" 'BEGIN { printf "%.2fx", b / a }'; }
+echo "| what | old | new | new / old |"
+echo "|---|---|---|---|"
+for t in 1 2; do
+    o=$(best_max < "$T/3d_old_${t}_all"); n=$(best_max < "$T/3d_new_${t}_all")
+    echo "| \`surf_board_3d\`, $t thread(s), point-steps/s | $o | $n | $(ratio "$o" "$n") |"
+done
+o=$(best_min < "$T/episode_old"); n=$(best_min < "$T/episode_new")
+echo "| one 10 s 2D episode, wall s | $o | $n | $(ratio "$n" "$o") |"
+if [ -n "$OLD_PY" ]; then
+    o=$(best_max < "$T/env_old"); n=$(best_max < "$T/env_new")
+    echo "| native vector env, N = 32, 2 cores, env steps/s | $o | $n | $(ratio "$o" "$n") |"
+fi
+echo "(best of $ROUNDS interleaved rounds; $(nproc) cores; load average $(cut -d' ' -f1-3 /proc/loadavg))"
