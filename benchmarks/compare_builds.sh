@@ -32,8 +32,10 @@ done
 for r in $(seq "$ROUNDS"); do
     for b in old new; do
         bin=$OLD; [ $b = new ] && bin=$NEW
+        # The column headed pt-step/s (pt-steps/s in older builds), wherever it stands.
         "$bin" bench surf_board_3d --threads 1,2 --steps 30 2>/dev/null |
-            awk -v b=$b '$1 == "surf_board_3d" { print $4 > ("'"$T"'/3d_" b "_" $2) }'
+            awk -v b=$b -v dir="$T" '$1 == "scene" { for (k = 1; k <= NF; k++) if ($k ~ /^pt-steps?\/s$/) col = k }
+                $1 == "surf_board_3d" { print $col > (dir "/3d_" b "_" $2) }'
         for t in 1 2; do cat "$T/3d_${b}_$t" >> "$T/3d_${b}_${t}_all"; done
         /usr/bin/time -f "%e" -o "$T/ep" "$bin" baseline --targets -0.2 --quiet --out "$T/ep_$b" \
             --cache "$T/cache_$b" > /dev/null
@@ -42,7 +44,7 @@ for r in $(seq "$ROUNDS"); do
             py=$OLD_PY; [ $b = new ] && py=$NEW_PY
             "$py" "$HERE/bench_env.py" --sizes 32 --no-async --intervals 20 --cores 2 --rounds 1 \
                 --seconds 3 --json "$T/env_$b.json" > /dev/null
-            "$py" -c "import json,sys; d=json.load(open(sys.argv[1])); print(max(r['env_steps_per_s'] for r in d if r['env']=='SurfVectorEnv' and r['num_envs']==32))" \
+            "$py" -c "import json,sys; d=json.load(open(sys.argv[1])); print(round(max(r['env_steps_per_s'] for r in d if r['env']=='SurfVectorEnv' and r['num_envs']==32), 1))" \
                 "$T/env_$b.json" >> "$T/env_$b"
         fi
         echo "round $r $b done" >&2
