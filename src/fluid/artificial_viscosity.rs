@@ -79,14 +79,9 @@ impl<V: Vector> ViscousState<'_, V> {
         i: usize,
         pairs: &crate::neighbours::FourPairs,
     ) -> std::arch::x86_64::__m256d {
-        use crate::neighbours::{dot, gather, gather_comp};
+        use crate::neighbours::{difference, dot, gather};
         use std::arch::x86_64::*;
-        let vi = self.vel[i];
-        let mut du = [_mm256_setzero_pd(); 3];
-        for (axis, du) in du.iter_mut().enumerate().take(D::N) {
-            let uj = gather_comp::<D>(self.vel, &pairs.j, axis);
-            *du = _mm256_sub_pd(_mm256_set1_pd(vi.comp(axis)), uj);
-        }
+        let du = difference::<D>(self.vel[i], self.vel, &pairs.j);
         let ur = dot::<D>(&du, &pairs.r);
         let r2 = dot::<D>(&pairs.r, &pairs.r);
         let c = self.params;

@@ -42,13 +42,9 @@ impl<D: Dim> LaneTerm<D> for Continuity<'_, D::V> {
         &(ui, vi): &(D::V, f64),
         pairs: &crate::neighbours::FourPairs,
     ) -> (crate::neighbours::LaneSums, crate::neighbours::LaneSums) {
-        use crate::neighbours::{dot, gather, gather_comp};
+        use crate::neighbours::{difference, dot, gather};
         use std::arch::x86_64::*;
-        let mut du = [_mm256_setzero_pd(); 3];
-        for (axis, du) in du.iter_mut().enumerate().take(D::N) {
-            let uj = gather_comp::<D>(self.vel, &pairs.j, axis);
-            *du = _mm256_sub_pd(_mm256_set1_pd(ui.comp(axis)), uj);
-        }
+        let du = difference::<D>(ui, self.vel, &pairs.j);
         let d = dot::<D>(&du, &pairs.grad);
         let to_i = _mm256_mul_pd(gather(self.volume, &pairs.j), d);
         let to_j = _mm256_mul_pd(_mm256_set1_pd(vi), d);

@@ -151,7 +151,8 @@ impl CellGrid {
     fn lay_out_interior_runs<D: Dim>(&mut self) {
         let interior = (0..D::N).all(|axis| self.dims[axis] >= 3);
         let mut runs = Vec::new();
-        for (forward, out) in [false, true].into_iter().zip(0..2) {
+        for forward in [false, true] {
+            let out = usize::from(forward);
             let mut relative = std::mem::take(&mut self.interior_runs[out]);
             relative.clear();
             if interior {

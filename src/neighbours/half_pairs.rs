@@ -35,6 +35,25 @@ pub struct HalfChunk<V> {
     cells: Vec<(usize, usize, V)>,
 }
 
+impl<V> HalfChunk<V> {
+    /// Each first point with pairs and the range of its pairs in `second` and `factor`, in
+    /// pair order.
+    #[inline(always)]
+    pub(super) fn first_points(&self) -> impl Iterator<Item = (usize, Range<usize>)> + '_ {
+        self.first.iter().enumerate().filter_map(|(k, &i)| {
+            let (a, b) = (self.offsets[k] as usize, self.offsets[k + 1] as usize);
+            (a < b).then_some((i as usize, a..b))
+        })
+    }
+
+    /// `window` zeroed over the chunk's window, ready to accumulate into.
+    #[inline(always)]
+    pub(super) fn clear_window<S: Copy + Default>(&self, window: &mut Vec<S>) {
+        window.clear();
+        window.resize(self.window.len(), S::default());
+    }
+}
+
 /// `KEEP[k]`: the kinds a point of kind `k` forms a pair with (fluid: all; others: fluid).
 fn keep_masks() -> [u8; 5] {
     let fluid = 1u8 << (Kind::Fluid as u8);

@@ -19,7 +19,7 @@ pub use neighbour_lists::{
     MinimumImage, NeighbourChunk, NeighbourLists, Pair, Pairs, INLINE_BELOW_CHUNKS,
 };
 #[cfg(target_arch = "x86_64")]
-pub use pair_lanes::{dot, gather, gather_comp, select, FourPairs, LaneSums};
+pub use pair_lanes::{difference, dot, gather, select, FourPairs, LaneSums};
 #[cfg(target_arch = "x86_64")]
 pub use pair_sums::LANES_ENABLED;
 pub use pair_sums::{LaneTerm, PairTerm, SumWindows};

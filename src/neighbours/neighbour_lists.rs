@@ -126,13 +126,8 @@ impl MinimumImage {
     #[inline(always)]
     pub fn apply<D: Dim>(&self, mut d: D::V) -> D::V {
         for axis in 0..D::N {
-            // An open axis is never shifted: skipped, a branch every pair takes the same way
-            // (x + 0.0 would only turn a -0.0 into +0.0, which no sum tells apart).
-            if self.len[axis] == 0.0 {
-                continue;
-            }
             let (x, half, len) = (d.comp(axis), self.half[axis], self.len[axis]);
-            // Selected, not branched on.
+            // Selected, not branched on: x + 0.0 on an open axis, as the build adds its zero shift.
             let shift = if x > half {
                 -len
             } else if x < -half {

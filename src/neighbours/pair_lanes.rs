@@ -66,6 +66,19 @@ pub unsafe fn gather_comp<D: Dim>(v: &[D::V], j: &[u32; 4], axis: usize) -> __m2
     _mm256_set_pd(at(3), at(2), at(1), at(0))
 }
 
+/// `a - v[j_l]` by axis, of four lanes (zero past `D::N`): the scalar `a - v[j]`.
+///
+/// # Safety
+/// AVX2, and every `j_l` is within `v`.
+#[inline(always)]
+pub unsafe fn difference<D: Dim>(a: D::V, v: &[D::V], j: &[u32; 4]) -> [__m256d; 3] {
+    let mut d = [_mm256_setzero_pd(); 3];
+    for (axis, d) in d.iter_mut().enumerate().take(D::N) {
+        *d = _mm256_sub_pd(_mm256_set1_pd(a.comp(axis)), gather_comp::<D>(v, j, axis));
+    }
+    d
+}
+
 /// a . b over the first `D::N` axes, summed left to right as glam's `dot` does.
 ///
 /// # Safety
@@ -120,20 +133,12 @@ impl<D: Dim> NeighbourLists<D> {
         let lo = chunk.window.start;
         // The gathers read unchecked: every point of the chunk's pairs lies in its window.
         assert!(chunk.window.end <= pos.len().min(term.points()));
-        window.clear();
-        window.resize(chunk.window.len(), P::Sum::default());
+        chunk.clear_window(window);
         let (mut to_i, mut to_j) = ([[0.0; 4]; 3], [[0.0; 4]; 3]);
-        for (k, &i) in chunk.first.iter().enumerate() {
-            let (a, b) = (chunk.offsets[k] as usize, chunk.offsets[k + 1] as usize);
-            if a == b {
-                continue;
-            }
-            let i = i as usize;
+        for (i, range) in chunk.first_points() {
             let (xi, p) = (pos[i], term.point(i));
-            let centre =
-                [0, 1, 2].map(|axis| _mm256_set1_pd(if axis < D::N { xi.comp(axis) } else { 0.0 }));
             let mut own = P::Sum::default();
-            let (js, fs) = (&chunk.second[a..b], &chunk.factor[a..b]);
+            let (js, fs) = (&chunk.second[range.clone()], &chunk.factor[range]);
             let mut s = 0;
             while s < js.len() {
                 let n = (js.len() - s).min(4);
@@ -150,11 +155,10 @@ impl<D: Dim> NeighbourLists<D> {
                         _mm256_loadu_pd(f.as_ptr()),
                     )
                 };
-                let mut r = [_mm256_setzero_pd(); 3];
+                let mut r = difference::<D>(xi, pos, &j);
                 let mut grad = [_mm256_setzero_pd(); 3];
                 for axis in 0..D::N {
-                    let xj = gather_comp::<D>(pos, &j, axis);
-                    r[axis] = image_axis(&image, axis, _mm256_sub_pd(centre[axis], xj));
+                    r[axis] = image_axis(&image, axis, r[axis]);
                     grad[axis] = _mm256_mul_pd(r[axis], f);
                 }
                 let pairs = FourPairs { j, r, grad };

@@ -143,17 +143,11 @@ impl<D: Dim> NeighbourLists<D> {
         let pos = &self.pos[..];
         let image = self.image;
         let lo = chunk.window.start;
-        window.clear();
-        window.resize(chunk.window.len(), P::Sum::default());
-        for (k, &i) in chunk.first.iter().enumerate() {
-            let (a, b) = (chunk.offsets[k] as usize, chunk.offsets[k + 1] as usize);
-            if a == b {
-                continue;
-            }
-            let i = i as usize;
+        chunk.clear_window(window);
+        for (i, range) in chunk.first_points() {
             let (xi, p) = (pos[i], term.point(i));
             let mut own = P::Sum::default();
-            for (&j, &f) in chunk.second[a..b].iter().zip(&chunk.factor[a..b]) {
+            for (&j, &f) in chunk.second[range.clone()].iter().zip(&chunk.factor[range]) {
                 let j = j as usize;
                 let r = image.apply::<D>(xi - pos[j]);
                 let (to_i, to_j) = term.pair(&p, j, r, r * f);
