@@ -205,20 +205,31 @@ impl<D: Dim> CandidateScan<'_, D> {
                 self.grid.cell_start[end] as usize,
             );
             chunk.candidates += b - a;
-            scan_run::<D>(cols, centre, shift, a..b, self.support2, d2, |slot, r2| {
-                let j = cols.point(slot);
-                if cols.kind_bit[slot] & seen != 0 && j != i {
-                    chunk.index.push(j as u32);
-                    chunk.dist2.push(r2);
-                }
-            });
+            let lists = (&mut chunk.index, &mut chunk.dist2);
+            let (support2, avx2) = (self.support2, self.avx2);
+            scan_run::<D>(
+                cols,
+                centre,
+                shift,
+                a..b,
+                support2,
+                avx2,
+                d2,
+                lists,
+                |slot| {
+                    let j = cols.point(slot);
+                    (j as u32, cols.kind_bit[slot] & seen != 0 && j != i)
+                },
+            );
         }
     }
 }
 
-/// Calls `keep(slot, |r_ij|^2)` for every slot of `slots` inside the support of the point at
-/// `centre`, in slot order; `shift` is the seam shift of the run's cells ([`CellGrid::adjacent_cells`]).
-/// `d2` is scratch for one mask.
+/// Appends, in slot order, `point(slot)` and |r_ij|^2 to `index` and `dist2` for every slot of
+/// `slots` inside the support of the point at `centre` that `point` keeps (its flag).
+/// `shift` is the seam shift of the run's cells ([`CellGrid::adjacent_cells`]); `avx2` runs
+/// the test with AVX2 intrinsics (the same bits). `d2` is scratch for one block.
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
 pub(super) fn scan_run<D: Dim>(
     cols: &SlotColumns,
@@ -226,11 +237,16 @@ pub(super) fn scan_run<D: Dim>(
     shift: D::V,
     slots: Range<usize>,
     support2: f64,
+    avx2: bool,
     d2: &mut [f64; BLOCK],
-    mut keep: impl FnMut(usize, f64),
+    (index, dist2): (&mut Vec<u32>, &mut Vec<f64>),
+    point: impl Fn(usize) -> (u32, bool),
 ) {
     // r_ij = (r_i - r_j) + shift, axis by axis.
     let seam = components::<D>(shift);
+    // Without a seam the shift is not added: (c - x) + 0.0 differs from c - x only in the
+    // sign of a zero, which squaring removes, so |r|^2 has the same bits.
+    let across = seam != [0.0; 3];
     let (mut s, b) = (slots.start, slots.end);
     while s < b {
         let len = (b - s).min(BLOCK);
@@ -239,21 +255,176 @@ pub(super) fn scan_run<D: Dim>(
         let z = if D::N == 3 { &c[2] } else { &c[0] };
         let padded = s + len.div_ceil(LANES) * LANES;
         let block = [&c[0][s..padded], &c[1][s..padded], &z[s..padded]];
-        // Without a seam the shift is not added: (c - x) + 0.0 differs from c - x only in the
-        // sign of a zero, which squaring removes, so |r|^2 has the same bits.
-        let across = seam != [0.0; 3];
-        let mut bits = match (D::N, across) {
-            (2, false) => inside_n::<2, false>(centre, seam, block, len, support2, d2),
-            (2, true) => inside_n::<2, true>(centre, seam, block, len, support2, d2),
-            (_, false) => inside_n::<3, false>(centre, seam, block, len, support2, d2),
-            (_, true) => inside_n::<3, true>(centre, seam, block, len, support2, d2),
+        let test = Inside {
+            centre,
+            seam,
+            support2,
         };
-        while bits != 0 {
-            let k = bits.trailing_zeros() as usize;
-            bits &= bits - 1;
-            keep(s + k, d2[k]);
-        }
+        let bits = match (D::N, across, avx2) {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `avx2` is set only where the processor has it; `block` holds whole groups.
+            (2, false, true) => unsafe { test.lanes::<2, false>(block, len, d2) },
+            #[cfg(target_arch = "x86_64")]
+            (2, true, true) => unsafe { test.lanes::<2, true>(block, len, d2) },
+            #[cfg(target_arch = "x86_64")]
+            (_, false, true) => unsafe { test.lanes::<3, false>(block, len, d2) },
+            #[cfg(target_arch = "x86_64")]
+            (_, true, true) => unsafe { test.lanes::<3, true>(block, len, d2) },
+            (2, false, _) => test.scalar::<2, false>(block, len, d2),
+            (2, true, _) => test.scalar::<2, true>(block, len, d2),
+            (_, false, _) => test.scalar::<3, false>(block, len, d2),
+            (_, true, _) => test.scalar::<3, true>(block, len, d2),
+        };
+        append_kept(bits, s, d2, index, dist2, &point);
         s += len;
+    }
+}
+
+/// Appends, for each set bit `k` of `bits` in order, `point` of slot `s + k` and `d2[k]` to
+/// `index` and `dist2` when `point` keeps it (its flag). Writes without a capacity check per
+/// pair: room for a whole block is reserved once, and a refused slot is written over.
+#[inline(always)]
+fn append_kept(
+    mut bits: u64,
+    s: usize,
+    d2: &[f64; BLOCK],
+    index: &mut Vec<u32>,
+    dist2: &mut Vec<f64>,
+    point: impl Fn(usize) -> (u32, bool),
+) {
+    index.reserve(BLOCK);
+    dist2.reserve(BLOCK);
+    let (index_len, dist2_len) = (index.len(), dist2.len());
+    let (ip, dp) = (
+        index.spare_capacity_mut().as_mut_ptr(),
+        dist2.spare_capacity_mut().as_mut_ptr(),
+    );
+    let mut w = 0;
+    while bits != 0 {
+        let k = bits.trailing_zeros() as usize;
+        bits &= bits - 1;
+        let (j, kept) = point(s + k);
+        // SAFETY: w < BLOCK, and BLOCK slots are reserved past each vector's length.
+        unsafe {
+            ip.add(w).write(std::mem::MaybeUninit::new(j));
+            dp.add(w).write(std::mem::MaybeUninit::new(d2[k]));
+        }
+        w += usize::from(kept);
+    }
+    // SAFETY: the first w spare slots of both were written above.
+    unsafe {
+        index.set_len(index_len + w);
+        dist2.set_len(dist2_len + w);
+    }
+}
+
+/// The support test of one block: |r|^2 = x*x + y*y (+ z*z) summed left to right, as
+/// [`Vector::length_squared`] does, against the support squared.
+#[derive(Clone, Copy)]
+struct Inside {
+    centre: [f64; 3],
+    seam: [f64; 3],
+    support2: f64,
+}
+
+impl Inside {
+    /// The bits of the first `len` candidates of `cols` inside the support, their |r|^2 in `d2`.
+    #[inline(always)]
+    fn scalar<const N: usize, const SEAM: bool>(
+        self,
+        cols: [&[f64]; 3],
+        len: usize,
+        d2: &mut [f64; BLOCK],
+    ) -> u64 {
+        let Inside {
+            centre,
+            seam,
+            support2,
+        } = self;
+        let mut bits = 0u64;
+        // Whole groups of LANES, reading past `len` into the next cells (or the padding) so
+        // that no scalar remainder loop runs; the bits past `len` are cleared below.
+        for g in 0..len.div_ceil(LANES) {
+            let k0 = g * LANES;
+            let (xs, ys, zs) = (
+                &cols[0][k0..k0 + LANES],
+                &cols[1][k0..k0 + LANES],
+                &cols[2][k0..k0 + LANES],
+            );
+            let mut group = 0u64;
+            for l in 0..LANES {
+                let along = |axis: usize, x: f64| {
+                    let d = centre[axis] - x;
+                    if SEAM {
+                        d + seam[axis]
+                    } else {
+                        d
+                    }
+                };
+                let (x, y) = (along(0, xs[l]), along(1, ys[l]));
+                let mut r2 = x * x + y * y;
+                if N == 3 {
+                    let z = along(2, zs[l]);
+                    r2 += z * z;
+                }
+                d2[k0 + l] = r2;
+                group |= u64::from(r2 < support2) << l;
+            }
+            bits |= group << k0;
+        }
+        first_bits(bits, len)
+    }
+
+    /// [`Inside::scalar`] four candidates at a time: each lane does the scalar operations in the
+    /// scalar order (Rust never fuses a multiply and an add), so the same bits.
+    ///
+    /// # Safety
+    /// AVX2, and each of `cols` holds `len.div_ceil(LANES) * LANES` entries.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    unsafe fn lanes<const N: usize, const SEAM: bool>(
+        self,
+        cols: [&[f64]; 3],
+        len: usize,
+        d2: &mut [f64; BLOCK],
+    ) -> u64 {
+        use std::arch::x86_64::*;
+        let centre = self.centre.map(|c| _mm256_set1_pd(c));
+        let seam = self.seam.map(|c| _mm256_set1_pd(c));
+        let support2 = _mm256_set1_pd(self.support2);
+        let along = |axis: usize, k0: usize| {
+            let d = _mm256_sub_pd(centre[axis], _mm256_loadu_pd(cols[axis].as_ptr().add(k0)));
+            if SEAM {
+                _mm256_add_pd(d, seam[axis])
+            } else {
+                d
+            }
+        };
+        let mut bits = 0u64;
+        for g in 0..len.div_ceil(LANES) {
+            let k0 = g * LANES;
+            let (x, y) = (along(0, k0), along(1, k0));
+            let mut r2 = _mm256_add_pd(_mm256_mul_pd(x, x), _mm256_mul_pd(y, y));
+            if N == 3 {
+                let z = along(2, k0);
+                r2 = _mm256_add_pd(r2, _mm256_mul_pd(z, z));
+            }
+            _mm256_storeu_pd(d2.as_mut_ptr().add(k0), r2);
+            // Ordered and quiet: false for a NaN, as the scalar `<`.
+            let inside = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(r2, support2));
+            bits |= (inside as u64) << k0;
+        }
+        first_bits(bits, len)
+    }
+}
+
+/// `bits` with the bits from `len` on cleared.
+#[inline(always)]
+fn first_bits(bits: u64, len: usize) -> u64 {
+    if len < BLOCK {
+        bits & ((1u64 << len) - 1)
+    } else {
+        bits
     }
 }
 
@@ -264,49 +435,91 @@ pub(super) fn components<D: Dim>(v: D::V) -> [f64; 3] {
     [v.comp(0), v.comp(1), z]
 }
 
-/// |r|^2 = x*x + y*y (+ z*z) summed left to right, as [`Vector::length_squared`] does.
-#[inline(always)]
-fn inside_n<const N: usize, const SEAM: bool>(
-    centre: [f64; 3],
-    seam: [f64; 3],
-    cols: [&[f64]; 3],
-    len: usize,
-    support2: f64,
-    d2: &mut [f64; BLOCK],
-) -> u64 {
-    let mut bits = 0u64;
-    // Whole groups of LANES, reading past `len` into the next cells (or the padding) so that
-    // no scalar remainder loop runs; the bits past `len` are cleared below.
-    for g in 0..len.div_ceil(LANES) {
-        let k0 = g * LANES;
-        let (xs, ys, zs) = (
-            &cols[0][k0..k0 + LANES],
-            &cols[1][k0..k0 + LANES],
-            &cols[2][k0..k0 + LANES],
-        );
-        let mut group = 0u64;
-        for l in 0..LANES {
-            let along = |axis: usize, x: f64| {
-                let d = centre[axis] - x;
-                if SEAM {
-                    d + seam[axis]
-                } else {
-                    d
-                }
-            };
-            let (x, y) = (along(0, xs[l]), along(1, ys[l]));
-            let mut r2 = x * x + y * y;
-            if N == 3 {
-                let z = along(2, zs[l]);
-                r2 += z * z;
-            }
-            d2[k0 + l] = r2;
-            group |= u64::from(r2 < support2) << l;
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A column of `n` coordinates scattered over a few supports (a fixed LCG), then padding.
+    fn column(n: usize, seed: u64) -> Vec<f64> {
+        let mut state = seed;
+        let mut c: Vec<f64> = (0..n)
+            .map(|_| {
+                state = state
+                    .wrapping_mul(6364136223846793005)
+                    .wrapping_add(1442695040888963407);
+                (state >> 11) as f64 / (1u64 << 53) as f64 * 0.08 - 0.04
+            })
+            .collect();
+        c.extend([f64::INFINITY; LANES]);
+        c
+    }
+
+    #[test]
+    fn the_avx2_support_test_gives_the_scalar_bits() {
+        if !has_avx2() {
+            return;
         }
-        bits |= group << k0;
+        let support2 = 0.026f64 * 0.026;
+        // Set bits per variant (2D, 2D across a seam, 3D, 3D across a seam), over all blocks.
+        let mut kept = [0u32; 4];
+        for len in 1..=BLOCK {
+            let cols: Vec<Vec<f64>> = (0..3).map(|a| column(len, 7 + a + len as u64)).collect();
+            let padded = len.div_ceil(LANES) * LANES;
+            let block = [&cols[0][..padded], &cols[1][..padded], &cols[2][..padded]];
+            for seam in [[0.0; 3], [0.0, -0.03, 0.0], [0.03, 0.0, -0.02]] {
+                let test = Inside {
+                    centre: [0.001, -0.002, 0.003],
+                    seam,
+                    support2,
+                };
+                let (mut d_scalar, mut d_lanes) = ([0.0; BLOCK], [0.0; BLOCK]);
+                let pairs = [
+                    (test.scalar::<2, false>(block, len, &mut d_scalar), unsafe {
+                        test.lanes::<2, false>(block, len, &mut d_lanes)
+                    }),
+                    (test.scalar::<2, true>(block, len, &mut d_scalar), unsafe {
+                        test.lanes::<2, true>(block, len, &mut d_lanes)
+                    }),
+                    (test.scalar::<3, false>(block, len, &mut d_scalar), unsafe {
+                        test.lanes::<3, false>(block, len, &mut d_lanes)
+                    }),
+                    (test.scalar::<3, true>(block, len, &mut d_scalar), unsafe {
+                        test.lanes::<3, true>(block, len, &mut d_lanes)
+                    }),
+                ];
+                for (v, (scalar, lanes)) in pairs.into_iter().enumerate() {
+                    assert_eq!(scalar, lanes, "len {len}, seam {seam:?}");
+                    kept[v] += lanes.count_ones();
+                }
+                for k in 0..len {
+                    assert_eq!(d_scalar[k].to_bits(), d_lanes[k].to_bits());
+                }
+            }
+        }
+        // Neither all in nor all out: the bits were tested both ways in every variant.
+        let total = 3 * (1..=BLOCK as u32).sum::<u32>();
+        assert!(
+            kept.iter().all(|&k| k > total / 50 && k < total / 2),
+            "{kept:?} of {total}"
+        );
     }
-    if len < BLOCK {
-        bits &= (1u64 << len) - 1;
+
+    #[test]
+    fn appended_pairs_are_the_kept_set_bits_in_order() {
+        let d2: [f64; BLOCK] = std::array::from_fn(|k| k as f64 * 0.5);
+        let bits = 0b1011_0110_0000_0000_0000_0000_0000_0000_0000_0000_0000_0000_0000_0001_1101u64;
+        let (mut index, mut dist2) = (vec![99u32], vec![-1.0]);
+        // Slots 100 + k; keep the even ones.
+        append_kept(bits, 100, &d2, &mut index, &mut dist2, |t| {
+            (t as u32, t % 2 == 0)
+        });
+        let want: Vec<u32> = (0..BLOCK)
+            .filter(|&k| bits >> k & 1 == 1 && (100 + k) % 2 == 0)
+            .map(|k| 100 + k as u32)
+            .collect();
+        assert_eq!(index[1..], want[..]);
+        assert_eq!(index[0], 99);
+        let want_d2: Vec<f64> = want.iter().map(|&t| d2[t as usize - 100]).collect();
+        assert_eq!(dist2[1..], want_d2[..]);
     }
-    bits
 }

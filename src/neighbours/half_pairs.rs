@@ -123,13 +123,10 @@ impl<D: Dim> CandidateScan<'_, D> {
                     shift,
                     a..b,
                     self.support2,
+                    self.avx2,
                     &mut d2,
-                    |t, r2| {
-                        if cols.kind_bit[t] & mask != 0 {
-                            second.push(cols.point(t) as u32);
-                            dist2.push(r2);
-                        }
-                    },
+                    (&mut second, &mut dist2),
+                    |t| (cols.point(t) as u32, cols.kind_bit[t] & mask != 0),
                 );
             }
             offsets.push(second.len() as u32);

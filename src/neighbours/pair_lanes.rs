@@ -167,11 +167,17 @@ impl<D: Dim> NeighbourLists<D> {
                     _mm256_storeu_pd(to_i[c].as_mut_ptr(), li[c]);
                     _mm256_storeu_pd(to_j[c].as_mut_ptr(), lj[c]);
                 }
-                for (l, &jl) in j[..n].iter().enumerate() {
+                // In pair order. A full group takes a loop of constant length, which unrolls.
+                let mut add = |l: usize| {
                     own += P::lane_sum(&to_i, l);
                     // SAFETY: the chunk's window spans every point of its pairs (it is their
                     // minimum to maximum, `fill_half_chunk`), and `window` is that long.
-                    *window.get_unchecked_mut(jl as usize - lo) += P::lane_sum(&to_j, l);
+                    *window.get_unchecked_mut(j[l] as usize - lo) += P::lane_sum(&to_j, l);
+                };
+                if n == 4 {
+                    (0..4).for_each(&mut add);
+                } else {
+                    (0..n).for_each(&mut add);
                 }
                 s += n;
             }
