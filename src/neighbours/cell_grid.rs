@@ -232,7 +232,9 @@ impl CellGrid {
         self.general_stencil::<D>(c, forward, out);
     }
 
-    /// The stencil of any cell, edges and seams included.
+    /// The stencil of any cell, edges and seams included: the neighbours along each axis
+    /// first (at most three, each with its seam shift), then their products in (dz, dy, dx)
+    /// order.
     fn general_stencil<D: Dim>(
         &self,
         c: [usize; 3],
@@ -240,44 +242,42 @@ impl CellGrid {
         out: &mut Vec<(usize, usize, D::V)>,
     ) {
         out.clear();
-        let reach = |axis: usize| -> i64 { i64::from(axis < D::N) };
-        let (r0, r1, r2) = (reach(0), reach(1), reach(2));
-        for dz in -r2..=r2 {
-            for dy in -r1..=r1 {
-                for dx in -r0..=r0 {
+        // (offset, coordinate, seam shift) of each neighbour along each axis.
+        let mut along = [[(0i64, 0usize, 0.0f64); 3]; 3];
+        let mut count = [0usize; 3];
+        for axis in 0..3 {
+            let reach = i64::from(axis < D::N);
+            let n = self.dims[axis] as i64;
+            for offset in -reach..=reach {
+                let v = c[axis] as i64 + offset;
+                let neighbour = match self.periodic_len[axis] {
+                    // j across the upper seam sits near min: x_i - x_j ~ +L.
+                    Some(len) if v >= n => (offset, v.rem_euclid(n) as usize, -len),
+                    Some(len) if v < 0 => (offset, v.rem_euclid(n) as usize, len),
+                    Some(_) => (offset, v as usize, 0.0),
+                    None if v < 0 || v >= n => continue,
+                    None => (offset, v as usize, 0.0),
+                };
+                along[axis][count[axis]] = neighbour;
+                count[axis] += 1;
+            }
+        }
+        for &(dz, z, sz) in &along[2][..count[2]] {
+            for &(dy, y, sy) in &along[1][..count[1]] {
+                for &(dx, x, sx) in &along[0][..count[0]] {
                     if forward && (dz, dy, dx) < (0, 0, 0) {
                         continue;
                     }
-                    let offs = [dx, dy, dz];
-                    let mut cc = [0usize; 3];
                     let mut shift = D::V::ZERO;
-                    let mut inside = true;
-                    for axis in 0..3 {
-                        let n = self.dims[axis] as i64;
-                        let v = c[axis] as i64 + offs[axis];
-                        match self.periodic_len[axis] {
-                            Some(len) => {
-                                // j across the upper seam sits near min: x_i - x_j ~ +L.
-                                if v >= n {
-                                    shift.set_comp(axis, -len);
-                                } else if v < 0 {
-                                    shift.set_comp(axis, len);
-                                }
-                                cc[axis] = v.rem_euclid(n) as usize;
-                            }
-                            None if v < 0 || v >= n => {
-                                inside = false;
-                                break;
-                            }
-                            None => cc[axis] = v as usize,
+                    for (axis, s) in [sx, sy, sz].into_iter().enumerate().take(D::N) {
+                        if s != 0.0 {
+                            shift.set_comp(axis, s);
                         }
                     }
-                    if inside {
-                        let lin = self.linear(cc);
-                        match out.last_mut() {
-                            Some((_, end, s)) if *end == lin && *s == shift => *end = lin + 1,
-                            _ => out.push((lin, lin + 1, shift)),
-                        }
+                    let lin = self.linear([x, y, z]);
+                    match out.last_mut() {
+                        Some((_, end, s)) if *end == lin && *s == shift => *end = lin + 1,
+                        _ => out.push((lin, lin + 1, shift)),
                     }
                 }
             }
@@ -307,8 +307,61 @@ mod tests {
     use super::{CellGrid, GridAxis};
     use crate::dim::{Dim, Vector, D2, D3};
 
-    /// The laid-out interior runs give every cell exactly the general stencil, on open and
-    /// periodic grids, in 2D and 3D, including grids too small to have an interior cell.
+    /// The general stencil as first written, offset by offset: the reference.
+    fn reference_stencil<D: Dim>(
+        grid: &CellGrid,
+        c: [usize; 3],
+        forward: bool,
+        out: &mut Vec<(usize, usize, D::V)>,
+    ) {
+        out.clear();
+        let reach = |axis: usize| -> i64 { i64::from(axis < D::N) };
+        let (r0, r1, r2) = (reach(0), reach(1), reach(2));
+        for dz in -r2..=r2 {
+            for dy in -r1..=r1 {
+                for dx in -r0..=r0 {
+                    if forward && (dz, dy, dx) < (0, 0, 0) {
+                        continue;
+                    }
+                    let offs = [dx, dy, dz];
+                    let mut cc = [0usize; 3];
+                    let mut shift = D::V::ZERO;
+                    let mut inside = true;
+                    for axis in 0..3 {
+                        let n = grid.dims[axis] as i64;
+                        let v = c[axis] as i64 + offs[axis];
+                        match grid.periodic_len[axis] {
+                            Some(len) => {
+                                // j across the upper seam sits near min: x_i - x_j ~ +L.
+                                if v >= n {
+                                    shift.set_comp(axis, -len);
+                                } else if v < 0 {
+                                    shift.set_comp(axis, len);
+                                }
+                                cc[axis] = v.rem_euclid(n) as usize;
+                            }
+                            None if v < 0 || v >= n => {
+                                inside = false;
+                                break;
+                            }
+                            None => cc[axis] = v as usize,
+                        }
+                    }
+                    if inside {
+                        let lin = grid.linear(cc);
+                        match out.last_mut() {
+                            Some((_, end, s)) if *end == lin && *s == shift => *end = lin + 1,
+                            _ => out.push((lin, lin + 1, shift)),
+                        }
+                    }
+                }
+            }
+        }
+    }
+
+    /// The laid-out interior runs give every cell exactly the general stencil, and the general
+    /// stencil is the reference's, on open and periodic grids, in 2D and 3D, including grids too
+    /// small to have an interior cell.
     fn check_stencils<D: Dim>(extent: [f64; 3], periodic: [bool; 3]) {
         let support = 0.1;
         let axes: Vec<GridAxis> = (0..D::N)
@@ -324,7 +377,7 @@ mod tests {
         let mut grid = CellGrid::default();
         grid.sort::<D>(&pos, &axes, support, &mut Vec::new())
             .unwrap();
-        let (mut fast, mut general) = (Vec::new(), Vec::new());
+        let (mut fast, mut general, mut reference) = (Vec::new(), Vec::new(), Vec::new());
         let d = grid.dims;
         for z in 0..d[2] {
             for y in 0..d[1] {
@@ -332,6 +385,11 @@ mod tests {
                     for forward in [false, true] {
                         grid.stencil::<D>([x, y, z], forward, &mut fast);
                         grid.general_stencil::<D>([x, y, z], forward, &mut general);
+                        reference_stencil::<D>(&grid, [x, y, z], forward, &mut reference);
+                        assert_eq!(
+                            general, reference,
+                            "cell {x},{y},{z} of {d:?}, forward {forward}"
+                        );
                         assert_eq!(
                             fast, general,
                             "cell {x},{y},{z} of {d:?}, forward {forward}"
