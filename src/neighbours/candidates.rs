@@ -205,17 +205,15 @@ impl<D: Dim> CandidateScan<'_, D> {
                 self.grid.cell_start[end] as usize,
             );
             chunk.candidates += b - a;
-            let lists = (&mut chunk.index, &mut chunk.dist2);
-            let (support2, avx2) = (self.support2, self.avx2);
             scan_run::<D>(
                 cols,
                 centre,
                 shift,
                 a..b,
-                support2,
-                avx2,
+                self.support2,
+                self.avx2,
                 d2,
-                lists,
+                (&mut chunk.index, &mut chunk.dist2),
                 |slot| {
                     let j = cols.point(slot);
                     (j as u32, cols.kind_bit[slot] & seen != 0 && j != i)
@@ -247,6 +245,11 @@ pub(super) fn scan_run<D: Dim>(
     // Without a seam the shift is not added: (c - x) + 0.0 differs from c - x only in the
     // sign of a zero, which squaring removes, so |r|^2 has the same bits.
     let across = seam != [0.0; 3];
+    let test = Inside {
+        centre,
+        seam,
+        support2,
+    };
     let (mut s, b) = (slots.start, slots.end);
     while s < b {
         let len = (b - s).min(BLOCK);
@@ -255,11 +258,6 @@ pub(super) fn scan_run<D: Dim>(
         let z = if D::N == 3 { &c[2] } else { &c[0] };
         let padded = s + len.div_ceil(LANES) * LANES;
         let block = [&c[0][s..padded], &c[1][s..padded], &z[s..padded]];
-        let test = Inside {
-            centre,
-            seam,
-            support2,
-        };
         let bits = match (D::N, across, avx2) {
             #[cfg(target_arch = "x86_64")]
             // SAFETY: `avx2` is set only where the processor has it; `block` holds whole groups.

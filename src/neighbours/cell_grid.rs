@@ -270,9 +270,7 @@ impl CellGrid {
                     }
                     let mut shift = D::V::ZERO;
                     for (axis, s) in [sx, sy, sz].into_iter().enumerate().take(D::N) {
-                        if s != 0.0 {
-                            shift.set_comp(axis, s);
-                        }
+                        shift.set_comp(axis, s);
                     }
                     let lin = self.linear([x, y, z]);
                     match out.last_mut() {
