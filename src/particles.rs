@@ -130,23 +130,26 @@ impl<D: Dim> Particles<D> {
 
     /// Drops every point for which `remove[i]` is true, keeping the order of the rest.
     pub fn retain_mask(&mut self, remove: &[bool]) {
-        fn keep<T: Copy>(v: &mut Vec<T>, remove: &[bool]) {
-            let mut k = 0;
-            for i in 0..v.len() {
-                if !remove[i] {
-                    v[k] = v[i];
-                    k += 1;
-                }
+        // Points before the first removed one stay where they are. From there every point is
+        // written and the end advances only past a kept one: no branch on `remove`.
+        let Some(first) = remove.iter().position(|&r| r) else {
+            return;
+        };
+        fn keep<T: Copy>(v: &mut Vec<T>, remove: &[bool], first: usize) {
+            let mut k = first;
+            for i in first..v.len() {
+                v[k] = v[i];
+                k += usize::from(!remove[i]);
             }
             v.truncate(k);
         }
-        keep(&mut self.pos, remove);
-        keep(&mut self.vel, remove);
-        keep(&mut self.vel_half, remove);
-        keep(&mut self.rho, remove);
-        keep(&mut self.mass, remove);
-        keep(&mut self.kind, remove);
-        keep(&mut self.tag, remove);
+        keep(&mut self.pos, remove, first);
+        keep(&mut self.vel, remove, first);
+        keep(&mut self.vel_half, remove, first);
+        keep(&mut self.rho, remove, first);
+        keep(&mut self.mass, remove, first);
+        keep(&mut self.kind, remove, first);
+        keep(&mut self.tag, remove, first);
     }
 }
 
@@ -157,4 +160,56 @@ pub struct PermuteScratch<D: Dim> {
     scalars: Vec<f64>,
     kinds: Vec<Kind>,
     tags: Vec<u32>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dim::D2;
+    use glam::DVec2;
+
+    #[test]
+    fn retain_mask_keeps_the_unremoved_points_of_every_array_in_order() {
+        let n = 40;
+        let mut p = Particles::<D2>::default();
+        for i in 0..n {
+            let kind = Kind::ALL[i % Kind::ALL.len()];
+            let x = i as f64;
+            p.push(
+                kind,
+                DVec2::splat(x),
+                DVec2::splat(-x),
+                1000.0 + x,
+                0.1 * x,
+                i as u32,
+            );
+        }
+        // No point removed, the first, the last, a run in the middle, every other one, all.
+        let masks: [&dyn Fn(usize) -> bool; 6] = [
+            &|_| false,
+            &|i| i == 0,
+            &|i| i == n - 1,
+            &|i| (10..17).contains(&i),
+            &|i| i % 2 == 1,
+            &|_| true,
+        ];
+        for mask in masks {
+            let remove: Vec<bool> = (0..n).map(mask).collect();
+            let kept: Vec<u32> = (0..n as u32).filter(|&i| !remove[i as usize]).collect();
+            let mut q = p.clone();
+            q.retain_mask(&remove);
+            assert_eq!(q.tag, kept);
+            for (k, &i) in kept.iter().enumerate() {
+                let x = i as f64;
+                assert_eq!(q.pos[k], DVec2::splat(x));
+                assert_eq!(
+                    (q.vel[k], q.vel_half[k]),
+                    (DVec2::splat(-x), DVec2::splat(-x))
+                );
+                assert_eq!((q.rho[k], q.mass[k]), (1000.0 + x, 0.1 * x));
+                assert_eq!(q.kind[k], Kind::ALL[i as usize % Kind::ALL.len()]);
+            }
+            assert_eq!(q.len(), kept.len());
+        }
+    }
 }

@@ -44,8 +44,9 @@ enum Command {
     /// each phase (neighbour search, density, forces, integration, boundaries).
     Bench(bench::BenchArgs),
     /// Validate the solver at several resolutions: hydrostatic pressure by layer and on the
-    /// wall, the Martin & Moyce dam break, Buchner's wall pressure, a floating box; errors,
-    /// observed orders and wall times printed, CSV tables written (docs/validation.md).
+    /// wall, the Martin & Moyce dam break, Buchner's wall pressure, a floating box and the thin
+    /// board; errors, observed orders and wall times printed, CSV tables written
+    /// (docs/validation.md).
     Validate(validate::ValidateArgs),
     /// Stress runs: the largest stable time step of scenes (dt doubled until a run blows up,
     /// then bisected) and the exact point bookkeeping of a long open-flow run; Markdown report.

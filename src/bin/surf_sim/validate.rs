@@ -63,9 +63,12 @@ pub fn validate(args: ValidateArgs) -> Result<(), SimError> {
         let dx = spacings(cfg.fluid.spacing, &[1.0, 2.0, 0.5], args.full, 2);
         buchner_study(out, &cfg, &dx)?;
     }
-    if wanted("floating_box_2d") {
-        let cfg = load("floating_box_2d")?;
-        floating_box_study(out, &cfg, args.full)?;
+    // The box, and the surf scenes' thin board (rho_b / rho0 = 0.1, draft one spacing).
+    for name in ["floating_box_2d", "floating_board_2d"] {
+        if wanted(name) {
+            let cfg = load(name)?;
+            floating_box_study(out, name, &cfg, args.full)?;
+        }
     }
     Ok(())
 }
@@ -263,13 +266,23 @@ fn buchner_study(out: &Path, base: &SceneConfig, spacings: &[f64]) -> Result<(),
     write(out, "buchner_dam_break_2d_p1.csv", &csv)
 }
 
-fn floating_box_study(out: &Path, base: &SceneConfig, full: bool) -> Result<(), SimError> {
-    let board = base.board.as_ref().expect("floating_box_2d has a board");
+fn floating_box_study(
+    out: &Path,
+    name: &str,
+    base: &SceneConfig,
+    full: bool,
+) -> Result<(), SimError> {
+    let board = base.board.as_ref().ok_or_else(|| {
+        SimError::scene(
+            "board",
+            format!("{name}: a floating-body case needs a [board] section"),
+        )
+    })?;
     let (height, width) = (board.size[0], board.size[1]);
     let ratio = board.density / base.fluid.rho0;
     let linear = floating_box::LinearHydrostatics::of(width, height, ratio, 9.81);
     println!(
-        "floating_box_2d: a {width} x {height} m box at rho_b/rho0 = {ratio} against linear hydrostatics: draft {:.4} m, KB {:.4} KG {:.4} BM {:.4} GM {:.4} m; heave period {:.3} s, roll period {:.3} s (both without added mass)",
+        "{name}: a {width} x {height} m body at rho_b/rho0 = {ratio} against linear hydrostatics: draft {:.4} m, KB {:.4} KG {:.4} BM {:.4} GM {:.4} m; heave period {:.3} s, roll period {:.3} s (both without added mass)",
         linear.draft, linear.kb, linear.kg, linear.bm, linear.gm, linear.heave_period, linear.roll_period
     );
     let mut csv = String::from(
@@ -297,5 +310,5 @@ fn floating_box_study(out: &Path, base: &SceneConfig, full: bool) -> Result<(), 
         errors.push((dx, (r.draft / linear.draft - 1.0).abs()));
     }
     print_orders("draft error", &errors);
-    write(out, "floating_box_2d.csv", &csv)
+    write(out, &format!("{name}.csv"), &csv)
 }
