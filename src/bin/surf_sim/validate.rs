@@ -21,8 +21,9 @@ pub struct ValidateArgs {
     /// Run only the cases whose name contains this.
     #[arg(long)]
     only: Option<String>,
-    /// Also run the long resolution studies (3D at three spacings, the finer Buchner runs):
-    /// about 15 minutes on two cores.
+    /// Also run the long resolution studies (3D at three spacings, the finer Buchner runs,
+    /// the floating box and board at dx 0.005): about 15 minutes on two cores, plus about
+    /// 7 for the board.
     #[arg(long)]
     full: bool,
 }
