@@ -1,8 +1,10 @@
 //! Uniform cell grid with counting sort; cells are at least the kernel support (2h) wide so that
 //! every neighbour of a point lies in its own or an adjacent cell.
 
+use super::min_len;
 use crate::dim::{Dim, Vector};
 use crate::error::SimError;
+use rayon::prelude::*;
 
 /// How one axis of the grid is laid out.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -15,6 +17,52 @@ pub enum GridAxis {
 
 /// Cells never exceed this count: a wider spread of points means the run has blown up.
 const MAX_CELLS: usize = 1 << 26;
+
+/// The least and greatest coordinate `axis` of `pos` (NaN ignored, as `f64::min` does), in
+/// parallel for a large scene: min and max are exact, so the result does not depend on how
+/// the points are split.
+fn extent<D: Dim>(pos: &[D::V], axis: usize) -> (f64, f64) {
+    let empty = (f64::INFINITY, f64::NEG_INFINITY);
+    let widen = |(lo, hi): (f64, f64), x: f64| (lo.min(x), hi.max(x));
+    if pos.len() < EXTENT_TASK {
+        return pos.iter().fold(empty, |e, p| widen(e, p.comp(axis)));
+    }
+    pos.par_iter()
+        .with_min_len(min_len(EXTENT_TASK))
+        .fold(|| empty, |e, p| widen(e, p.comp(axis)))
+        .reduce(|| empty, |a, b| (a.0.min(b.0), a.1.max(b.1)))
+}
+
+/// Points per run of the parallel counting sort; fewer sort in one plain loop.
+const SORT_TASK: usize = 16384;
+
+/// Runs of the counting sort: one per thread for a large, dense grid (a sparse one, more cells
+/// than points, would count more cells than it sorts points), else one.
+fn sort_tasks(points: usize, ncells: usize) -> usize {
+    if points < 2 * SORT_TASK || ncells > points || super::serial_mode() {
+        1
+    } else {
+        rayon::current_num_threads().min(points / SORT_TASK)
+    }
+}
+
+/// Writes into `order` from several runs at once, each slot by exactly one of them.
+struct SlotWriter(*mut u32);
+
+// SAFETY: the runs write disjoint slots (`CellGrid::sort_in_parallel`).
+unsafe impl Sync for SlotWriter {}
+
+impl SlotWriter {
+    /// # Safety
+    /// `slot` is in bounds and no other run writes it.
+    #[inline(always)]
+    unsafe fn write(&self, slot: usize, value: u32) {
+        unsafe { self.0.add(slot).write(value) };
+    }
+}
+
+/// Points per task of [`extent`]; fewer run in one plain loop.
+const EXTENT_TASK: usize = 8192;
 
 #[derive(Clone, Debug, Default)]
 pub struct CellGrid {
@@ -31,6 +79,8 @@ pub struct CellGrid {
     interior_runs: [Vec<(isize, isize)>; 2],
     keys: Vec<u32>,
     counts: Vec<u32>,
+    /// Per-run cell counts of the parallel sort.
+    task_counts: Vec<Vec<u32>>,
 }
 
 impl CellGrid {
@@ -60,6 +110,11 @@ impl CellGrid {
         let grid = &*self;
         super::fill_with(&mut keys, pos.len(), |i| grid.cell_of::<D>(pos[i]) as u32);
         self.keys = keys;
+        let tasks = sort_tasks(pos.len(), ncells);
+        if tasks > 1 {
+            self.sort_in_parallel(ncells, tasks, order);
+            return Ok(());
+        }
         self.counts.clear();
         self.counts.resize(ncells + 1, 0);
         for &k in &self.keys {
@@ -78,6 +133,53 @@ impl CellGrid {
             *slot += 1;
         }
         Ok(())
+    }
+
+    /// The counting sort of [`Self::sort`] over `tasks` runs of the keys at once: each run
+    /// counts its keys per cell, a run's points of a cell go after those of the runs before it,
+    /// and each run then places its points. A stable sort has one result, so this is the serial
+    /// order exactly, whatever the number of runs.
+    fn sort_in_parallel(&mut self, ncells: usize, tasks: usize, order: &mut Vec<u32>) {
+        let per = self.keys.len().div_ceil(tasks);
+        let keys = &self.keys[..];
+        self.task_counts.resize_with(tasks, Vec::new);
+        let counts = &mut self.task_counts[..tasks];
+        keys.par_chunks(per)
+            .zip(counts.par_iter_mut())
+            .for_each(|(keys, counts)| {
+                counts.clear();
+                counts.resize(ncells, 0);
+                for &k in keys {
+                    counts[k as usize] += 1;
+                }
+            });
+        // Each run's count becomes the first slot of its points in the cell.
+        self.cell_start.clear();
+        let mut next = 0u32;
+        for c in 0..ncells {
+            self.cell_start.push(next);
+            for run in counts.iter_mut() {
+                let n = run[c];
+                run[c] = next;
+                next += n;
+            }
+        }
+        self.cell_start.push(next);
+        order.clear();
+        order.resize(keys.len(), 0);
+        let out = SlotWriter(order.as_mut_ptr());
+        keys.par_chunks(per)
+            .zip(counts.par_iter_mut())
+            .enumerate()
+            .for_each(|(run, (keys, next))| {
+                let out = &out;
+                for (k, &cell) in keys.iter().enumerate() {
+                    let slot = &mut next[cell as usize];
+                    // SAFETY: the slots of all runs together are 0..n, each taken once.
+                    unsafe { out.write(*slot as usize, (run * per + k) as u32) };
+                    *slot += 1;
+                }
+            });
     }
 
     fn layout<D: Dim>(
@@ -107,12 +209,7 @@ impl CellGrid {
                     self.periodic_len[axis] = Some(length);
                 }
                 GridAxis::Open => {
-                    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-                    for p in pos {
-                        let x = p.comp(axis);
-                        lo = lo.min(x);
-                        hi = hi.max(x);
-                    }
+                    let (mut lo, mut hi) = extent::<D>(pos, axis);
                     if pos.is_empty() {
                         lo = 0.0;
                         hi = 0.0;
@@ -407,6 +504,50 @@ mod tests {
         check_stencils::<D3>([0.6, 0.45, 0.3], [false, false, false]);
         check_stencils::<D3>([0.6, 0.45, 0.3], [false, true, false]);
         check_stencils::<D3>([0.35, 0.35, 0.35], [true, true, true]);
+    }
+
+    /// The parallel counting sort gives the serial one's order and cell starts on any number
+    /// of threads, on an open and a periodic grid.
+    #[test]
+    fn parallel_sort_is_the_serial_sort() {
+        // A deterministic scatter of 70,000 points (a linear congruential sequence).
+        let mut state = 12345u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let pos: Vec<_> = (0..70_000)
+            .map(|_| <D3 as Dim>::V::from_slice(&[next(), 0.5 * next(), 0.3 * next()]))
+            .collect();
+        for axes in [
+            vec![GridAxis::Open; 3],
+            vec![
+                GridAxis::Periodic {
+                    min: 0.0,
+                    length: 1.0,
+                },
+                GridAxis::Open,
+                GridAxis::Open,
+            ],
+        ] {
+            let sort = |threads: usize| {
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .unwrap();
+                let (mut grid, mut order) = (CellGrid::default(), Vec::new());
+                pool.install(|| grid.sort::<D3>(&pos, &axes, 0.04, &mut order))
+                    .unwrap();
+                (order, grid.cell_start)
+            };
+            let serial = sort(1);
+            assert_eq!(serial.0.len(), pos.len());
+            for threads in [2, 3, 4] {
+                assert!(sort(threads) == serial, "{threads} threads, {axes:?}");
+            }
+        }
     }
 
     /// `cell_coords` without `floor` puts every point where floor-then-clamp would.

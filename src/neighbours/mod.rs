@@ -52,6 +52,11 @@ pub fn serially<T>(f: impl FnOnce() -> T) -> T {
     f()
 }
 
+/// Whether this thread runs the step's loops serially ([`serially`]).
+pub(crate) fn serial_mode() -> bool {
+    SERIAL.with(Cell::get)
+}
+
 /// The minimum number of items per rayon task of a loop: `parallel`, or in the serial mode
 /// ([`serially`]) all of them.
 #[inline]
