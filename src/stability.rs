@@ -36,17 +36,6 @@ pub fn find_problem<D: Dim>(
         let travel2 = u.length_squared() * (dt * dt);
         !(err <= max_density_error && travel2 <= h2_screen && domain.within(x, margin))
     };
-    // Inline below a task's worth of points: a 2D scene's thousand are cheaper than a rayon
-    // collect.
-    let flagged: Vec<usize> = if p.len() < 4096 {
-        (0..p.len()).filter(|&i| screen(i)).collect()
-    } else {
-        (0..p.len())
-            .into_par_iter()
-            .with_min_len(4096)
-            .filter(|&i| screen(i))
-            .collect()
-    };
     // The exact checks of one flagged fluid point: the cause of the first that fails.
     let exact = |i: usize| -> Option<String> {
         let (x, u, rho) = (p.pos[i], p.vel_half[i], p.rho[i]);
@@ -77,9 +66,24 @@ pub fn find_problem<D: Dim>(
         }
         None
     };
-    flagged
-        .into_iter()
-        .find_map(|i| exact(i).map(|cause| (i, cause)))
+    // The first point (lowest index) that fails: in parallel above a task's worth of points (a
+    // 2D scene's thousand are cheaper inline); `find_map_first` keeps the serial answer and
+    // allocates nothing.
+    let problem = |i: usize| {
+        if screen(i) {
+            exact(i).map(|cause| (i, cause))
+        } else {
+            None
+        }
+    };
+    if p.len() < 4096 {
+        (0..p.len()).find_map(problem)
+    } else {
+        (0..p.len())
+            .into_par_iter()
+            .with_min_len(4096)
+            .find_map_first(problem)
+    }
 }
 
 #[cfg(test)]
@@ -99,18 +103,50 @@ mod tests {
         }
     }
 
-    /// `n` sound fluid points at rest in the unit box, then `spoil` applied.
+    /// 50 sound fluid points at rest in the unit box, then `spoil` applied.
     fn check(spoil: impl Fn(&mut Particles<D2>)) -> Option<(usize, String)> {
+        check_n(50, &|_| 10, spoil)
+    }
+
+    /// `n` sound fluid points at rest in the unit box with `neighbours` each, then `spoil`.
+    fn check_n(
+        n: usize,
+        neighbours: &(dyn Fn(usize) -> usize + Sync),
+        spoil: impl Fn(&mut Particles<D2>),
+    ) -> Option<(usize, String)> {
         let mut p = Particles::<D2>::default();
-        for k in 0..50 {
-            let x = DVec2::new(0.1 + 0.015 * k as f64, 0.5);
+        for k in 0..n {
+            let x = DVec2::new(0.1 + 0.75 * k as f64 / n as f64, 0.5);
             p.push(Kind::Fluid, x, DVec2::ZERO, 1000.0, 0.1, 0);
         }
         spoil(&mut p);
         for i in 0..p.len() {
             p.vel_half[i] = p.vel[i];
         }
-        find_problem(&p, 1000.0, 0.25, 4, &|_| 10, 1e-3, 0.01, &domain())
+        find_problem(&p, 1000.0, 0.25, 4, neighbours, 1e-3, 0.01, &domain())
+    }
+
+    /// Above a task's worth of points the search runs in parallel and still reports the lowest
+    /// failing index, skipping flagged points that pass (spray with few neighbours).
+    #[test]
+    fn a_large_scene_reports_the_lowest_failing_point_on_any_thread_count() {
+        let spray = |i: usize| if i < 9000 { 2 } else { 10 };
+        let spoil = |p: &mut Particles<D2>| {
+            p.rho[100] = 1400.0; // flagged, but 2 neighbours: spray, not a problem
+            p.rho[15_000] = f64::NAN;
+            p.rho[9_000] = 1300.0;
+        };
+        for threads in [1, 2, 3] {
+            let found = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap()
+                .install(|| check_n(20_000, &spray, spoil));
+            let (i, cause) = found.unwrap();
+            assert_eq!(i, 9_000, "{threads} threads: {cause}");
+            assert!(cause.contains("max_density_error"), "{cause}");
+        }
+        assert!(check_n(20_000, &spray, |p| p.rho[100] = 1400.0).is_none());
     }
 
     #[test]

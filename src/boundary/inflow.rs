@@ -23,8 +23,11 @@ impl<D: Dim> Inflow<D> {
     pub fn update(&self, p: &mut Particles<D>, rho0: f64, counters: &mut BoundaryCounters) {
         let sign = self.face.inward_sign();
         let axis = self.face.axis;
-        let mut refill = Vec::new();
-        for i in 0..p.len() {
+        // Ghosts pushed below land past `before`, so the scan sees only the points it began with
+        // and the new ghosts come in the order of the ghosts they replace, with no scratch list.
+        let before = p.len();
+        let mut refilled = 0;
+        for i in 0..before {
             if p.kind[i] != Kind::InflowGhost || p.tag[i] != self.id {
                 continue;
             }
@@ -36,13 +39,19 @@ impl<D: Dim> Inflow<D> {
                 p.rho[i] = rho0;
                 let mut behind = p.pos[i];
                 behind.set_comp(axis, behind.comp(axis) - sign * self.depth);
-                refill.push((behind, p.mass[i]));
+                let mass = p.mass[i];
+                p.push(
+                    Kind::InflowGhost,
+                    behind,
+                    self.velocity,
+                    rho0,
+                    mass,
+                    self.id,
+                );
+                refilled += 1;
             }
         }
-        counters.inflow_to_fluid += refill.len() as u64;
-        counters.inflow_refilled += refill.len() as u64;
-        for (pos, mass) in refill {
-            p.push(Kind::InflowGhost, pos, self.velocity, rho0, mass, self.id);
-        }
+        counters.inflow_to_fluid += refilled;
+        counters.inflow_refilled += refilled;
     }
 }
