@@ -4,7 +4,7 @@
 
 use super::BoundaryCounters;
 use crate::dim::{Dim, Vector};
-use crate::neighbours::min_len;
+use crate::neighbours::{min_len, PER_POINT_TASK};
 use crate::particles::{Kind, Particles};
 use rayon::prelude::*;
 
@@ -76,11 +76,11 @@ impl<D: Dim> FreeBoundary<D> {
         remove.resize(p.len(), false);
         let (pos, vel) = (&p.pos[..], &p.vel[..]);
         let chunk = |(c, (((kind, rho), vel_half), remove)): (usize, RunColumns<'_, D::V>)| {
-            let base = c * UPDATE_CHUNK;
+            let base = c * PER_POINT_TASK;
             let (pos, vel) = (&pos[base..base + kind.len()], &vel[base..base + kind.len()]);
             self.update_chunk(kind, rho, vel_half, remove, pos, vel, rho0)
         };
-        let changes = if p.kind.len() < UPDATE_CHUNK {
+        let changes = if p.kind.len() < PER_POINT_TASK {
             chunk((
                 0,
                 (
@@ -90,10 +90,10 @@ impl<D: Dim> FreeBoundary<D> {
             ))
         } else {
             p.kind
-                .par_chunks_mut(UPDATE_CHUNK)
-                .zip(p.rho.par_chunks_mut(UPDATE_CHUNK))
-                .zip(p.vel_half.par_chunks_mut(UPDATE_CHUNK))
-                .zip(remove.par_chunks_mut(UPDATE_CHUNK))
+                .par_chunks_mut(PER_POINT_TASK)
+                .zip(p.rho.par_chunks_mut(PER_POINT_TASK))
+                .zip(p.vel_half.par_chunks_mut(PER_POINT_TASK))
+                .zip(remove.par_chunks_mut(PER_POINT_TASK))
                 .enumerate()
                 .with_min_len(min_len(1))
                 .map(chunk)
@@ -162,9 +162,6 @@ type RunColumns<'a, V> = (
     ((&'a mut [Kind], &'a mut [f64]), &'a mut [V]),
     &'a mut [bool],
 );
-
-/// Points per task of [`FreeBoundary::update`]; a scene with fewer runs in one plain loop.
-const UPDATE_CHUNK: usize = 4096;
 
 /// What [`FreeBoundary::update`] changed in a run of points.
 #[derive(Clone, Copy, Default)]
@@ -237,7 +234,7 @@ mod tests {
             h: 0.02,
             removal_distance: 0.02,
         };
-        for n in [1000, 3 * UPDATE_CHUNK + 17] {
+        for n in [1000, 3 * PER_POINT_TASK + 17] {
             let mut p = Particles::<D2>::default();
             for k in 0..n {
                 // y sweeps from inside through the open face at 1 to beyond the removal band.

@@ -1,7 +1,7 @@
 //! Uniform cell grid with counting sort; cells are at least the kernel support (2h) wide so that
 //! every neighbour of a point lies in its own or an adjacent cell.
 
-use super::min_len;
+use super::PER_POINT_TASK;
 use crate::dim::{Dim, Vector};
 use crate::error::SimError;
 use rayon::prelude::*;
@@ -24,11 +24,11 @@ const MAX_CELLS: usize = 1 << 26;
 fn extent<D: Dim>(pos: &[D::V], axis: usize) -> (f64, f64) {
     let empty = (f64::INFINITY, f64::NEG_INFINITY);
     let widen = |(lo, hi): (f64, f64), x: f64| (lo.min(x), hi.max(x));
-    if pos.len() < EXTENT_TASK {
+    if pos.len() < PER_POINT_TASK || super::serial_mode() {
         return pos.iter().fold(empty, |e, p| widen(e, p.comp(axis)));
     }
     pos.par_iter()
-        .with_min_len(min_len(EXTENT_TASK))
+        .with_min_len(PER_POINT_TASK)
         .fold(|| empty, |e, p| widen(e, p.comp(axis)))
         .reduce(|| empty, |a, b| (a.0.min(b.0), a.1.max(b.1)))
 }
@@ -60,9 +60,6 @@ impl SlotWriter {
         unsafe { self.0.add(slot).write(value) };
     }
 }
-
-/// Points per task of [`extent`]; fewer run in one plain loop.
-const EXTENT_TASK: usize = 8192;
 
 #[derive(Clone, Debug, Default)]
 pub struct CellGrid {

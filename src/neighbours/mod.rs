@@ -70,7 +70,7 @@ pub fn min_len(parallel: usize) -> usize {
 
 /// Items per rayon task of a per-point loop, and the size below which it runs on the calling
 /// thread: a loop over a 2D scene's thousand points is cheaper inline than through rayon.
-const PER_POINT_TASK: usize = 4096;
+pub(crate) const PER_POINT_TASK: usize = 4096;
 
 /// Replaces the contents of `out` with `f(k)` for `k` in `0..n`, in rayon tasks of
 /// [`PER_POINT_TASK`] items or, for fewer items (or in the serial mode), in one plain loop.
