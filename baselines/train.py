@@ -200,6 +200,9 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         hyper = load_hyperparams(args.algo, env_id, args.hyperparams)
     except ValueError as e:
         ap.error(str(e))
+    if not hyper:
+        source = args.hyperparams or f"hyperparams/{args.algo}.yml"
+        print(f"note: {source} has no entry for {env_id}: SB3's defaults")
     pick = {k: hyper.pop(k) for k in ("n_envs", "control_interval", "normalize", "frame_stack") if k in hyper}
     num_envs = int(pick.get("n_envs", 8)) if args.num_envs is None else args.num_envs
     control_interval = (
