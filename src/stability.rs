@@ -2,7 +2,7 @@
 
 use crate::boundary::FreeBoundary;
 use crate::dim::{Dim, Vector};
-use crate::neighbours::{min_len, PER_POINT_TASK};
+use crate::neighbours::{runs_inline, PER_POINT_TASK};
 use crate::particles::{Kind, Particles};
 use rayon::prelude::*;
 
@@ -77,12 +77,12 @@ pub fn find_problem<D: Dim>(
             None
         }
     };
-    if p.len() < PER_POINT_TASK {
+    if runs_inline(p.len()) {
         (0..p.len()).find_map(problem)
     } else {
         (0..p.len())
             .into_par_iter()
-            .with_min_len(min_len(PER_POINT_TASK))
+            .with_min_len(PER_POINT_TASK)
             .find_map_first(problem)
     }
 }

@@ -4,7 +4,7 @@
 
 use super::BoundaryCounters;
 use crate::dim::{Dim, Vector};
-use crate::neighbours::{min_len, PER_POINT_TASK};
+use crate::neighbours::{runs_inline, PER_POINT_TASK};
 use crate::particles::{Kind, Particles};
 use rayon::prelude::*;
 
@@ -80,7 +80,7 @@ impl<D: Dim> FreeBoundary<D> {
             let (pos, vel) = (&pos[base..base + kind.len()], &vel[base..base + kind.len()]);
             self.update_chunk(kind, rho, vel_half, remove, pos, vel, rho0)
         };
-        let changes = if p.kind.len() < PER_POINT_TASK {
+        let changes = if runs_inline(p.kind.len()) {
             chunk((
                 0,
                 (
@@ -95,7 +95,6 @@ impl<D: Dim> FreeBoundary<D> {
                 .zip(p.vel_half.par_chunks_mut(PER_POINT_TASK))
                 .zip(remove.par_chunks_mut(PER_POINT_TASK))
                 .enumerate()
-                .with_min_len(min_len(1))
                 .map(chunk)
                 .reduce(Changes::default, Changes::add)
         };

@@ -1,7 +1,7 @@
 //! Uniform cell grid with counting sort; cells are at least the kernel support (2h) wide so that
 //! every neighbour of a point lies in its own or an adjacent cell.
 
-use super::PER_POINT_TASK;
+use super::{runs_inline, PER_POINT_TASK};
 use crate::dim::{Dim, Vector};
 use crate::error::SimError;
 use rayon::prelude::*;
@@ -24,7 +24,7 @@ const MAX_CELLS: usize = 1 << 26;
 fn extent<D: Dim>(pos: &[D::V], axis: usize) -> (f64, f64) {
     let empty = (f64::INFINITY, f64::NEG_INFINITY);
     let widen = |(lo, hi): (f64, f64), x: f64| (lo.min(x), hi.max(x));
-    if pos.len() < PER_POINT_TASK || super::serial_mode() {
+    if runs_inline(pos.len()) {
         return pos.iter().fold(empty, |e, p| widen(e, p.comp(axis)));
     }
     pos.par_iter()

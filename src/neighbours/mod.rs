@@ -72,11 +72,18 @@ pub fn min_len(parallel: usize) -> usize {
 /// thread: a loop over a 2D scene's thousand points is cheaper inline than through rayon.
 pub(crate) const PER_POINT_TASK: usize = 4096;
 
+/// Whether a per-point loop over `n` items runs as one plain loop on the calling thread: fewer
+/// than [`PER_POINT_TASK`] items, or the serial mode ([`serially`]).
+#[inline]
+pub(crate) fn runs_inline(n: usize) -> bool {
+    n < PER_POINT_TASK || serial_mode()
+}
+
 /// Replaces the contents of `out` with `f(k)` for `k` in `0..n`, in rayon tasks of
 /// [`PER_POINT_TASK`] items or, for fewer items (or in the serial mode), in one plain loop.
 pub fn fill_with<T: Send>(out: &mut Vec<T>, n: usize, f: impl Fn(usize) -> T + Sync + Send) {
     out.clear();
-    if n < PER_POINT_TASK || SERIAL.with(Cell::get) {
+    if runs_inline(n) {
         out.extend((0..n).map(f));
     } else {
         out.par_extend((0..n).into_par_iter().with_min_len(PER_POINT_TASK).map(f));
