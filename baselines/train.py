@@ -34,9 +34,13 @@ import numpy as np
 DEFAULT_SCENE = "surf_board_2d"
 
 
-def _callbacks(args: argparse.Namespace, out: Path, eval_env: Any, num_envs: int) -> list[Any]:
+def _callbacks(
+    args: argparse.Namespace, out: Path, eval_env: Any, num_envs: int, norm: Any | None
+) -> list[Any]:
     from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback, EvalCallback
     from tqdm import tqdm
+
+    from .agents import VECNORMALIZE_FILE
 
     class WallClockBudget(BaseCallback):
         """Stops training after `seconds` of wall time (the budget on a shared machine)."""
@@ -67,6 +71,15 @@ def _callbacks(args: argparse.Namespace, out: Path, eval_env: Any, num_envs: int
         def _on_training_end(self) -> None:
             self.bar.close()
 
+    class SaveNormalizerOnBest(BaseCallback):
+        """Saves the normalisation statistics beside ``best/best_model.zip`` when it is written:
+        the ones that evaluation ran with, not the final ones of ``vecnormalize.pkl``."""
+
+        def _on_step(self) -> bool:
+            if norm is not None:
+                norm.save(str(out / "best" / VECNORMALIZE_FILE))
+            return True
+
     # SB3 counts callback frequencies in calls, one per step of the whole batch.
     every = max(args.eval_every // num_envs, 1)
     return [
@@ -79,6 +92,7 @@ def _callbacks(args: argparse.Namespace, out: Path, eval_env: Any, num_envs: int
             eval_freq=every,
             log_path=str(out),
             best_model_save_path=str(out / "best"),
+            callback_on_new_best=SaveNormalizerOnBest(),
             deterministic=True,
             verbose=0,
         ),
@@ -271,7 +285,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     start_steps = int(model.num_timesteps)
     model.learn(
         args.steps,
-        callback=_callbacks(args, args.out, eval_env, num_envs),
+        callback=_callbacks(args, args.out, eval_env, num_envs, norm),
         reset_num_timesteps=args.init_from is None,
     )
     wall = time.perf_counter() - started

@@ -45,6 +45,8 @@ ENV_SCENES = {
     # a task where holding is possible: the water passes over the crest (scenes/sheet_wave_2d.toml)
     "surf_env/SheetWave2D-v0": "sheet_wave_2d",
     "surf_env/SheetWave3D-v0": "sheet_wave_3d_coarse",
+    # the same on a 15-degree slope at 4.0 m/s: the coarse 3D board can be held there
+    "surf_env/SheetWave3D-v1": "sheet_wave_3d_steep",
 }
 
 for _id, _scene in ENV_SCENES.items():

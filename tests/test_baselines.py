@@ -20,6 +20,7 @@ import surf_env
 from baselines import NudgePolicy, OdeLaw, OdePolicy, mean_over_targets, positional_error
 from baselines import sweep as sweep_mod
 from baselines.action_map import exact_action
+from baselines.agents import VECNORMALIZE_FILE
 from baselines.evaluate import evaluate, write_outputs
 from baselines.nudge_policy import augmented_matrix
 from baselines.policies import policy_spec
@@ -354,6 +355,8 @@ def test_training_smoke_run_saves_a_model_that_evaluates(cache, tmp_path, monkey
     assert saved["t_range"] == list(surf_env._common.DEFAULT_T_RANGE[controller])
     assert (out / "progress.csv").stat().st_size > 0 and list((out / "checkpoints").glob("*.zip"))
     assert (out / "evaluations.npz").exists() and (out / "best" / "best_model.zip").exists()
+    # the best model's normalisation is the one its evaluation ran with, saved beside it
+    assert saved["normalize"] and (out / "best" / VECNORMALIZE_FILE).exists()
     spec = policy_spec(str(out / "model.zip"))
     assert spec.control_interval == 5 and spec.controller == controller
     if controller == "ode_residual":  # continue it: steps add up, the parent's wall time too
@@ -377,7 +380,7 @@ def test_the_evaluation_pipeline_is_the_training_wrappers(cache, tmp_path):
     pytest.importorskip("stable_baselines3")
     from stable_baselines3.common.vec_env import DummyVecEnv
 
-    from baselines.agents import VECNORMALIZE_FILE, ObservationPipeline, wrap_training_env
+    from baselines.agents import ObservationPipeline, wrap_training_env
 
     kw = dict(scene="surf_board_2d", cache_dir=cache, episode_time=0.03, control_interval=5)
     venv, norm = wrap_training_env(DummyVecEnv([lambda: SurfEnv(**kw)]), normalize=True, frame_stack=3)

@@ -22,3 +22,4 @@ surf_env/SheetWave2D-v0: *sac_board
 
 # the coarse 3D sheet wave: the same entries (3.3 ms per SPH step on one core)
 surf_env/SheetWave3D-v0: *sac_board
+surf_env/SheetWave3D-v1: *sac_board

@@ -17,6 +17,7 @@ pub const BUILTIN_SCENES: &[(&str, &str)] = &[
     ("elliptical_drop_2d", include_str!("../../scenes/elliptical_drop_2d.toml")),
     ("sheet_wave_2d", include_str!("../../scenes/sheet_wave_2d.toml")),
     ("sheet_wave_3d_coarse", include_str!("../../scenes/sheet_wave_3d_coarse.toml")),
+    ("sheet_wave_3d_steep", include_str!("../../scenes/sheet_wave_3d_steep.toml")),
     ("buchner_dam_break_2d", include_str!("../../scenes/buchner_dam_break_2d.toml")),
     ("floating_box_2d", include_str!("../../scenes/floating_box_2d.toml")),
 ];

@@ -127,6 +127,12 @@ mod tests {
         assert!((sheet.margin() - 0.547).abs() < 2e-3, "{sheet:?}");
         assert_eq!(sheet.choke_distance(), None);
         assert!(estimate("sheet_wave_3d_coarse").margin() > 0.5);
+        // 15 degrees, g' = 9.81 cos(pi/12) = 9.4757: V = 4, d = 0.16: E = 8 + 1.5161 = 9.5161,
+        // d_c = (0.64^2 / g')^(1/3) = 0.35095, E_c = 4.9882, climb 9.81 x 1.36 x sin(pi/12) =
+        // 3.4531: margin +1.075.
+        let steep = estimate("sheet_wave_3d_steep");
+        assert!((steep.climb_cost - 3.4531).abs() < 1e-3, "{steep:?}");
+        assert!((steep.margin() - 1.075).abs() < 2e-3, "{steep:?}");
         assert!(estimate("surf_board_3d").choke_distance().is_some());
         // no inflow, no estimate
         assert!(crest_estimate(&SceneConfig::load("dam_break_2d").unwrap()).is_none());
