@@ -76,8 +76,7 @@ def _callbacks(
         the ones that evaluation ran with, not the final ones of ``vecnormalize.pkl``."""
 
         def _on_step(self) -> bool:
-            if norm is not None:
-                norm.save(str(out / "best" / VECNORMALIZE_FILE))
+            norm.save(str(out / "best" / VECNORMALIZE_FILE))
             return True
 
     # SB3 counts callback frequencies in calls, one per step of the whole batch.
@@ -92,7 +91,7 @@ def _callbacks(
             eval_freq=every,
             log_path=str(out),
             best_model_save_path=str(out / "best"),
-            callback_on_new_best=SaveNormalizerOnBest(),
+            callback_on_new_best=None if norm is None else SaveNormalizerOnBest(),
             deterministic=True,
             verbose=0,
         ),
