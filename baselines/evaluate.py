@@ -37,6 +37,7 @@ from .nudge_policy import NudgePolicy
 from .ode_policy import OdeLaw
 from .plots import plot_z_of_t
 from .policies import PolicySpec, policy_spec
+from .start_kick import add_pose_kick_args, start_kick
 from .sweep import HELD_RULE
 
 DEFAULT_SCENE = "surf_board_2d"
@@ -56,12 +57,15 @@ def evaluate(
     progress: bool = True,
     start_velocity: float = 0.0,
     start_pitch_rate: float = 0.0,
+    start_offset: float = 0.0,
+    start_pitch: float = 0.0,
     backend: Any = None,
 ) -> tuple[list[Episode], dict[str, Any]]:
     """Runs the episodes and returns them with the summary (per-target (4.1), (4.2)). A
     sequence of ``warmup_steps`` gives one episode per target per entry (``episodes`` is then
-    its length). ``start_velocity`` / ``start_pitch_rate`` kick the board at each start by an
-    amount drawn from the episode's seed (``SurfEnv``'s start perturbation). With a
+    its length). ``start_velocity`` / ``start_pitch_rate`` kick the board at each start, and
+    ``start_offset`` / ``start_pitch`` move and tilt it, by amounts drawn from the episode's
+    seed (``SurfEnv``'s start perturbation). With a
     ``backend`` other than local (``baselines.backends``), each episode is a task of its own,
     started from the relaxed flow this process sends once; the episodes are the same bit for
     bit."""
@@ -89,6 +93,8 @@ def evaluate(
         cache_dir=cache_dir,
         start_velocity=start_velocity,
         start_pitch_rate=start_pitch_rate,
+        start_offset=start_offset,
+        start_pitch=start_pitch,
     )
     env = surf_env.SurfEnv(**env_kw, num_threads=threads)
     policy = spec.build(env)
@@ -139,7 +145,7 @@ def evaluate(
         "seed": seed,
         "episodes_per_target": episodes,
         "warmup_steps": warmups,
-        "start_kick": {"velocity": start_velocity, "pitch_rate": start_pitch_rate},
+        "start_kick": start_kick(start_velocity, start_pitch_rate, start_offset, start_pitch),
         "per_target": per_target,
         "eps_bar": mean_over_targets(per_target.values()),
         **held,
@@ -313,6 +319,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     ap.add_argument(
         "--start-pitch-rate", type=float, default=0.0, help="largest pitch-rate kick at each start (rad/s)"
     )
+    add_pose_kick_args(ap, "start")
     ap.add_argument("--cache-dir", default=None)
     ap.add_argument(
         "--ray",
@@ -353,6 +360,8 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         threads=args.threads,
         start_velocity=args.start_velocity,
         start_pitch_rate=args.start_pitch_rate,
+        start_offset=args.start_offset,
+        start_pitch=args.start_pitch,
         backend=backend,
     )
     if backend is not None:

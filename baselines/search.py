@@ -31,6 +31,7 @@ from pathlib import Path
 from typing import Any
 
 from .metrics import PAPER_TARGETS
+from .start_kick import add_pose_kick_args
 
 #: Discrete choices of the network, by name (YAML-friendly in best.yml).
 NET_ARCHS = {"small": [64, 64], "medium": [256, 256]}
@@ -106,6 +107,10 @@ def _objective(args: argparse.Namespace, env_id: str) -> Any:
             str(args.start_velocity),
             "--start-pitch-rate",
             str(args.start_pitch_rate),
+            "--start-offset",
+            str(args.start_offset),
+            "--start-pitch",
+            str(args.start_pitch),
         ]
         run = train.main(
             ["--algo", args.algo, "--env", env_id, "--hyperparams", str(hyper_file)]
@@ -241,6 +246,7 @@ def main(argv: list[str] | None = None) -> str:
     ap.add_argument(
         "--start-pitch-rate", type=float, default=0.5, help="largest pitch-rate kick at each start (rad/s)"
     )
+    add_pose_kick_args(ap, "start")
     ap.add_argument("--seed", type=int, default=0, help="the sampler's, the trainings' and the starts' seed")
     ap.add_argument("--threads", type=int, default=None, help="Rust threads per trial (default: all cores)")
     ap.add_argument("--out", type=Path, required=True)

@@ -31,6 +31,8 @@ from typing import Any
 
 import numpy as np
 
+from .start_kick import add_pose_kick_args, start_kick
+
 DEFAULT_SCENE = "surf_board_2d"
 
 
@@ -153,6 +155,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     ap.add_argument(
         "--start-pitch-rate", type=float, default=0.0, help="largest pitch-rate kick at each reset (rad/s)"
     )
+    add_pose_kick_args(ap, "reset")
     ap.add_argument(
         "--gamma", type=float, default=None, help="discount per action (default: hyperparams, 0.99)"
     )
@@ -252,6 +255,8 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         discount=gamma if args.charge_discount is None else args.charge_discount,
         start_velocity=args.start_velocity,
         start_pitch_rate=args.start_pitch_rate,
+        start_offset=args.start_offset,
+        start_pitch=args.start_pitch,
     )
     if args.vec_env == "native":
         venv = VecMonitor(surf_env.make_sb3_vec_env(num_envs, **env_kw))
@@ -308,7 +313,9 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         "charge_discount": gamma if args.charge_discount is None else args.charge_discount,
         "normalize": normalize,
         "frame_stack": frame_stack,
-        "start_kick": {"velocity": args.start_velocity, "pitch_rate": args.start_pitch_rate},
+        "start_kick": start_kick(
+            args.start_velocity, args.start_pitch_rate, args.start_offset, args.start_pitch
+        ),
         "vec_env": args.vec_env,
         "steps_trained": int(model.num_timesteps),  # in all, with those of --init-from
         "steps_this_run": int(model.num_timesteps) - start_steps,

@@ -28,7 +28,13 @@ LIMITS: dict[str, int] = dict(_core.LIMITS)
 #: the ODE controller's T ("ode_residual"; a = 0 is the paper's controller unchanged).
 DEFAULT_T_RANGE = {"external": (-1.0, 2.0), "ode_residual": (-0.5, 0.5)}
 
-RESET_OPTIONS = ("target_z", "warmup_steps", "start_velocity", "start_pitch_rate")
+#: The start perturbation's parts, in the order they are drawn: the velocity kicks first (the
+#: stream of earlier builds), then the pose (Z offset, theta_hat offset).
+KICK_NAMES = ("start_velocity", "start_pitch_rate", "start_offset", "start_pitch")
+KICK_UNITS = {"start_velocity": "m/s", "start_pitch_rate": "rad/s", "start_offset": "m", "start_pitch": "rad"}
+RESET_OPTIONS = ("target_z", "warmup_steps", *KICK_NAMES)
+#: What a reset is given: (Z~, warm-up steps, then one value per KICK_NAMES).
+ResetDraw = tuple[float, int, float, float, float, float]
 
 
 def build_tag() -> str:
@@ -101,6 +107,8 @@ class Settings:
     discount: float
     start_velocity: float
     start_pitch_rate: float
+    start_offset: float
+    start_pitch: float
 
     @staticmethod
     def make(
@@ -120,6 +128,8 @@ class Settings:
         discount: float = 0.99,
         start_velocity: float = 0.0,
         start_pitch_rate: float = 0.0,
+        start_offset: float = 0.0,
+        start_pitch: float = 0.0,
     ) -> Settings:
         if not isinstance(scene, str) or not scene:
             raise ValueError(f"scene must be a scene name or a .toml path, got {scene!r}")
@@ -150,10 +160,12 @@ class Settings:
         if not 0.0 <= discount <= 1.0:
             raise ValueError(f"discount must be in [0, 1] (the agent's gamma), got {discount!r}")
         kicks = {}
-        for name, value in (("start_velocity", start_velocity), ("start_pitch_rate", start_pitch_rate)):
+        given = (start_velocity, start_pitch_rate, start_offset, start_pitch)
+        for name, value in zip(KICK_NAMES, given, strict=True):
             x = check_float(name, value)
             if not 0.0 <= x <= LIMITS[name]:
-                raise ValueError(f"{name} must be in [0, {LIMITS[name]}] (the largest kick), got {value!r}")
+                limit = f"[0, {LIMITS[name]}] {KICK_UNITS[name]}"
+                raise ValueError(f"{name} must be in {limit} (the largest kick), got {value!r}")
             kicks[name] = x
         return Settings(
             scene=scene,
@@ -263,18 +275,20 @@ def ratio_to_action(t: float | np.ndarray, t_range: tuple[float, float]) -> np.n
 
 def draw_reset(
     rng: np.random.Generator, settings: Settings, facts: SceneFacts, options: Mapping[str, Any] | None
-) -> tuple[float, int, float, float]:
+) -> ResetDraw:
     """The seed-driven start of an episode: Z~ ~ U(target_z_range) unless fixed, a warm-up of
-    U{0..start_jitter_steps} SPH steps at T = 0.5 after the release, then a kick of the board,
-    dZ/dt += U(-start_velocity, start_velocity) and its pitch rate += U(-start_pitch_rate,
-    start_pitch_rate) (the start perturbation). Each is drawn whenever its range is set, so
-    options do not shift the random stream (and with no kick range the stream is the one of
-    envs without kicks)."""
+    U{0..start_jitter_steps} SPH steps at T = 0.5 after the release, then a kick of the board
+    (the start perturbation): dZ/dt += U(-start_velocity, start_velocity), its pitch rate +=
+    U(-start_pitch_rate, start_pitch_rate), and its pose, Z += U(-start_offset, start_offset)
+    and theta_hat += U(-start_pitch, start_pitch) about its centre of mass. Each is drawn, in
+    that order, whenever its range is set, so options do not shift the random stream (and with
+    no kick range the stream is the one of envs without kicks; a pose range leaves the
+    velocity draws as they were)."""
     lo, hi = facts.target_z_range
     drawn_target = float(rng.uniform(lo, hi))
     drawn_warmup = int(rng.integers(0, settings.start_jitter_steps + 1))
     kick = {}
-    for name in ("start_velocity", "start_pitch_rate"):
+    for name in KICK_NAMES:
         bound = getattr(settings, name)
         kick[name] = float(rng.uniform(-bound, bound)) if bound > 0 else 0.0
     target = settings.target_z if settings.target_z is not None else drawn_target
@@ -303,7 +317,5 @@ def draw_reset(
                 if abs(x) > LIMITS[name]:
                     raise ValueError(f"option {name} must have |value| <= {LIMITS[name]}, got {x!r}")
                 kick[name] = x
-    return target, warmup, kick["start_velocity"], kick["start_pitch_rate"]
-
-
-
+    k = kick
+    return target, warmup, k["start_velocity"], k["start_pitch_rate"], k["start_offset"], k["start_pitch"]

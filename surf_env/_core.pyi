@@ -51,7 +51,15 @@ class Env:
     def info(self) -> dict[str, Any]: ...
     def prepare(self) -> None: ...
     record_trace: bool
-    def reset(self, target_z: float, warmup_steps: int) -> npt.NDArray[np.float32]: ...
+    def reset(
+        self,
+        target_z: float,
+        warmup_steps: int,
+        start_velocity: float = 0.0,
+        start_pitch_rate: float = 0.0,
+        start_offset: float = 0.0,
+        start_pitch: float = 0.0,
+    ) -> npt.NDArray[np.float32]: ...
     def step(
         self, action: float
     ) -> tuple[
@@ -87,7 +95,7 @@ class VecEnv:
     def step(
         self,
         actions: npt.NDArray[np.float64],
-        resets: list[tuple[float, int] | None],
+        resets: list[tuple[float, int, float, float, float, float] | None],
         active: list[bool] | None = None,
     ) -> BatchStep: ...
     def points(self, index: int) -> _SideView | None: ...

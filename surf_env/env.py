@@ -10,6 +10,7 @@ import gymnasium as gym
 from . import _core
 from ._common import (
     BOARD_KEYS,
+    KICK_NAMES,
     OBS_NAMES,
     SceneFacts,
     Settings,
@@ -75,11 +76,15 @@ class SurfEnv(gym.Env):
     ``reset`` restores the relaxed flow at the release time (relaxed once, cached in
     ``cache_dir``), draws Z~ ~ U(``target_z_range``) (default the scene's Z~ +- 0.1 m) unless
     ``target_z`` is fixed, and runs a seed-drawn warm-up of U{0..``start_jitter_steps``} SPH
-    steps at T = 0.5 in every mode, then kicks the board: dZ/dt += U(-``start_velocity``,
-    ``start_velocity``) m/s and its pitch rate += U(-``start_pitch_rate``, ``start_pitch_rate``)
-    rad/s (both 0 by default; the start perturbation); the controller starts after it.
+    steps at T = 0.5 in every mode, then kicks the board (the start perturbation, all 0 by
+    default): its pose first, Z += U(-``start_offset``, ``start_offset``) m and theta_hat +=
+    U(-``start_pitch``, ``start_pitch``) rad about its centre of mass, then dZ/dt +=
+    U(-``start_velocity``, ``start_velocity``) m/s and its pitch rate += U(-``start_pitch_rate``,
+    ``start_pitch_rate``) rad/s; the controller starts after it.
     ``reset(options={"target_z": z, "warmup_steps": k, "start_velocity": v,
-    "start_pitch_rate": w})`` fixes any of them.
+    "start_pitch_rate": w, "start_offset": dz, "start_pitch": dth})`` fixes any of them. A pose
+    offset moves the board's points where the flow has not made room for them: keep it to a few
+    centimetres and hundredths of a radian, or the first steps push the water hard.
 
     ## Episode End
     | ``info["reason"]`` | when                                       | flag        |
@@ -110,6 +115,8 @@ class SurfEnv(gym.Env):
     | ``discount``         | 0.99              | the early-end charge's discount (the agent's gamma)      |
     | ``start_velocity``   | 0                 | the largest dZ/dt kick drawn at reset (m/s, <= 5)        |
     | ``start_pitch_rate`` | 0                 | the largest pitch-rate kick drawn at reset (rad/s, <= 10)|
+    | ``start_offset``     | 0                 | the largest Z offset drawn at reset (m, <= 0.4)          |
+    | ``start_pitch``      | 0                 | the largest theta_hat offset drawn at reset (rad, <= 0.5)|
     | ``record_trace``     | False             | ``info["Z_trace"]``: Z after every SPH step              |
     | ``blowup``           | ``terminate``     | or ``raise``                                             |
     | ``render_mode``      | None              | ``rgb_array`` or ``human`` (matplotlib window)           |
@@ -148,8 +155,9 @@ class SurfEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
         self._check_open()
-        target, warmup, velocity, pitch_rate = draw_reset(self.np_random, self.settings, self.facts, options)
-        obs = self._core.reset(target, warmup, velocity, pitch_rate)
+        draw = draw_reset(self.np_random, self.settings, self.facts, options)
+        target, warmup = draw[0], draw[1]
+        obs = self._core.reset(*draw)
         self._needs_reset = False
         # Z from the float32 observation would lose digits: the board's float64 state has it.
         board = self._board_state()
@@ -158,8 +166,7 @@ class SurfEnv(gym.Env):
             "Z": board["Z"],
             "target_z": target,
             "warmup_steps": warmup,
-            "start_velocity": velocity,
-            "start_pitch_rate": pitch_rate,
+            **dict(zip(KICK_NAMES, draw[2:], strict=True)),
             "board": board,
         }
         self._last_info = info

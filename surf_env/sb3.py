@@ -15,7 +15,15 @@ import numpy as np
 from gymnasium.utils import seeding
 from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices
 
-from ._common import BOARD_KEYS, Settings, action_space, action_to_ratio, observation_space
+from ._common import (
+    BOARD_KEYS,
+    KICK_NAMES,
+    ResetDraw,
+    Settings,
+    action_space,
+    action_to_ratio,
+    observation_space,
+)
 from .render import render_frame
 from .vector import _Batch
 
@@ -25,15 +33,14 @@ def board_dict(row: np.ndarray) -> dict[str, float]:
     return {k: float(v) for k, v in zip(BOARD_KEYS, row, strict=True)}
 
 
-def reset_info(info: dict[str, Any], i: int, draw: tuple[float, int, float, float]) -> dict[str, Any]:
+def reset_info(info: dict[str, Any], i: int, draw: ResetDraw) -> dict[str, Any]:
     """Env i's ``reset_infos`` entry from the batch's info after its reset with ``draw``
-    (Z~, warm-up steps, velocity and pitch-rate kicks)."""
+    (Z~, warm-up steps, then the kicks of ``KICK_NAMES``)."""
     return {
         "t": float(info["t"][i]),
         "Z": float(info["Z"][i]),
         "warmup_steps": draw[1],
-        "start_velocity": draw[2],
-        "start_pitch_rate": draw[3],
+        **dict(zip(KICK_NAMES, draw[2:], strict=True)),
         "board": board_dict(info["board"][i]),
     }
 

@@ -14,8 +14,10 @@ from gymnasium.vector.utils import batch_space
 from . import _core
 from ._common import (
     BOARD_KEYS,
+    KICK_NAMES,
     LIMITS,
     OBS_NAMES,
+    ResetDraw,
     SceneFacts,
     Settings,
     action_space,
@@ -51,13 +53,13 @@ class _Batch:
         for i, s in enumerate(seeds):
             self.rngs[i] = seeding.np_random(s)[0]
 
-    def draw(self, i: int, options: dict[str, Any] | None) -> tuple[float, int, float, float]:
+    def draw(self, i: int, options: dict[str, Any] | None) -> ResetDraw:
         return draw_reset(self.rngs[i], self.settings, self.facts, options)
 
     def call(
         self,
         ratios: np.ndarray,
-        resets: list[tuple[float, int, float, float] | None],
+        resets: list[ResetDraw | None],
         active: Sequence[bool] | None = None,
     ):
         """Steps env i with T = ratios[i], or resets it if resets[i] is given; with ``active``,
@@ -143,7 +145,7 @@ class SurfVectorEnv(VectorEnv):
         self._elapsed[:] = 0
         infos = self._infos(info, reset=True)
         for k, (name, dtype) in enumerate(
-            (("warmup_steps", np.int64), ("start_velocity", np.float64), ("start_pitch_rate", np.float64))
+            (("warmup_steps", np.int64), *((name, np.float64) for name in KICK_NAMES))
         ):
             infos[name] = np.array([d[k + 1] for d in draws], dtype)
             infos[f"_{name}"] = np.ones(self.num_envs, np.bool_)
@@ -154,7 +156,7 @@ class SurfVectorEnv(VectorEnv):
         if not self._started:
             raise gym.error.ResetNeeded("call reset() before step()")
         ratios = action_to_ratio(actions, self.settings.t_range, batch=self.num_envs)
-        resets: list[tuple[float, int, float, float] | None] = [
+        resets: list[ResetDraw | None] = [
             self._batch.draw(i, None) if self._autoreset[i] else None for i in range(self.num_envs)
         ]
         obs, rew, term, trunc, info = self._batch.call(ratios, resets)

@@ -177,6 +177,33 @@ def test_start_kicks_are_seeded_and_reach_the_board(cache):
         kicked.reset(seed=0, options={"start_velocity": 6.0})
 
 
+def test_pose_kicks_move_and_tilt_the_board_and_keep_the_velocity_stream(cache):
+    # A pose range draws after the velocity kicks: those, the target and the warm-up stay.
+    kicked = make(cache, start_velocity=0.3, start_pitch_rate=0.5)
+    posed = make(cache, start_velocity=0.3, start_pitch_rate=0.5, start_offset=0.03, start_pitch=0.04)
+    _, k = kicked.reset(seed=5)
+    _, p = posed.reset(seed=5)
+    same = ("target_z", "warmup_steps", "start_velocity", "start_pitch_rate")
+    assert [k[n] for n in same] == [p[n] for n in same]
+    assert k["start_offset"] == k["start_pitch"] == 0.0
+    assert 0 < abs(p["start_offset"]) <= 0.03 and 0 < abs(p["start_pitch"]) <= 0.04
+    # a fixed pose at the release: Z and theta_hat move by it, the velocities do not change
+    fixed = {"warmup_steps": 0, "start_velocity": 0.0, "start_pitch_rate": 0.0}
+    _, rest = posed.reset(seed=0, options={**fixed, "start_offset": 0.0, "start_pitch": 0.0})
+    _, moved = posed.reset(seed=0, options={**fixed, "start_offset": -0.02, "start_pitch": 0.03})
+    a, b = rest["board"], moved["board"]
+    assert b["Z"] - a["Z"] == pytest.approx(-0.02, abs=1e-12)
+    assert b["theta_hat"] - a["theta_hat"] == pytest.approx(0.03, abs=1e-12)
+    assert (b["V"], b["omega"]) == (a["V"], a["omega"])
+    # the episode runs on from the moved board
+    _, _, term, _, info = posed.step(np.array([0.0], np.float32))
+    assert not term, info["reason"]
+    with pytest.raises(ValueError, match="start_offset"):
+        make(cache, start_offset=0.5)
+    with pytest.raises(ValueError, match="start_pitch"):
+        posed.reset(seed=0, options={"start_pitch": 0.6})
+
+
 def test_reward_is_minus_mean_abs_error_and_truncation(cache):
     dt = make(cache).facts.dt
     env = make(cache, record_trace=True, episode_time=5 * 20 * dt, control_interval=20)  # 5 full intervals

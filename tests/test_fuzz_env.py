@@ -50,6 +50,10 @@ constructor_kwargs = st.fixed_dictionaries(
         ),
         "blowup": st.one_of(st.sampled_from(["terminate", "raise"]), anything),
         "record_trace": st.booleans(),
+        "start_velocity": plausible_float,
+        "start_pitch_rate": plausible_float,
+        "start_offset": plausible_float,
+        "start_pitch": plausible_float,
     },
 )
 
@@ -103,7 +107,15 @@ def test_actions_never_crash(env, action):
 
 options = st.fixed_dictionaries(
     {},
-    optional={"target_z": plausible_float, "warmup_steps": plausible_int, "bogus": anything},
+    optional={
+        "target_z": plausible_float,
+        "warmup_steps": plausible_int,
+        "start_velocity": plausible_float,
+        "start_pitch_rate": plausible_float,
+        "start_offset": plausible_float,
+        "start_pitch": plausible_float,
+        "bogus": anything,
+    },
 )
 
 

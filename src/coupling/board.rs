@@ -347,6 +347,22 @@ impl<D: Dim> Board<D> {
         Ok(())
     }
 
+    /// Moves the board by `offset` (m) along the flow axis and tilts it by `pitch` (rad) added
+    /// to its observed angle theta_hat, about its centre of mass; its points follow.
+    pub fn displace(
+        &mut self,
+        particles: &mut Particles<D>,
+        offset: f64,
+        pitch: f64,
+    ) -> Result<()> {
+        let mut dpos = D::V::ZERO;
+        dpos.set_comp(D::FLOW, offset);
+        // theta_hat = atan2(d_y, d_z) falls as the body turns about +x (y-z plane): turn by -pitch.
+        self.body.displace(dpos, -pitch)?;
+        self.place_points(particles);
+        Ok(())
+    }
+
     /// Rigid points at the body's pose: positions (3.25) and velocities (3.26).
     fn place_points(&self, particles: &mut Particles<D>) {
         for i in 0..particles.len() {

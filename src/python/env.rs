@@ -144,9 +144,11 @@ impl PyEnv {
     }
 
     /// Starts an episode at Z~ = `target_z` after `warmup_steps` SPH steps at equal feet and
-    /// a kick of the board (`start_velocity` m/s to dZ/dt, `start_pitch_rate` rad/s); returns
-    /// the observation (5,) float32.
-    #[pyo3(signature = (target_z, warmup_steps, start_velocity=0.0, start_pitch_rate=0.0))]
+    /// a kick of the board (`start_offset` m to Z and `start_pitch` rad to theta_hat, then
+    /// `start_velocity` m/s to dZ/dt and `start_pitch_rate` rad/s); returns the observation (5,)
+    /// float32.
+    #[pyo3(signature = (target_z, warmup_steps, start_velocity=0.0, start_pitch_rate=0.0, start_offset=0.0, start_pitch=0.0))]
+    #[allow(clippy::too_many_arguments)]
     fn reset<'py>(
         &mut self,
         py: Python<'py>,
@@ -154,6 +156,8 @@ impl PyEnv {
         warmup_steps: &Bound<'py, PyAny>,
         start_velocity: f64,
         start_pitch_rate: f64,
+        start_offset: f64,
+        start_pitch: f64,
     ) -> PyResult<Bound<'py, PyArray1<f32>>> {
         let warmup = int_arg(
             warmup_steps,
@@ -165,6 +169,8 @@ impl PyEnv {
         let kick = Kick {
             velocity: start_velocity,
             pitch_rate: start_pitch_rate,
+            offset: start_offset,
+            pitch: start_pitch,
         };
         let obs = guarded(py, self.pool.as_deref(), |c| {
             env.reset(target_z, warmup, kick, c)

@@ -108,6 +108,8 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     limits.set_item("num_threads", rl::spec::max_threads())?;
     limits.set_item("start_velocity", rl::spec::limits::MAX_KICK_VELOCITY)?;
     limits.set_item("start_pitch_rate", rl::spec::limits::MAX_KICK_PITCH_RATE)?;
+    limits.set_item("start_offset", rl::spec::limits::MAX_KICK_OFFSET)?;
+    limits.set_item("start_pitch", rl::spec::limits::MAX_KICK_PITCH)?;
     m.add("LIMITS", limits)?;
     let kinds = PyDict::new(py);
     for k in Kind::ALL {

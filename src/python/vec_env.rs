@@ -73,8 +73,9 @@ impl PyVecEnv {
     }
 }
 
-/// One env's reset in a batched call: (Z~, warm-up steps, dZ/dt kick, pitch-rate kick).
-type ResetEntry<'py> = (f64, Bound<'py, PyAny>, f64, f64);
+/// One env's reset in a batched call: (Z~, warm-up steps, dZ/dt kick, pitch-rate kick, Z
+/// offset, theta_hat offset).
+type ResetEntry<'py> = (f64, Bound<'py, PyAny>, f64, f64, f64, f64);
 
 #[pymethods]
 impl PyVecEnv {
@@ -127,7 +128,7 @@ impl PyVecEnv {
     }
 
     /// One batched call. `actions[i]` is env i's action; `resets[i]` = (target_z,
-    /// warmup_steps, start_velocity, start_pitch_rate) resets env i instead of stepping it; `active[i]` = False (default all
+    /// warmup_steps, start_velocity, start_pitch_rate, start_offset, start_pitch) resets env i instead of stepping it; `active[i]` = False (default all
     /// True) leaves an env that is not reset untouched (a partial reset).
     #[pyo3(signature = (actions, resets, active=None))]
     fn step<'py>(
@@ -154,12 +155,14 @@ impl PyVecEnv {
         let mut commands = Vec::with_capacity(n);
         for i in 0..n {
             commands.push(match &resets[i] {
-                Some((target_z, w, velocity, pitch_rate)) => Command::Reset {
+                Some((target_z, w, velocity, pitch_rate, offset, pitch)) => Command::Reset {
                     target_z: *target_z,
                     warmup: int_arg(w, "warmup_steps", 0, limits::MAX_WARMUP_STEPS as u64)? as u32,
                     kick: Kick {
                         velocity: *velocity,
                         pitch_rate: *pitch_rate,
+                        offset: *offset,
+                        pitch: *pitch,
                     },
                 },
                 None if active[i] => Command::Step(actions[i]),

@@ -158,6 +158,20 @@ impl<D: Dim> RigidBody<D> {
         Ok(())
     }
 
+    /// Moves the body rigidly by `dpos` and turns it about the world x axis through its
+    /// centre of mass by `angle_x` (rad), keeping its velocity and space-frame angular
+    /// velocity (a start perturbation of the pose).
+    pub fn displace(&mut self, dpos: D::V, angle_x: f64) -> Result<(), RigidError> {
+        finite("position offset", dpos, dpos.is_finite())?;
+        finite("angle offset", angle_x, angle_x.is_finite())?;
+        let a = &mut self.angular;
+        let omega_half = a.rotation.to_space(a.omega_hat_half);
+        a.rotation = D::Rotation::about_x(angle_x) * a.rotation;
+        a.omega_hat_half = a.rotation.to_body(omega_half);
+        self.position += dpos;
+        Ok(())
+    }
+
     /// R r_hat: a body point's offset from the centre of mass in world axes.
     pub fn offset(&self, r_hat: D::V) -> D::V {
         self.angular.rotation.rotate(r_hat)

@@ -156,6 +156,10 @@ pub trait Rotation: Matrix {
     fn lattice(points: &[Self::V], h: f64, rho_b: f64) -> Result<LatticeBody<Self>, RigidError>;
     /// R^T omega: a space-frame angular quantity in the body frame.
     fn to_body(&self, omega: Self::AngVector) -> Self::AngVector;
+    /// R omega_hat: a body-frame angular quantity in the space frame.
+    fn to_space(&self, omega_hat: Self::AngVector) -> Self::AngVector;
+    /// The exact rotation by `angle` (rad) about the world x axis.
+    fn about_x(angle: f64) -> Self;
     /// The angular half of a step from t to t + dt ((3.16)-(3.19)): `torque` is K(t) about X,
     /// `start` asks for the half-step start of the first step (3.16).
     fn advance(

@@ -33,6 +33,15 @@ impl Rotation for DMat2 {
         omega
     }
 
+    fn to_space(&self, omega_hat: f64) -> f64 {
+        omega_hat
+    }
+
+    /// In (y, z) components, as [`cayley2`]: a positive angle turns +z toward -y.
+    fn about_x(angle: f64) -> DMat2 {
+        DMat2::from_angle(angle)
+    }
+
     /// Without a gyroscopic term the angular leapfrog is explicit, omega(t+dt/2) =
     /// omega(t-dt/2) + dt K/J ((3.18) in 2D), and the step reports 0 iterations, converged.
     ///
@@ -225,5 +234,15 @@ mod tests {
             .to_string()
             .contains("dt"));
         assert_eq!(b, ok);
+    }
+
+    #[test]
+    fn a_pose_offset_moves_and_tilts_the_body_2d() {
+        let mut b = with(&board2(), DVec2::new(0.1, 0.2), 0.4);
+        let (x0, th0) = (b.position(), b.inclination_angle());
+        b.displace(DVec2::new(0.0, -0.05), -0.2).unwrap();
+        assert_eq!(b.position(), x0 + DVec2::new(0.0, -0.05));
+        assert!((b.inclination_angle() - (th0 + 0.2)).abs() < 1e-12);
+        assert_eq!((b.omega(), b.velocity()), (0.4, DVec2::new(0.1, 0.2)));
     }
 }

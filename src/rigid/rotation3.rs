@@ -52,6 +52,14 @@ impl Rotation for DMat3 {
         self.transpose() * omega
     }
 
+    fn to_space(&self, omega_hat: DVec3) -> DVec3 {
+        *self * omega_hat
+    }
+
+    fn about_x(angle: f64) -> DMat3 {
+        DMat3::from_rotation_x(angle)
+    }
+
     /// (3.18) is iterated until the max-norm change of omega_hat is below the tolerance, at
     /// most `max_iterations` times.
     ///
@@ -374,5 +382,22 @@ mod tests {
             )
             .unwrap();
         assert!(!info.converged && info.iterations == 1);
+    }
+
+    #[test]
+    fn a_pose_offset_moves_and_tilts_the_body_and_keeps_its_velocities() {
+        let mut b = board(DVec3::new(0.3, -0.2, 0.5));
+        let (x0, th0, w0) = (b.position(), b.inclination_angle(), b.omega());
+        let half_in_space = b.mass_properties().rotation * b.omega_hat_half();
+        let dx = DVec3::new(0.0, 0.0, 0.07);
+        b.displace(dx, -0.1).unwrap();
+        assert_eq!(b.position(), x0 + dx);
+        assert!((b.inclination_angle() - (th0 + 0.1)).abs() < 1e-12);
+        assert_eq!(b.omega(), w0);
+        // The body-frame half-step rate turns with the body: the same rate in space.
+        let after = b.mass_properties().rotation * b.omega_hat_half();
+        assert!((after - half_in_space).abs().max_element() < 1e-14);
+        assert!(b.displace(DVec3::new(f64::NAN, 0.0, 0.0), 0.0).is_err());
+        assert!(b.displace(DVec3::ZERO, f64::INFINITY).is_err());
     }
 }

@@ -36,23 +36,30 @@ impl EpisodeEnd {
     }
 }
 
-/// A start perturbation given to the board after the warm-up: `velocity` (m/s) added to
-/// dZ/dt, `pitch_rate` (rad/s) to the angular velocity about x.
+/// A start perturbation given to the board after the warm-up: `offset` (m) added to Z and
+/// `pitch` (rad) to theta_hat (the pose, about the centre of mass), then `velocity` (m/s)
+/// added to dZ/dt and `pitch_rate` (rad/s) to the angular velocity about x.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Kick {
     pub velocity: f64,
     pub pitch_rate: f64,
+    pub offset: f64,
+    pub pitch: f64,
 }
 
 impl Kick {
     pub const NONE: Kick = Kick {
         velocity: 0.0,
         pitch_rate: 0.0,
+        offset: 0.0,
+        pitch: 0.0,
     };
 
     /// Refuses a kick that is not finite or beyond [`super::spec::limits`].
     pub fn check(self) -> Result<Self> {
-        use super::spec::limits::{MAX_KICK_PITCH_RATE, MAX_KICK_VELOCITY};
+        use super::spec::limits::{
+            MAX_KICK_OFFSET, MAX_KICK_PITCH, MAX_KICK_PITCH_RATE, MAX_KICK_VELOCITY,
+        };
         for (name, v, max, unit) in [
             ("start_velocity", self.velocity, MAX_KICK_VELOCITY, "m/s"),
             (
@@ -61,6 +68,8 @@ impl Kick {
                 MAX_KICK_PITCH_RATE,
                 "rad/s",
             ),
+            ("start_offset", self.offset, MAX_KICK_OFFSET, "m"),
+            ("start_pitch", self.pitch, MAX_KICK_PITCH, "rad"),
         ] {
             if !(v.is_finite() && v.abs() <= max) {
                 return Err(SimError::argument(
@@ -272,6 +281,9 @@ impl Env {
             board_mut(s).hold_ratio(None);
             if kick != Kick::NONE {
                 let board = s.board.as_mut().expect("board");
+                if kick.offset != 0.0 || kick.pitch != 0.0 {
+                    board.displace(&mut s.particles, kick.offset, kick.pitch)?;
+                }
                 board.kick(&mut s.particles, kick.velocity, kick.pitch_rate)?;
                 obs = observation::observe(s, target_z, y_rest);
             }

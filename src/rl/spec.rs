@@ -44,6 +44,10 @@ pub mod limits {
     pub const MAX_KICK_VELOCITY: f64 = 5.0;
     /// |pitch rate| a reset may add to the board (rad/s).
     pub const MAX_KICK_PITCH_RATE: f64 = 10.0;
+    /// |Z offset| a reset may give the board (m): half the paper's board length.
+    pub const MAX_KICK_OFFSET: f64 = 0.4;
+    /// |theta_hat offset| a reset may give the board (rad).
+    pub const MAX_KICK_PITCH: f64 = 0.5;
 }
 
 /// The most threads an env may ask for on this machine.
