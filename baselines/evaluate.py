@@ -19,6 +19,8 @@ from __future__ import annotations
 import argparse
 import csv
 import json
+import shlex
+import sys
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -366,6 +368,9 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     )
     if backend is not None:
         backend.shutdown()
+    # The command that made it, so that a later build can rerun the row as it was run.
+    given = sys.argv[1:] if argv is None else list(argv)
+    summary["command"] = shlex.join(["python", "-m", "baselines.evaluate", *given])
     out = args.out / spec.label.replace(":", "_").replace("/", "_").replace(" ", "_")
     write_outputs(runs, summary, out)
     print((out / "results.md").read_text())

@@ -402,3 +402,16 @@ def test_the_evaluation_pipeline_is_the_training_wrappers(cache, tmp_path):
         obs, _, term, trunc, _ = raw.step(a)
         assert not (term or trunc or done[0])
         assert pipeline(obs, False).tobytes() == wrapped[0].tobytes()
+
+
+def test_evaluate_command_records_its_arguments_and_the_pose_kick(cache, tmp_path):
+    from baselines.evaluate import main as evaluate_main
+
+    argv = ["--policy", "none", "--targets", "-0.4", "--episodes", "2", "--episode-time", "0.02"]
+    argv += ["--start-offset", "0.02", "--start-pitch", "0.03", "--cache-dir", cache, "--out", str(tmp_path)]
+    summary = evaluate_main(argv)
+    stored = json.loads((tmp_path / "none" / "summary.json").read_text())
+    assert stored["command"] == "python -m baselines.evaluate " + " ".join(argv)
+    assert stored["start_kick"] == {"velocity": 0.0, "pitch_rate": 0.0, "offset": 0.02, "pitch": 0.03}
+    # the two replicas start from differently posed boards
+    assert summary["eps_bar_held_replicas"][0] != summary["eps_bar_held_replicas"][1]
