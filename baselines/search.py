@@ -270,6 +270,8 @@ def main(argv: list[str] | None = None) -> str:
         ap.error(f"--env must be one of {sorted(dict(surf_env.ENV_SCENES))}, got {args.env!r}")
     args.out.mkdir(parents=True, exist_ok=True)
     meta = {k: v for k, v in vars(args).items() if k not in ("trials", "out", "threads")}
+    # The pose kick came later: unset, it is left out, so earlier searches resume.
+    meta = {k: v for k, v in meta.items() if not (k in ("start_offset", "start_pitch") and v == 0.0)}
     meta = json.loads(json.dumps(meta, default=str))
     meta_path = args.out / "search.json"
     if meta_path.exists() and json.loads(meta_path.read_text()) != meta:
