@@ -293,6 +293,9 @@ def main(argv: list[str] | None = None) -> str:
         direction="minimize",
         sampler=optuna.samplers.TPESampler(seed=args.seed),
     )
+    # A resumed search must not draw again what the first run drew: the sampler's stream is
+    # keyed by the trials already in the study (a fresh study keeps the plain --seed).
+    study.sampler = optuna.samplers.TPESampler(seed=args.seed + len(study.trials))
     complete = sum(t.state == optuna.trial.TrialState.COMPLETE for t in study.trials)
     if complete < args.trials:
         study.optimize(_objective(args, args.env), n_trials=args.trials - complete, catch=(ValueError,))

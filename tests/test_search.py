@@ -43,6 +43,11 @@ def test_a_tiny_search_completes_reports_and_resumes(tmp_path, monkeypatch):
     assert len(calls) == 2
     text = search.main(tiny + ["--trials", "3"])
     assert len(calls) == 3 and "3 trials complete" in text
+    # the resumed run drew a new setting, not the first run's first draw again
+    rows = list(csv.DictReader(open(out / "trials.csv")))
+    keys = ["batch_size", "control_interval", "frame_stack", "gamma", "learning_rate", "net_arch", "tau"]
+    by_trial = {int(r["trial"]): tuple(r[k] for k in keys) for r in rows}
+    assert by_trial[2] != by_trial[0], (keys, by_trial)
     # another search in the same folder is refused
     with pytest.raises(SystemExit):
         search.main([a if a != "sac" else "tqc" for a in tiny] + ["--trials", "3"])
