@@ -1,4 +1,4 @@
-# best of 1 trials of /work/search/sac_surf2d (trial 1, held (4.2) 0.0510)
+# best of 3 trials of /work/search/sac_surf2d (trial 3, held (4.2) 0.0441)
 surf_env/Surf2D-v0:
   batch_size: 256
   control_interval: 20
