@@ -39,7 +39,7 @@ from .nudge_policy import NudgePolicy
 from .ode_policy import OdeLaw
 from .plots import plot_z_of_t
 from .policies import PolicySpec, policy_spec
-from .start_kick import add_pose_kick_args, start_kick
+from .start_kick import add_kick_args, start_kick
 from .sweep import HELD_RULE
 
 DEFAULT_SCENE = "surf_board_2d"
@@ -315,13 +315,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         "--control-interval", type=int, default=None, help="SPH steps per action (default: the policy's)"
     )
     ap.add_argument("--threads", type=int, default=None)
-    ap.add_argument(
-        "--start-velocity", type=float, default=0.0, help="largest dZ/dt kick at each start (m/s)"
-    )
-    ap.add_argument(
-        "--start-pitch-rate", type=float, default=0.0, help="largest pitch-rate kick at each start (rad/s)"
-    )
-    add_pose_kick_args(ap, "start")
+    add_kick_args(ap, "start")
     ap.add_argument("--cache-dir", default=None)
     ap.add_argument(
         "--ray",

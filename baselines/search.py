@@ -31,7 +31,7 @@ from pathlib import Path
 from typing import Any
 
 from .metrics import PAPER_TARGETS
-from .start_kick import add_pose_kick_args
+from .start_kick import add_kick_args, kick_argv
 
 #: Discrete choices of the network, by name (YAML-friendly in best.yml).
 NET_ARCHS = {"small": [64, 64], "medium": [256, 256]}
@@ -102,16 +102,7 @@ def _objective(args: argparse.Namespace, env_id: str) -> Any:
         common = ["--threads", str(args.threads)] if args.threads else []
         if args.episode_time is not None:
             common += ["--episode-time", str(args.episode_time)]
-        kick = [
-            "--start-velocity",
-            str(args.start_velocity),
-            "--start-pitch-rate",
-            str(args.start_pitch_rate),
-            "--start-offset",
-            str(args.start_offset),
-            "--start-pitch",
-            str(args.start_pitch),
-        ]
+        kick = kick_argv(args)
         run = train.main(
             ["--algo", args.algo, "--env", env_id, "--hyperparams", str(hyper_file)]
             + ["--minutes", str(args.trial_minutes), "--steps", str(args.trial_steps)]
@@ -240,13 +231,7 @@ def main(argv: list[str] | None = None) -> str:
     ap.add_argument(
         "--episode-time", type=float, default=None, help="seconds of control (default: the scene's)"
     )
-    ap.add_argument(
-        "--start-velocity", type=float, default=0.3, help="largest dZ/dt kick at each start (m/s)"
-    )
-    ap.add_argument(
-        "--start-pitch-rate", type=float, default=0.5, help="largest pitch-rate kick at each start (rad/s)"
-    )
-    add_pose_kick_args(ap, "start")
+    add_kick_args(ap, "start", velocity=0.3, pitch_rate=0.5)
     ap.add_argument("--seed", type=int, default=0, help="the sampler's, the trainings' and the starts' seed")
     ap.add_argument("--threads", type=int, default=None, help="Rust threads per trial (default: all cores)")
     ap.add_argument("--out", type=Path, required=True)
@@ -291,7 +276,6 @@ def main(argv: list[str] | None = None) -> str:
         storage=storage,
         load_if_exists=True,
         direction="minimize",
-        sampler=optuna.samplers.TPESampler(seed=args.seed),
     )
     # A resumed search must not draw again what the first run drew: the sampler's stream is
     # keyed by the trials already in the study (a fresh study keeps the plain --seed).

@@ -1,23 +1,33 @@
-"""The start perturbation as the commands see it: the pose flags (``--start-offset``,
-``--start-pitch``) shared by train, evaluate and search, and the record a run keeps of it."""
+"""The start perturbation as the commands see it: the kick flags shared by train, evaluate and
+search, and the record a run keeps of it."""
 
 from __future__ import annotations
 
 import argparse
 
+#: Flag, attribute, what it draws, unit: in SurfEnv's draw order.
+KICK_FLAGS = (
+    ("--start-velocity", "start_velocity", "dZ/dt kick", "m/s"),
+    ("--start-pitch-rate", "start_pitch_rate", "pitch-rate kick", "rad/s"),
+    ("--start-offset", "start_offset", "Z offset of the board", "m"),
+    ("--start-pitch", "start_pitch", "theta_hat offset of the board", "rad"),
+)
 
-def add_pose_kick_args(ap: argparse.ArgumentParser, when: str) -> None:
-    """``--start-offset`` / ``--start-pitch``: the largest pose offsets drawn at each ``when``
-    (``SurfEnv``'s ``start_offset`` / ``start_pitch``; 0, the default, draws nothing)."""
-    ap.add_argument(
-        "--start-offset", type=float, default=0.0, help=f"largest Z offset of the board at each {when} (m)"
-    )
-    ap.add_argument(
-        "--start-pitch",
-        type=float,
-        default=0.0,
-        help=f"largest theta_hat offset of the board at each {when} (rad)",
-    )
+
+def add_kick_args(
+    ap: argparse.ArgumentParser, when: str, velocity: float = 0.0, pitch_rate: float = 0.0
+) -> None:
+    """The four kick flags, each the largest value drawn at each ``when`` (``SurfEnv``'s
+    ``start_velocity``, ``start_pitch_rate``, ``start_offset``, ``start_pitch``; 0 draws
+    nothing). ``velocity`` / ``pitch_rate`` are the defaults of the first two."""
+    defaults = (velocity, pitch_rate, 0.0, 0.0)
+    for (flag, _, what, unit), default in zip(KICK_FLAGS, defaults, strict=True):
+        ap.add_argument(flag, type=float, default=default, help=f"largest {what} at each {when} ({unit})")
+
+
+def kick_argv(args: argparse.Namespace) -> list[str]:
+    """The kick flags of ``args`` as command-line arguments (to pass them on to a command)."""
+    return [a for flag, attr, _, _ in KICK_FLAGS for a in (flag, str(getattr(args, attr)))]
 
 
 def start_kick(

@@ -31,7 +31,7 @@ from typing import Any
 
 import numpy as np
 
-from .start_kick import add_pose_kick_args, start_kick
+from .start_kick import add_kick_args, start_kick
 
 DEFAULT_SCENE = "surf_board_2d"
 
@@ -149,13 +149,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         default=(-0.6, -0.2),
         help="Z~ is drawn uniformly from this range at every reset (default: the paper's targets' span)",
     )
-    ap.add_argument(
-        "--start-velocity", type=float, default=0.0, help="largest dZ/dt kick at each reset (m/s)"
-    )
-    ap.add_argument(
-        "--start-pitch-rate", type=float, default=0.0, help="largest pitch-rate kick at each reset (rad/s)"
-    )
-    add_pose_kick_args(ap, "reset")
+    add_kick_args(ap, "reset")
     ap.add_argument(
         "--gamma", type=float, default=None, help="discount per action (default: hyperparams, 0.99)"
     )

@@ -37,6 +37,11 @@ RESET_OPTIONS = ("target_z", "warmup_steps", *KICK_NAMES)
 ResetDraw = tuple[float, int, float, float, float, float]
 
 
+def kick_info(draw: ResetDraw) -> dict[str, float]:
+    """The kicks of a reset's ``draw`` by name, as the reset's info shows them."""
+    return dict(zip(KICK_NAMES, draw[2:], strict=True))
+
+
 def build_tag() -> str:
     """Identifies this build of the native module, so that a rebuilt simulator never reuses a
     snapshot relaxed by another build (the scene alone does not say the code is the same)."""

@@ -10,13 +10,13 @@ import gymnasium as gym
 from . import _core
 from ._common import (
     BOARD_KEYS,
-    KICK_NAMES,
     OBS_NAMES,
     SceneFacts,
     Settings,
     action_space,
     action_to_ratio,
     draw_reset,
+    kick_info,
     observation_space,
 )
 from .render import HumanWindow, render_frame
@@ -166,7 +166,7 @@ class SurfEnv(gym.Env):
             "Z": board["Z"],
             "target_z": target,
             "warmup_steps": warmup,
-            **dict(zip(KICK_NAMES, draw[2:], strict=True)),
+            **kick_info(draw),
             "board": board,
         }
         self._last_info = info

@@ -17,11 +17,11 @@ from stable_baselines3.common.vec_env.base_vec_env import VecEnv, VecEnvIndices
 
 from ._common import (
     BOARD_KEYS,
-    KICK_NAMES,
     ResetDraw,
     Settings,
     action_space,
     action_to_ratio,
+    kick_info,
     observation_space,
 )
 from .render import render_frame
@@ -40,7 +40,7 @@ def reset_info(info: dict[str, Any], i: int, draw: ResetDraw) -> dict[str, Any]:
         "t": float(info["t"][i]),
         "Z": float(info["Z"][i]),
         "warmup_steps": draw[1],
-        **dict(zip(KICK_NAMES, draw[2:], strict=True)),
+        **kick_info(draw),
         "board": board_dict(info["board"][i]),
     }
 

@@ -332,33 +332,29 @@ impl<D: Dim> Board<D> {
         Ok(())
     }
 
-    /// A start perturbation: `velocity` (m/s) added to the board's dZ/dt and `pitch_rate`
-    /// (rad/s) to its angular velocity about x; the points take the new velocities (3.26).
-    pub fn kick(
-        &mut self,
-        particles: &mut Particles<D>,
-        velocity: f64,
-        pitch_rate: f64,
-    ) -> Result<()> {
-        let mut dv = D::V::ZERO;
-        dv.set_comp(D::FLOW, velocity);
-        self.body.kick(dv, pitch_rate)?;
-        self.place_points(particles);
-        Ok(())
-    }
-
-    /// Moves the board by `offset` (m) along the flow axis and tilts it by `pitch` (rad) added
-    /// to its observed angle theta_hat, about its centre of mass; its points follow.
-    pub fn displace(
+    /// A start perturbation: the board moved by `offset` (m) along the flow axis and tilted
+    /// by `pitch` (rad) added to its observed angle theta_hat, about its centre of mass, then
+    /// `velocity` (m/s) added to its dZ/dt and `pitch_rate` (rad/s) to its angular velocity
+    /// about x; the points take the new pose (3.25) and velocities (3.26). A zero pose leaves
+    /// the body's state untouched, bit for bit.
+    pub fn perturb(
         &mut self,
         particles: &mut Particles<D>,
         offset: f64,
         pitch: f64,
+        velocity: f64,
+        pitch_rate: f64,
     ) -> Result<()> {
-        let mut dpos = D::V::ZERO;
-        dpos.set_comp(D::FLOW, offset);
-        // theta_hat = atan2(d_y, d_z) falls as the body turns about +x (y-z plane): turn by -pitch.
-        self.body.displace(dpos, -pitch)?;
+        let along_flow = |x: f64| {
+            let mut v = D::V::ZERO;
+            v.set_comp(D::FLOW, x);
+            v
+        };
+        if offset != 0.0 || pitch != 0.0 {
+            // theta_hat = atan2(d_y, d_z) falls as the body turns about +x (y-z plane).
+            self.body.displace(along_flow(offset), -pitch)?;
+        }
+        self.body.kick(along_flow(velocity), pitch_rate)?;
         self.place_points(particles);
         Ok(())
     }

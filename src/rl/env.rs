@@ -281,10 +281,8 @@ impl Env {
             board_mut(s).hold_ratio(None);
             if kick != Kick::NONE {
                 let board = s.board.as_mut().expect("board");
-                if kick.offset != 0.0 || kick.pitch != 0.0 {
-                    board.displace(&mut s.particles, kick.offset, kick.pitch)?;
-                }
-                board.kick(&mut s.particles, kick.velocity, kick.pitch_rate)?;
+                let Kick { offset, pitch, velocity, pitch_rate } = kick;
+                board.perturb(&mut s.particles, offset, pitch, velocity, pitch_rate)?;
                 obs = observation::observe(s, target_z, y_rest);
             }
             (obs, w, s.time)
