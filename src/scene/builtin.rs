@@ -14,6 +14,7 @@ pub const BUILTIN_SCENES: &[(&str, &str)] = &[
     ("surf_board_3d", include_str!("../../scenes/surf_board_3d.toml")),
     ("surf_board_3d_coarse", include_str!("../../scenes/surf_board_3d_coarse.toml")),
     ("floating_board_2d", include_str!("../../scenes/floating_board_2d.toml")),
+    ("floating_board_2d_small", include_str!("../../scenes/floating_board_2d_small.toml")),
     ("elliptical_drop_2d", include_str!("../../scenes/elliptical_drop_2d.toml")),
     ("sheet_wave_2d", include_str!("../../scenes/sheet_wave_2d.toml")),
     ("sheet_wave_3d_coarse", include_str!("../../scenes/sheet_wave_3d_coarse.toml")),

@@ -71,8 +71,11 @@ pub fn far_field_surface(sim: &Simulation<D2>, body_z: f64, half_length: f64) ->
 /// What a run of the box measured.
 #[derive(Clone, Debug)]
 pub struct FloatingBoxResult {
-    /// The mean draft (far-field surface minus the box's bottom) over the last half of the run.
+    /// The mean draft (far-field surface minus the box's bottom) over whole heave periods of
+    /// the last half of the run ([`whole_period_mean`]).
     pub draft: f64,
+    /// Half the peak-to-peak draft over the last of those periods: the heave not yet damped.
+    pub residual_heave: f64,
     /// The mean period of the heave oscillation after the release (upward crossings of the
     /// bottom's mean height, over the whole run after the release); NaN with fewer than two.
     pub heave_period: f64,
@@ -84,10 +87,48 @@ pub struct FloatingBoxResult {
     pub final_roll: f64,
 }
 
+/// The mean of `values` from their first to their last upward crossing of their own mean, so
+/// that an oscillation not yet damped does not bias it (over 1.2 s of a 0.52 s heave of +-3 mm,
+/// the plain mean of the thin board's draft was 0.44 mm off); the plain mean with fewer than two
+/// crossings. Also half the peak-to-peak over the last period (over all of `values` then).
+pub fn whole_period_mean(values: &[f64]) -> (f64, f64) {
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let half_range = |v: &[f64]| {
+        let (lo, hi) = v
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| {
+                (lo.min(x), hi.max(x))
+            });
+        0.5 * (hi - lo)
+    };
+    if values.is_empty() {
+        return (f64::NAN, f64::NAN);
+    }
+    let level = mean(values);
+    let ups: Vec<usize> = (1..values.len())
+        .filter(|&k| values[k - 1] < level && values[k] >= level)
+        .collect();
+    match ups[..] {
+        [.., a, b] => (mean(&values[ups[0]..b]), half_range(&values[a..b])),
+        _ => (level, half_range(values)),
+    }
+}
+
+/// One sample of a floating run: time, the body's underside height, the far-field surface
+/// ([`far_field_surface`]) and the inclination (rad).
+pub type FloatingSample = (f64, f64, f64, f64);
+
 /// Runs the box scene `sim` (a board without control, released at `board.release_time`) to its
 /// end, sampling every 10 steps after the release (the far-field surface costs a pass over the
 /// points).
 pub fn run(sim: &mut Simulation<D2>) -> Result<FloatingBoxResult> {
+    run_with_series(sim).map(|(result, _)| result)
+}
+
+/// [`run`], also returning its samples.
+pub fn run_with_series(
+    sim: &mut Simulation<D2>,
+) -> Result<(FloatingBoxResult, Vec<FloatingSample>)> {
     let board = sim
         .config
         .board
@@ -96,7 +137,7 @@ pub fn run(sim: &mut Simulation<D2>) -> Result<FloatingBoxResult> {
     let (half_height, half_length) = (0.5 * board.size[0], 0.5 * board.size[1]);
     let (release, end) = (board.release_time, sim.config.time.end);
     // (t, bottom height, surface, inclination) after the release.
-    let mut series: Vec<(f64, f64, f64, f64)> = Vec::new();
+    let mut series: Vec<FloatingSample> = Vec::new();
     while sim.time < end - 0.5 * sim.dt() {
         sim.step()?;
         if sim.time <= release || sim.step % 10 != 0 {
@@ -108,7 +149,8 @@ pub fn run(sim: &mut Simulation<D2>) -> Result<FloatingBoxResult> {
         series.push((sim.time, b.body_position_y() - half_height, surface, angle));
     }
     let late = &series[series.len() / 2..];
-    let draft = late.iter().map(|s| s.2 - s.1).sum::<f64>() / late.len() as f64;
+    let drafts: Vec<f64> = late.iter().map(|s| s.2 - s.1).collect();
+    let (draft, residual_heave) = whole_period_mean(&drafts);
     let mean_bottom = late.iter().map(|s| s.1).sum::<f64>() / late.len() as f64;
     let crossings: Vec<f64> = series
         .windows(2)
@@ -119,18 +161,35 @@ pub fn run(sim: &mut Simulation<D2>) -> Result<FloatingBoxResult> {
         0 | 1 => f64::NAN,
         n => (crossings[n - 1] - crossings[0]) / (n - 1) as f64,
     };
-    Ok(FloatingBoxResult {
+    let result = FloatingBoxResult {
         draft,
+        residual_heave,
         heave_period,
         heave_crossings: crossings.len(),
         max_roll: series.iter().map(|s| s.3.abs()).fold(0.0, f64::max),
         final_roll: series.last().map_or(0.0, |s| s.3),
-    })
+    };
+    Ok((result, series))
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_whole_period_mean_removes_an_undamped_oscillation() {
+        // 2 + sin over 2.6 periods: the plain mean is off by about 0.06, the whole-period
+        // mean by the sampling only.
+        let v: Vec<f64> = (0..2600)
+            .map(|k| 2.0 + (2.0 * std::f64::consts::PI * k as f64 / 1000.0 + 0.3).sin())
+            .collect();
+        let plain = v.iter().sum::<f64>() / v.len() as f64;
+        let (whole, amplitude) = whole_period_mean(&v);
+        assert!((plain - 2.0).abs() > 0.03, "{plain}");
+        assert!((whole - 2.0).abs() < 1e-3, "{whole}");
+        assert!((amplitude - 1.0).abs() < 1e-3, "{amplitude}");
+        assert_eq!(whole_period_mean(&[1.0, 3.0]).0, 2.0);
+    }
 
     #[test]
     fn a_square_at_half_density_is_unstable_and_a_wide_box_is_not() {

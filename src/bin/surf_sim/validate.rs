@@ -23,7 +23,8 @@ pub struct ValidateArgs {
     only: Option<String>,
     /// Also run the long resolution studies (3D at three spacings, the finer Buchner runs,
     /// the floating box and board at dx 0.005): about 15 minutes on two cores, plus about
-    /// 7 for the board.
+    /// 7 for the board and 30 for the board's finest spacings (down to 0.00125) in the
+    /// smaller channel of `floating_board_2d_small`.
     #[arg(long)]
     full: bool,
 }
@@ -64,9 +65,14 @@ pub fn validate(args: ValidateArgs) -> Result<(), SimError> {
         let dx = spacings(cfg.fluid.spacing, &[1.0, 2.0, 0.5], args.full, 2);
         buchner_study(out, &cfg, &dx)?;
     }
-    // The box, and the surf scenes' thin board (rho_b / rho0 = 0.1, draft one spacing).
-    for name in ["floating_box_2d", "floating_board_2d"] {
-        if wanted(name) {
+    // The box, and the surf scenes' thin board (rho_b / rho0 = 0.1, draft one spacing); with
+    // --full also the board's finest spacings (0.005, 0.0025, 0.00125) in a smaller channel.
+    for name in [
+        "floating_box_2d",
+        "floating_board_2d",
+        "floating_board_2d_small",
+    ] {
+        if wanted(name) && (args.full || name != "floating_board_2d_small") {
             let cfg = load(name)?;
             floating_box_study(out, name, &cfg, args.full)?;
         }
@@ -297,17 +303,27 @@ fn floating_box_study(
         linear.draft, linear.kb, linear.kg, linear.bm, linear.gm, linear.heave_period, linear.roll_period
     );
     let mut csv = String::from(
-        "dx,draft,draft_linear,heave_period,heave_period_linear,max_roll,final_roll\n",
+        "dx,draft,residual_heave,draft_linear,heave_period,heave_period_linear,max_roll,final_roll\n",
     );
     let mut errors = vec![];
     let factors: &[f64] = if full { &[2.0, 1.0, 0.5] } else { &[2.0, 1.0] };
     for &dx in &spacings(base.fluid.spacing, factors, true, 0) {
         let started = Instant::now();
-        let r = floating_box::run(&mut Simulation::<D2>::new(at_spacing(base, dx)?)?)?;
+        let (r, series) =
+            floating_box::run_with_series(&mut Simulation::<D2>::new(at_spacing(base, dx)?)?)?;
+        let mut samples = String::from("t,underside,far_field_surface,draft,inclination\n");
+        for (t, underside, surface, angle) in series {
+            samples += &format!(
+                "{t},{underside},{surface},{},{angle}\n",
+                surface - underside
+            );
+        }
+        write(out, &format!("{name}_dx{dx}_series.csv"), &samples)?;
         println!(
-            "  dx {dx}: draft {:.4} m ({:+.1}%), heave period {:.3} s over {} crossings ({:+.0}% vs no added mass), max |roll| {:.4} rad; {:.1} s wall",
+            "  dx {dx}: draft {:.4} m (mean over whole heave periods: {:+.1}%; heave left +-{:.2} mm), heave period {:.3} s over {} crossings ({:+.0}% vs no added mass), max |roll| {:.4} rad; {:.1} s wall",
             r.draft,
             100.0 * (r.draft / linear.draft - 1.0),
+            1e3 * r.residual_heave,
             r.heave_period,
             r.heave_crossings,
             100.0 * (r.heave_period / linear.heave_period - 1.0),
@@ -315,8 +331,14 @@ fn floating_box_study(
             started.elapsed().as_secs_f64()
         );
         csv += &format!(
-            "{dx},{},{},{},{},{},{}\n",
-            r.draft, linear.draft, r.heave_period, linear.heave_period, r.max_roll, r.final_roll
+            "{dx},{},{},{},{},{},{},{}\n",
+            r.draft,
+            r.residual_heave,
+            linear.draft,
+            r.heave_period,
+            linear.heave_period,
+            r.max_roll,
+            r.final_roll
         );
         errors.push((dx, (r.draft / linear.draft - 1.0).abs()));
     }
