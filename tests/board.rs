@@ -5,7 +5,8 @@ mod common;
 use common::{scene, with_threads};
 use surf_env::dim::Vector;
 use surf_env::episode::{run_controlled, Outcome};
-use surf_env::validation::floating_box::far_field_surface;
+use surf_env::validation::floating_box;
+use surf_env::validation::resolution::at_spacing;
 use surf_env::{Dim, Kind, SimError, Simulation, D2, D3};
 
 /// The 2D board scene released early, so that tests reach the controlled part quickly.
@@ -161,54 +162,35 @@ fn a_controlled_episode_records_z_every_step_for_the_positional_error() {
     assert_eq!(result.rows[0].split(',').count(), header.split(',').count());
 }
 
-/// The draft of the free board of `floating_board_2d` at `spacing` (h and dt scaled with it),
-/// measured against the far-field water surface: the board covers part of the periodic width,
-/// so the water around it rises, and the initial level is not the datum. The surface is the
-/// mean over columns one spacing wide, farther than 3 spacings from the board's ends, of the
-/// highest fluid point plus half a spacing (the fluid's edge), averaged over t in (1.2, 3] s
-/// like the board's height.
+/// The draft of the thin free board at `spacing` in `floating_board_2d_small` (the board's
+/// section in a smaller periodic channel, started at Archimedes' draft, so that it settles
+/// within its 3 s), by
+/// `validation::floating_box::run`: against the far-field water surface (the board covers half
+/// the width, so the water around it rises and the initial level is not the datum), the mean
+/// over whole heave periods of the run's last half.
 fn measured_draft(spacing: f64) -> f64 {
-    let k = spacing / 0.01;
-    let sets = [
-        format!("fluid.spacing={spacing}"),
-        format!("fluid.h={}", 0.013 * k),
-        format!("time.dt={}", 0.00015 * k),
-    ];
-    let sets: Vec<&str> = sets.iter().map(String::as_str).collect();
-    let cfg = scene("floating_board_2d", &sets);
-    let board = cfg.board.clone().unwrap();
-    let (half_thickness, half_length) = (0.5 * board.size[0], 0.5 * board.size[1]);
-    let mut sim = Simulation::<D2>::new(cfg).unwrap();
-    let (mut bottom, mut surface, mut n) = (0.0, 0.0, 0);
-    let mut step = 0u64;
-    while sim.time < 3.0 {
-        sim.step().unwrap();
-        step += 1;
-        if sim.time > 1.2 && step % 20 == 0 {
-            let b = sim.board.as_ref().unwrap();
-            bottom += b.body_position_y() - half_thickness;
-            surface += far_field_surface(&sim, b.z(), half_length);
-            n += 1;
-        }
-    }
-    (surface - bottom) / n as f64
+    let cfg = at_spacing(&scene("floating_board_2d_small", &[]), spacing).unwrap();
+    floating_box::run(&mut Simulation::<D2>::new(cfg).unwrap())
+        .unwrap()
+        .draft
 }
 
 #[test]
 fn a_free_board_floats_at_archimedes_draft_against_the_far_field_surface() {
-    // rho_b / rho0 = 0.1 and thickness 0.1 m: Archimedes' draft is 10 mm. Measured: 7.5 mm at
-    // dx 0.01 and 8.5 mm at dx 0.005 (-25 % and -15 %: converging, slowly, from below). The
-    // measurement this replaces took the initial water level as the datum and accepted 0-20 mm.
+    // rho_b / rho0 = 0.1 and thickness 0.1 m: Archimedes' draft is 10 mm. Measured: 7.23 mm
+    // at dx 0.01 and 9.22 mm at dx 0.005 (-28 % and -8 %), and within 5 % from dx 0.0025 on
+    // (`surf-sim validate --full`, docs/validation.md). The measurement before took the
+    // initial water level as the datum and accepted 0-20 mm.
     let coarse = measured_draft(0.01);
     let fine = measured_draft(0.005);
     println!("floating board draft: {coarse:.5} m at dx 0.01, {fine:.5} m at dx 0.005, Archimedes 0.01 m");
     assert!(
-        (fine - 0.01).abs() < (coarse - 0.01).abs(),
+        (fine - 0.01).abs() < 0.5 * (coarse - 0.01).abs(),
         "the draft's error must fall with resolution: {coarse} -> {fine}"
     );
     assert!(
-        (fine - 0.01).abs() < 0.0025,
-        "draft {fine} at dx 0.005 is more than 2.5 mm from Archimedes 10 mm"
+        (fine - 0.01).abs() < 0.0015,
+        "draft {fine} at dx 0.005 is more than 1.5 mm from Archimedes 10 mm"
     );
 }
 

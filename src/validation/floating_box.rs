@@ -87,11 +87,15 @@ pub struct FloatingBoxResult {
     pub final_roll: f64,
 }
 
-/// The mean of `values` from their first to their last upward crossing of their own mean, so
-/// that an oscillation not yet damped does not bias it (over 1.2 s of a 0.52 s heave of +-3 mm,
-/// the plain mean of the thin board's draft was 0.44 mm off); the plain mean with fewer than two
-/// crossings. Also half the peak-to-peak over the last period (over all of `values` then).
-pub fn whole_period_mean(values: &[f64]) -> (f64, f64) {
+/// The mean of a decaying oscillation `values` over whole periods of their last `late` values,
+/// so that a heave not yet damped does not bias it (over 1.2 s of the thin board's 0.52 s heave
+/// of +-3 mm the plain mean was 0.44 mm off; the box's +-22 mm heave of 0.77 s fills less than
+/// two periods of its window). A period runs from one upward crossing of the late values' mean
+/// to the next; a crossing counts once the values have been below the mean by a tenth of their
+/// half range, so that noise near the mean makes none. With fewer than two crossings among the
+/// late values, the last whole period of all the values is taken; with none, the plain mean of
+/// the late values. Also half the peak-to-peak over the last period taken: the heave left.
+pub fn whole_period_mean(values: &[f64], late: usize) -> (f64, f64) {
     let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
     let half_range = |v: &[f64]| {
         let (lo, hi) = v
@@ -101,17 +105,29 @@ pub fn whole_period_mean(values: &[f64]) -> (f64, f64) {
             });
         0.5 * (hi - lo)
     };
-    if values.is_empty() {
+    let tail = &values[values.len() - late.min(values.len())..];
+    if tail.is_empty() {
         return (f64::NAN, f64::NAN);
     }
-    let level = mean(values);
-    let ups: Vec<usize> = (1..values.len())
-        .filter(|&k| values[k - 1] < level && values[k] >= level)
-        .collect();
-    match ups[..] {
-        [.., a, b] => (mean(&values[ups[0]..b]), half_range(&values[a..b])),
-        _ => (level, half_range(values)),
+    let (level, band) = (mean(tail), 0.1 * half_range(tail));
+    let mut armed = false;
+    let mut ups = vec![];
+    for (k, &v) in values.iter().enumerate() {
+        if v < level - band {
+            armed = true;
+        } else if armed && v >= level {
+            ups.push(k);
+            armed = false;
+        }
     }
+    let first_late = values.len() - tail.len();
+    let in_tail: Vec<usize> = ups.iter().copied().filter(|&k| k >= first_late).collect();
+    let (from, to, last) = match (&in_tail[..], &ups[..]) {
+        ([first, .., before, end], _) => (*first, *end, *before),
+        (_, [.., before, end]) => (*before, *end, *before),
+        _ => return (level, half_range(tail)),
+    };
+    (mean(&values[from..to]), half_range(&values[last..to]))
 }
 
 /// One sample of a floating run: time, the body's underside height, the far-field surface
@@ -149,8 +165,8 @@ pub fn run_with_series(
         series.push((sim.time, b.body_position_y() - half_height, surface, angle));
     }
     let late = &series[series.len() / 2..];
-    let drafts: Vec<f64> = late.iter().map(|s| s.2 - s.1).collect();
-    let (draft, residual_heave) = whole_period_mean(&drafts);
+    let drafts: Vec<f64> = series.iter().map(|s| s.2 - s.1).collect();
+    let (draft, residual_heave) = whole_period_mean(&drafts, late.len());
     let mean_bottom = late.iter().map(|s| s.1).sum::<f64>() / late.len() as f64;
     let crossings: Vec<f64> = series
         .windows(2)
@@ -184,11 +200,21 @@ mod tests {
             .map(|k| 2.0 + (2.0 * std::f64::consts::PI * k as f64 / 1000.0 + 0.3).sin())
             .collect();
         let plain = v.iter().sum::<f64>() / v.len() as f64;
-        let (whole, amplitude) = whole_period_mean(&v);
+        let (whole, amplitude) = whole_period_mean(&v, v.len());
         assert!((plain - 2.0).abs() > 0.03, "{plain}");
         assert!((whole - 2.0).abs() < 1e-3, "{whole}");
         assert!((amplitude - 1.0).abs() < 1e-3, "{amplitude}");
-        assert_eq!(whole_period_mean(&[1.0, 3.0]).0, 2.0);
+        // Noise at the mean makes no crossing: a jitter of 1 % riding on the wave.
+        let noisy: Vec<f64> = v
+            .iter()
+            .enumerate()
+            .map(|(k, x)| x + if k % 2 == 0 { 0.01 } else { -0.01 })
+            .collect();
+        assert!((whole_period_mean(&noisy, v.len()).0 - 2.0).abs() < 2e-3);
+        // Less than two periods in the late values: the last whole period of all of them.
+        let (tail_only, _) = whole_period_mean(&v, 1500);
+        assert!((tail_only - 2.0).abs() < 1e-3, "{tail_only}");
+        assert_eq!(whole_period_mean(&[1.0, 3.0], 2).0, 2.0);
     }
 
     #[test]
