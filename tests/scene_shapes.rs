@@ -165,8 +165,11 @@ fn fluid_is_carved_where_the_board_stands() {
     assert_eq!(fluid_points(&kept).len() - fluid_points(&carved).len(), 200);
 }
 
+/// The one built-in scene that starts its board in the water (at its draft) and so carves.
+const CARVING_SCENES: &[&str] = &["floating_board_2d_small"];
+
 #[test]
-fn no_built_in_scene_has_fluid_points_to_carve() {
+fn no_built_in_scene_but_the_carving_one_has_fluid_points_to_carve() {
     for name in surf_env::scene::builtin_names() {
         let cfg = SceneConfig::load(name).unwrap();
         if cfg.board.is_none() {
@@ -178,7 +181,15 @@ fn no_built_in_scene_has_fluid_points_to_carve() {
             surf_env::AnySimulation::new(cfg).unwrap(),
             surf_env::AnySimulation::new(kept).unwrap(),
         );
-        assert_eq!(a.diagnostics().fluid, b.diagnostics().fluid, "{name}");
+        let (carved, kept) = (a.diagnostics().fluid, b.diagnostics().fluid);
+        if CARVING_SCENES.contains(&name) {
+            assert!(
+                carved < kept,
+                "{name}: {carved} fluid points carved, {kept} kept"
+            );
+        } else {
+            assert_eq!(carved, kept, "{name}");
+        }
     }
 }
 

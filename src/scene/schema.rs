@@ -79,7 +79,8 @@ pub struct BoardConfig {
     pub max_iterations: u32,
     /// Fluid points of the initial blocks whose lattice cell (side one spacing, centred on the
     /// point) overlaps the board's box by more than round-off are not created, so the board
-    /// does not start inside the water's points. No built-in scene has such points.
+    /// does not start inside the water's points. Of the built-in scenes only
+    /// `floating_board_2d_small` (a board started at its draft) has such points.
     #[serde(default = "default_true", skip_serializing_if = "is_true")]
     pub carve_fluid: bool,
 }
