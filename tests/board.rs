@@ -163,11 +163,10 @@ fn a_controlled_episode_records_z_every_step_for_the_positional_error() {
 }
 
 /// The draft of the thin free board at `spacing` in `floating_board_2d_small` (the board's
-/// section in a smaller periodic channel, started at Archimedes' draft, so that it settles
-/// within its 3 s), by
-/// `validation::floating_box::run`: against the far-field water surface (the board covers half
-/// the width, so the water around it rises and the initial level is not the datum), the mean
-/// over whole heave periods of the run's last half.
+/// section in a smaller periodic channel, started at Archimedes' draft with the water carved
+/// out under it, so that it settles within its 3 s), by `validation::floating_box::run`:
+/// against the measured far-field water surface, not the initial level, as the mean over whole
+/// heave periods of the run's last half.
 fn measured_draft(spacing: f64) -> f64 {
     let cfg = at_spacing(&scene("floating_board_2d_small", &[]), spacing).unwrap();
     floating_box::run(&mut Simulation::<D2>::new(cfg).unwrap())

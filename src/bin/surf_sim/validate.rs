@@ -67,12 +67,12 @@ pub fn validate(args: ValidateArgs) -> Result<(), SimError> {
     }
     // The box, and the surf scenes' thin board (rho_b / rho0 = 0.1, draft one spacing); with
     // --full also the board's finest spacings (0.005, 0.0025, 0.00125) in a smaller channel.
-    for name in [
-        "floating_box_2d",
-        "floating_board_2d",
-        "floating_board_2d_small",
+    for (name, full_only) in [
+        ("floating_box_2d", false),
+        ("floating_board_2d", false),
+        ("floating_board_2d_small", true),
     ] {
-        if wanted(name) && (args.full || name != "floating_board_2d_small") {
+        if wanted(name) && (args.full || !full_only) {
             let cfg = load(name)?;
             floating_box_study(out, name, &cfg, args.full)?;
         }
