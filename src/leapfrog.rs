@@ -8,7 +8,7 @@
 //! step and blows up without artificial dissipation (docs/paper-mapping.md has the analysis).
 
 use crate::dim::Dim;
-use crate::neighbours::min_len;
+use crate::neighbours::{min_len, runs_inline};
 use crate::particles::{Kind, Particles};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
@@ -39,18 +39,23 @@ pub fn half_step_start<D: Dim>(p: &mut Particles<D>, acc: &[D::V], dt: f64) {
 
 /// u(t+tau/2) = u(t-tau/2) + du/dt(t) tau   (3.13), fluid points only.
 pub fn kick<D: Dim>(p: &mut Particles<D>, acc: &[D::V], dt: f64) {
+    let run = |vel_half: &mut [D::V], kind: &[Kind], acc: &[D::V]| {
+        for k in 0..vel_half.len() {
+            if kind[k] == Kind::Fluid {
+                vel_half[k] += acc[k] * dt;
+            }
+        }
+    };
+    // A 2D scene's thousand points in one plain loop: no rayon call per step.
+    if runs_inline(p.len()) {
+        return run(&mut p.vel_half, &p.kind, acc);
+    }
     p.vel_half
         .par_chunks_mut(CHUNK)
         .zip(p.kind.par_chunks(CHUNK))
         .zip(acc.par_chunks(CHUNK))
         .with_min_len(min_len(1))
-        .for_each(|((vel_half, kind), acc)| {
-            for k in 0..vel_half.len() {
-                if kind[k] == Kind::Fluid {
-                    vel_half[k] += acc[k] * dt;
-                }
-            }
-        });
+        .for_each(|((vel_half, kind), acc)| run(vel_half, kind, acc));
 }
 
 /// Moves every point from t to t + tau after the kick.
@@ -67,6 +72,39 @@ pub fn drift<D: Dim>(
     dynamic_boundaries: Option<f64>,
 ) {
     let half = 0.5 * dt;
+    let run = |(pos, vel, vel_half, rho, kind, acc, drho): DriftColumns<'_, D::V>| {
+        for k in 0..pos.len() {
+            match kind[k] {
+                Kind::Fluid => {
+                    let uh = vel_half[k];
+                    pos[k] += uh * dt; // (3.14)
+                    vel[k] = uh + acc[k] * half; // (3.15)
+                    rho[k] += drho[k] * dt; // (3.9), integrated over the step
+                }
+                Kind::InflowGhost | Kind::OutflowGhost => {
+                    pos[k] += vel[k] * dt;
+                }
+                Kind::Wall | Kind::Rigid => {
+                    if let Some(rho0) = dynamic_boundaries {
+                        rho[k] = (rho[k] + drho[k] * dt).max(rho0);
+                    }
+                }
+            }
+        }
+    };
+    // A 2D scene's thousand points in one plain loop: no rayon call per step.
+    if runs_inline(p.len()) {
+        let n = p.len();
+        return run((
+            &mut p.pos,
+            &mut p.vel,
+            &p.vel_half,
+            &mut p.rho,
+            &p.kind,
+            &acc[..n],
+            &drho[..n],
+        ));
+    }
     (
         p.pos.par_chunks_mut(CHUNK),
         p.vel.par_chunks_mut(CHUNK),
@@ -78,24 +116,16 @@ pub fn drift<D: Dim>(
     )
         .into_par_iter()
         .with_min_len(min_len(1))
-        .for_each(|(pos, vel, vel_half, rho, kind, acc, drho)| {
-            for k in 0..pos.len() {
-                match kind[k] {
-                    Kind::Fluid => {
-                        let uh = vel_half[k];
-                        pos[k] += uh * dt; // (3.14)
-                        vel[k] = uh + acc[k] * half; // (3.15)
-                        rho[k] += drho[k] * dt; // (3.9), integrated over the step
-                    }
-                    Kind::InflowGhost | Kind::OutflowGhost => {
-                        pos[k] += vel[k] * dt;
-                    }
-                    Kind::Wall | Kind::Rigid => {
-                        if let Some(rho0) = dynamic_boundaries {
-                            rho[k] = (rho[k] + drho[k] * dt).max(rho0);
-                        }
-                    }
-                }
-            }
-        });
+        .for_each(run);
 }
+
+/// The columns [`drift`] reads and writes, over one run of points.
+type DriftColumns<'a, V> = (
+    &'a mut [V],
+    &'a mut [V],
+    &'a [V],
+    &'a mut [f64],
+    &'a [Kind],
+    &'a [V],
+    &'a [f64],
+);

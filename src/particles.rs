@@ -113,10 +113,16 @@ impl<D: Dim> Particles<D> {
 
     /// Reorders every array so that new index `k` holds old point `order[k]`.
     pub fn permute(&mut self, order: &[u32], scratch: &mut PermuteScratch<D>) {
-        // A gather: each slot reads one source, so the parallel copy is deterministic.
+        // A gather: each slot reads one source, so the parallel copy is deterministic. The
+        // sources are checked once here rather than at every read.
+        let n = self.len();
+        assert!(order.len() == n && order.iter().all(|&o| (o as usize) < n));
         fn apply<T: Copy + Send + Sync>(v: &mut Vec<T>, order: &[u32], tmp: &mut Vec<T>) {
             let src = &v[..];
-            crate::neighbours::fill_with(tmp, order.len(), |k| src[order[k] as usize]);
+            assert_eq!(src.len(), order.len());
+            // SAFETY: every entry of `order` is below `n`, the length of `src` and of `order`.
+            let read = |k: usize| unsafe { *src.get_unchecked(*order.get_unchecked(k) as usize) };
+            crate::neighbours::fill_with(tmp, order.len(), read);
             std::mem::swap(v, tmp);
         }
         apply(&mut self.pos, order, &mut scratch.vecs);

@@ -27,15 +27,25 @@ pub fn find_problem<D: Dim>(
     // comparison. Only the points it flags (spray with a density error, none in a healthy
     // run of most scenes) get the exact checks below, in index order: the first problem found
     // is the one of the lowest index, as a full scan would give.
-    let (h2_screen, margin) = (0.99 * h * h, 0.5 * h);
-    let screen = |i: usize| {
-        if p.kind[i] != Kind::Fluid {
-            return false;
-        }
-        let (x, u, rho) = (p.pos[i], p.vel_half[i], p.rho[i]);
-        let err = (rho / rho0 - 1.0).abs();
-        let travel2 = u.length_squared() * (dt * dt);
-        !(err <= max_density_error && travel2 <= h2_screen && domain.within(x, margin))
+    let (h2_screen, margin, dt2) = (0.99 * h * h, 0.5 * h, dt * dt);
+    // The screen's box: within `margin` of the domain on the non-periodic axes.
+    let (mut lo, mut hi) = ([f64::NEG_INFINITY; 3], [f64::INFINITY; 3]);
+    for axis in (0..D::N).filter(|&axis| !domain.periodic[axis]) {
+        lo[axis] = domain.min.comp(axis) - margin;
+        hi[axis] = domain.max.comp(axis) + margin;
+    }
+    let n = p.len();
+    let screen = Screen::<D> {
+        pos: &p.pos[..n],
+        vel_half: &p.vel_half[..n],
+        rho: &p.rho[..n],
+        kind: &p.kind[..n],
+        rho0,
+        max_density_error,
+        h2_screen,
+        dt2,
+        lo,
+        hi,
     };
     // The exact checks of one flagged fluid point: the cause of the first that fails.
     let exact = |i: usize| -> Option<String> {
@@ -71,19 +81,60 @@ pub fn find_problem<D: Dim>(
     // 2D scene's thousand are cheaper inline); `find_map_first` keeps the serial answer and
     // allocates nothing.
     let problem = |i: usize| {
-        if screen(i) {
+        if screen.flags(i) {
             exact(i).map(|cause| (i, cause))
         } else {
             None
         }
     };
-    if runs_inline(p.len()) {
-        (0..p.len()).find_map(problem)
+    if runs_inline(n) {
+        // A plain loop, the screen inlined into it, the exact checks (rarely reached) called.
+        for i in 0..n {
+            if screen.flags(i) {
+                if let Some(cause) = exact(i) {
+                    return Some((i, cause));
+                }
+            }
+        }
+        None
     } else {
         (0..p.len())
             .into_par_iter()
             .with_min_len(PER_POINT_TASK)
             .find_map_first(problem)
+    }
+}
+
+/// The screen of [`find_problem`] over the points' columns.
+struct Screen<'a, D: Dim> {
+    pos: &'a [D::V],
+    vel_half: &'a [D::V],
+    rho: &'a [f64],
+    kind: &'a [Kind],
+    rho0: f64,
+    max_density_error: f64,
+    /// 0.99 h^2 and dt^2: a step's travel squared is checked against the first.
+    h2_screen: f64,
+    dt2: f64,
+    /// The domain's box widened by the margin (infinite on periodic axes).
+    lo: [f64; 3],
+    hi: [f64; 3],
+}
+
+impl<D: Dim> Screen<'_, D> {
+    /// Whether point `i` is fluid and fails a bound: every test evaluated and combined
+    /// without short cuts, so no branch per test and point.
+    #[inline(always)]
+    fn flags(&self, i: usize) -> bool {
+        let (x, u, rho) = (self.pos[i], self.vel_half[i], self.rho[i]);
+        let err = (rho / self.rho0 - 1.0).abs();
+        let travel2 = u.length_squared() * self.dt2;
+        let mut sound = (err <= self.max_density_error) & (travel2 <= self.h2_screen);
+        for axis in 0..D::N {
+            let x = x.comp(axis);
+            sound &= (x >= self.lo[axis]) & (x <= self.hi[axis]);
+        }
+        (self.kind[i] == Kind::Fluid) & !sound
     }
 }
 

@@ -120,8 +120,22 @@ impl<D: Dim> FreeBoundary<D> {
         rho0: f64,
     ) -> Changes {
         let mut changes = Changes::default();
+        // The domain's box on the non-periodic axes: a fluid point inside it (nearly all) has
+        // nothing to change, known from comparisons without a branch per axis.
+        let (mut lo, mut hi) = ([f64::NEG_INFINITY; 3], [f64::INFINITY; 3]);
+        for axis in (0..D::N).filter(|&axis| !self.periodic[axis]) {
+            (lo[axis], hi[axis]) = (self.min.comp(axis), self.max.comp(axis));
+        }
+        let inside = |x: D::V| {
+            (0..D::N).fold(true, |acc, axis| {
+                let c = x.comp(axis);
+                acc & (c >= lo[axis]) & (c <= hi[axis])
+            })
+        };
         for i in 0..kind.len() {
             match kind[i] {
+                // `outside` gives distance 0 here: neither change applies.
+                Kind::Fluid if inside(pos[i]) => {}
                 Kind::Fluid => {
                     let (dist, open) = self.outside(pos[i]);
                     if dist > self.removal_distance && open {

@@ -28,6 +28,8 @@ impl Tait {
     pub fn pressure(&self, rho: f64) -> f64 {
         let ratio = rho / self.rho0;
         let power = match self.int_gamma {
+            // Water's gamma as a constant, which unrolls the loop: the same products.
+            Some(7) => powi_inline(ratio, 7),
             Some(g) => powi_inline(ratio, g),
             None => ratio.powf(self.gamma),
         };

@@ -269,15 +269,18 @@ impl CellGrid {
         (0..D::N).all(|axis| c[axis] >= 1 && c[axis] + 1 < self.dims[axis])
     }
 
-    /// The cell of `p`, clamped to the grid. `f.max(0.0) as usize` truncates a non-negative
-    /// value, which is its floor, and maps anything below zero (and NaN) to 0: the same cell as
-    /// `floor` first, without the libm call `floor` is on baseline x86-64.
+    /// The cell of `p`, clamped to the grid. `f.max(0.0)` maps anything below zero (and NaN)
+    /// to 0, `.min(last)` anything past the last cell to it, and truncating the result (in
+    /// 0..=last) is its floor: the same cell as `floor` then clamp, without the libm call
+    /// `floor` is on baseline x86-64, and the clamp done first lets the conversion be the one
+    /// instruction [`truncate`].
     #[inline(always)]
     pub fn cell_coords<D: Dim>(&self, p: D::V) -> [usize; 3] {
         let mut c = [0usize; 3];
         for (axis, slot) in c.iter_mut().enumerate().take(D::N) {
             let f = (p.comp(axis) - self.origin[axis]) * self.inv_cell[axis];
-            *slot = (f.max(0.0) as usize).min(self.dims[axis] - 1);
+            let last = (self.dims[axis] - 1) as f64;
+            *slot = truncate(f.max(0.0).min(last));
         }
         c
     }
@@ -391,6 +394,23 @@ impl CellGrid {
             }
         }
         d
+    }
+}
+
+/// `x as usize` for `x` in `0..=MAX_CELLS` (integral or not): the truncation, without the
+/// checks of Rust's saturating float-to-integer cast.
+#[inline(always)]
+fn truncate(x: f64) -> usize {
+    debug_assert!((0.0..=MAX_CELLS as f64).contains(&x));
+    #[cfg(target_arch = "x86_64")]
+    {
+        use std::arch::x86_64::{_mm_cvttsd_si64, _mm_set_sd};
+        // SAFETY: SSE2 is part of baseline x86-64.
+        unsafe { _mm_cvttsd_si64(_mm_set_sd(x)) as usize }
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    {
+        x as usize
     }
 }
 

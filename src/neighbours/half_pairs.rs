@@ -131,11 +131,16 @@ impl<D: Dim> CandidateScan<'_, D> {
             }
             offsets.push(second.len() as u32);
         }
-        let lo = first.iter().chain(&second).copied().min();
-        let hi = first.iter().chain(&second).copied().max();
-        chunk.window = match (lo, hi) {
-            (Some(lo), Some(hi)) => lo as usize..hi as usize + 1,
-            _ => 0..0,
+        // Each list reduced on its own: a fold over one slice vectorises, over a chain not.
+        let bounds = |v: &[u32]| {
+            v.iter()
+                .fold((u32::MAX, 0u32), |(lo, hi), &p| (lo.min(p), hi.max(p)))
+        };
+        let ((lo_f, hi_f), (lo_s, hi_s)) = (bounds(&first), bounds(&second));
+        chunk.window = if first.is_empty() && second.is_empty() {
+            0..0
+        } else {
+            lo_f.min(lo_s) as usize..hi_f.max(hi_s) as usize + 1
         };
         chunk.cells = cells;
         chunk.candidates = candidates;
