@@ -176,21 +176,25 @@ fn measured_draft(spacing: f64) -> f64 {
 
 #[test]
 fn a_free_board_floats_at_archimedes_draft_against_the_far_field_surface() {
-    // rho_b / rho0 = 0.1 and thickness 0.1 m: Archimedes' draft is 10 mm. Measured: 7.23 mm
-    // at dx 0.01 and 9.22 mm at dx 0.005 (-28 % and -8 %), and within 5 % from dx 0.0025 on
-    // (`surf-sim validate --full`, docs/validation.md). The measurement before took the
-    // initial water level as the datum and accepted 0-20 mm.
+    // rho_b / rho0 = 0.1 and thickness 0.1 m: Archimedes' draft is 10 mm. Measured: 9.84 mm
+    // at dx 0.01 and 10.20 mm at dx 0.005 (-1.6 % and +2.0 %; `surf-sim validate --full`,
+    // docs/validation.md). Both must be within 5 % (0.5 mm, a twentieth of the draft): a
+    // buoyancy or datum wrong by a spacing or by a factor of the density misses by 5-10 mm.
+    // Until the far-field surface left out the columns that lost their surface points
+    // (`floating_box::surface_of_columns`) it read 7.23 and 9.22 mm here, and this test asked
+    // for the error to halve and dx 0.005 to be within 1.5 mm; with the surface measured
+    // right, dx 0.01 is already within the heave's and the slosh's +-0.3 mm of the draft, so
+    // the halving is no longer what the two runs can show (the three-spacing study is
+    // `validate`'s).
     let coarse = measured_draft(0.01);
     let fine = measured_draft(0.005);
     println!("floating board draft: {coarse:.5} m at dx 0.01, {fine:.5} m at dx 0.005, Archimedes 0.01 m");
-    assert!(
-        (fine - 0.01).abs() < 0.5 * (coarse - 0.01).abs(),
-        "the draft's error must fall with resolution: {coarse} -> {fine}"
-    );
-    assert!(
-        (fine - 0.01).abs() < 0.0015,
-        "draft {fine} at dx 0.005 is more than 1.5 mm from Archimedes 10 mm"
-    );
+    for (dx, draft) in [(0.01, coarse), (0.005, fine)] {
+        assert!(
+            (draft - 0.01).abs() < 0.0005,
+            "draft {draft} at dx {dx} is more than 0.5 mm (5 %) from Archimedes' 10 mm"
+        );
+    }
 }
 
 #[test]

@@ -51,7 +51,8 @@ impl LinearHydrostatics {
 
 /// The far-field water surface of a 2D y-z scene with a body at `body_z` and half-length
 /// `half_length`: the mean over columns one spacing wide, farther than 3 spacings from the
-/// body's ends, of the highest fluid point plus half a spacing (the fluid's edge).
+/// body's ends, of the highest fluid point plus half a spacing (the fluid's edge), without the
+/// columns that lost their surface points ([`surface_of_columns`]).
 pub fn far_field_surface(sim: &Simulation<D2>, body_z: f64, half_length: f64) -> f64 {
     let spacing = sim.config.fluid.spacing;
     let mut columns: std::collections::BTreeMap<i64, f64> = Default::default();
@@ -65,7 +66,36 @@ pub fn far_field_surface(sim: &Simulation<D2>, body_z: f64, half_length: f64) ->
             *top = top.max(y);
         }
     }
-    columns.values().sum::<f64>() / columns.len() as f64 + 0.5 * spacing
+    surface_of_columns(&columns, spacing)
+}
+
+/// The surface from the highest fluid point of each column (`tops`, by column index): their
+/// mean plus half a spacing, leaving out every column whose top lies more than half a spacing
+/// under the median of the columns within two of it. The points are not on a lattice, so a
+/// column one spacing wide now and then holds no point of the surface layer and reports one of
+/// the layer under it: about a spacing low, where the surface between neighbouring columns
+/// differs by a small part of one. Such columns pulled the mean of the thin board's 36 columns
+/// down by about 2 mm while they lasted (docs/validation.md).
+pub fn surface_of_columns(tops: &std::collections::BTreeMap<i64, f64>, spacing: f64) -> f64 {
+    let columns: Vec<(i64, f64)> = tops.iter().map(|(&k, &top)| (k, top)).collect();
+    let (mut sum, mut kept) = (0.0, 0usize);
+    let mut near = Vec::with_capacity(5);
+    for (c, &(k, top)) in columns.iter().enumerate() {
+        near.clear();
+        let around = &columns[c.saturating_sub(2)..(c + 3).min(columns.len())];
+        near.extend(
+            around
+                .iter()
+                .filter(|&&(l, _)| (l - k).abs() <= 2)
+                .map(|&(_, t)| t),
+        );
+        near.sort_by(f64::total_cmp);
+        if top >= near[near.len() / 2] - 0.5 * spacing {
+            sum += top;
+            kept += 1;
+        }
+    }
+    sum / kept as f64 + 0.5 * spacing
 }
 
 /// What a run of the box measured.
@@ -130,9 +160,17 @@ pub fn whole_period_mean(values: &[f64], late: usize) -> (f64, f64) {
     (mean(&values[from..to]), half_range(&values[last..to]))
 }
 
-/// One sample of a floating run: time, the body's underside height, the far-field surface
-/// ([`far_field_surface`]) and the inclination (rad).
-pub type FloatingSample = (f64, f64, f64, f64);
+/// One sample of a floating run.
+#[derive(Clone, Copy, Debug)]
+pub struct FloatingSample {
+    pub time: f64,
+    /// The body's underside height.
+    pub underside: f64,
+    /// The far-field surface ([`far_field_surface`]).
+    pub surface: f64,
+    /// The inclination (rad).
+    pub inclination: f64,
+}
 
 /// Runs the box scene `sim` (a board without control, released at `board.release_time`) to its
 /// end, sampling every 10 steps after the release (the far-field surface costs a pass over the
@@ -152,7 +190,6 @@ pub fn run_with_series(
         .expect("a floating-box scene has a board");
     let (half_height, half_length) = (0.5 * board.size[0], 0.5 * board.size[1]);
     let (release, end) = (board.release_time, sim.config.time.end);
-    // (t, bottom height, surface, inclination) after the release.
     let mut series: Vec<FloatingSample> = Vec::new();
     while sim.time < end - 0.5 * sim.dt() {
         sim.step()?;
@@ -160,18 +197,23 @@ pub fn run_with_series(
             continue;
         }
         let b = sim.board.as_ref().expect("board");
+        let underside = b.body_position_y() - half_height;
         let surface = far_field_surface(sim, b.z(), half_length);
-        let angle = b.body.inclination_angle();
-        series.push((sim.time, b.body_position_y() - half_height, surface, angle));
+        series.push(FloatingSample {
+            time: sim.time,
+            underside,
+            surface,
+            inclination: b.body.inclination_angle(),
+        });
     }
     let late = &series[series.len() / 2..];
-    let drafts: Vec<f64> = series.iter().map(|s| s.2 - s.1).collect();
+    let drafts: Vec<f64> = series.iter().map(|s| s.surface - s.underside).collect();
     let (draft, residual_heave) = whole_period_mean(&drafts, late.len());
-    let mean_bottom = late.iter().map(|s| s.1).sum::<f64>() / late.len() as f64;
+    let mean_bottom = late.iter().map(|s| s.underside).sum::<f64>() / late.len() as f64;
     let crossings: Vec<f64> = series
         .windows(2)
-        .filter(|w| w[0].1 < mean_bottom && w[1].1 >= mean_bottom)
-        .map(|w| w[1].0)
+        .filter(|w| w[0].underside < mean_bottom && w[1].underside >= mean_bottom)
+        .map(|w| w[1].time)
         .collect();
     let heave_period = match crossings.len() {
         0 | 1 => f64::NAN,
@@ -182,8 +224,11 @@ pub fn run_with_series(
         residual_heave,
         heave_period,
         heave_crossings: crossings.len(),
-        max_roll: series.iter().map(|s| s.3.abs()).fold(0.0, f64::max),
-        final_roll: series.last().map_or(0.0, |s| s.3),
+        max_roll: series
+            .iter()
+            .map(|s| s.inclination.abs())
+            .fold(0.0, f64::max),
+        final_roll: series.last().map_or(0.0, |s| s.inclination),
     };
     Ok((result, series))
 }
@@ -191,6 +236,31 @@ pub fn run_with_series(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn columns_that_lost_their_surface_points_are_left_out() {
+        let dx = 0.005;
+        // A sloping surface (0.05 per spacing: 1:20) with a jitter of a tenth of a spacing.
+        let surface = |k: i64| 0.1 + 0.05 * dx * k as f64 + 0.1 * dx * ((k * 7) % 3 - 1) as f64;
+        let tops: std::collections::BTreeMap<i64, f64> = (0..36).map(|k| (k, surface(k))).collect();
+        let plain = tops.values().sum::<f64>() / 36.0 + 0.5 * dx;
+        assert_eq!(surface_of_columns(&tops, dx), plain, "nothing to leave out");
+        // Three columns (two of them side by side) report the layer under the surface.
+        let mut dipped = tops.clone();
+        for k in [5, 20, 21] {
+            *dipped.get_mut(&k).unwrap() -= dx;
+        }
+        let kept: Vec<f64> = tops
+            .iter()
+            .filter(|(k, _)| ![5, 20, 21].contains(*k))
+            .map(|(_, &t)| t)
+            .collect();
+        let expected = kept.iter().sum::<f64>() / kept.len() as f64 + 0.5 * dx;
+        assert!((surface_of_columns(&dipped, dx) - expected).abs() < 1e-15);
+        // The plain mean of the dipped columns is off by a twelfth of a spacing.
+        let plain_dipped = dipped.values().sum::<f64>() / 36.0 + 0.5 * dx;
+        assert!((plain_dipped - plain).abs() > 0.08 * dx);
+    }
 
     #[test]
     fn the_whole_period_mean_removes_an_undamped_oscillation() {

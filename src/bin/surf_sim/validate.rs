@@ -312,10 +312,14 @@ fn floating_box_study(
         let (r, series) =
             floating_box::run_with_series(&mut Simulation::<D2>::new(at_spacing(base, dx)?)?)?;
         let mut samples = String::from("t,underside,far_field_surface,draft,inclination\n");
-        for (t, underside, surface, angle) in series {
+        for s in series {
             samples += &format!(
-                "{t},{underside},{surface},{},{angle}\n",
-                surface - underside
+                "{},{},{},{},{}\n",
+                s.time,
+                s.underside,
+                s.surface,
+                s.surface - s.underside,
+                s.inclination
             );
         }
         write(out, &format!("{name}_dx{dx}_series.csv"), &samples)?;
