@@ -190,10 +190,14 @@ fn dynamic_boundaries_remove_the_near_wall_overpressure() {
 
 /// A 0.2 x 0.1 m box at rho_b / rho0 = 0.5 dropped from the surface (`floating_box_2d`):
 /// linear hydrostatics gives a draft of 50 mm, GM = 41.7 mm (stable) and a heave period of
-/// 0.449 s without added mass. Measured at dx 0.02 and 0.01: draft -11 % and -5 % (against
-/// the far-field surface), heave period about 0.8 s (the added mass of the water moving with
-/// the box, not in the linear figure, lengthens it), |roll| at most 0.05 rad (not excited:
-/// the box stays upright).
+/// 0.449 s without added mass. Measured at dx 0.02 and 0.01: draft +1.9 % and +1.7 % (against
+/// the far-field surface, the mean over whole heave periods), heave period about 0.8 s (the
+/// added mass of the water moving with the box, not in the linear figure, lengthens it),
+/// |roll| at most 0.07 rad (not excited: the box stays upright). The draft must be within 3 %
+/// (1.5 mm) at both: a buoyancy or datum wrong by a spacing misses by 10-20 mm. (Before the
+/// far-field surface left out the columns that lost their surface points it read -6.9 % and
+/// -3.0 %, and this test asked the error to fall; at +1.9 and +1.7 % it is under what the
+/// box's undamped +-20 mm heave over less than two periods lets a run resolve.)
 #[test]
 fn a_floating_box_settles_at_its_draft_and_stays_upright() {
     let base = scene("floating_box_2d", &[]);
@@ -213,8 +217,7 @@ fn a_floating_box_settles_at_its_draft_and_stays_upright() {
         assert!(r.max_roll < 0.1, "dx {dx}: roll {}", r.max_roll);
     }
     assert!(
-        errors[1] < errors[0],
-        "the draft error must fall: {errors:?}"
+        errors.iter().all(|&e| e < 0.03),
+        "draft errors {errors:?} at dx 0.02 and 0.01: more than 3 %"
     );
-    assert!(errors[1] < 0.07, "draft error {} at dx 0.01", errors[1]);
 }
