@@ -1,6 +1,6 @@
 //! Blow-up detection: a diverging run stops with the step, the time and the cause.
 
-use crate::boundary::FreeBoundary;
+use crate::boundary::{Bounds, FreeBoundary};
 use crate::dim::{Dim, Vector};
 use crate::neighbours::{runs_inline, PER_POINT_TASK};
 use crate::particles::{Kind, Particles};
@@ -27,13 +27,7 @@ pub fn find_problem<D: Dim>(
     // comparison. Only the points it flags (spray with a density error, none in a healthy
     // run of most scenes) get the exact checks below, in index order: the first problem found
     // is the one of the lowest index, as a full scan would give.
-    let (h2_screen, margin, dt2) = (0.99 * h * h, 0.5 * h, dt * dt);
-    // The screen's box: within `margin` of the domain on the non-periodic axes.
-    let (mut lo, mut hi) = ([f64::NEG_INFINITY; 3], [f64::INFINITY; 3]);
-    for axis in (0..D::N).filter(|&axis| !domain.periodic[axis]) {
-        lo[axis] = domain.min.comp(axis) - margin;
-        hi[axis] = domain.max.comp(axis) + margin;
-    }
+    let (h2_screen, dt2) = (0.99 * h * h, dt * dt);
     let n = p.len();
     let screen = Screen::<D> {
         pos: &p.pos[..n],
@@ -44,8 +38,8 @@ pub fn find_problem<D: Dim>(
         max_density_error,
         h2_screen,
         dt2,
-        lo,
-        hi,
+        // Within h/2 of the domain on the non-periodic axes.
+        domain: domain.widened(0.5 * h),
     };
     // The exact checks of one flagged fluid point: the cause of the first that fails.
     let exact = |i: usize| -> Option<String> {
@@ -116,9 +110,8 @@ struct Screen<'a, D: Dim> {
     /// 0.99 h^2 and dt^2: a step's travel squared is checked against the first.
     h2_screen: f64,
     dt2: f64,
-    /// The domain's box widened by the margin (infinite on periodic axes).
-    lo: [f64; 3],
-    hi: [f64; 3],
+    /// The domain's box widened by the margin (unbounded on periodic axes).
+    domain: Bounds,
 }
 
 impl<D: Dim> Screen<'_, D> {
@@ -129,11 +122,9 @@ impl<D: Dim> Screen<'_, D> {
         let (x, u, rho) = (self.pos[i], self.vel_half[i], self.rho[i]);
         let err = (rho / self.rho0 - 1.0).abs();
         let travel2 = u.length_squared() * self.dt2;
-        let mut sound = (err <= self.max_density_error) & (travel2 <= self.h2_screen);
-        for axis in 0..D::N {
-            let x = x.comp(axis);
-            sound &= (x >= self.lo[axis]) & (x <= self.hi[axis]);
-        }
+        let sound = (err <= self.max_density_error)
+            & (travel2 <= self.h2_screen)
+            & self.domain.contains::<D>(x);
         (self.kind[i] == Kind::Fluid) & !sound
     }
 }

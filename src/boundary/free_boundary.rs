@@ -26,14 +26,15 @@ impl<D: Dim> FreeBoundary<D> {
         self.open.iter().any(|f| f[0] || f[1])
     }
 
-    /// Whether `p` lies within `margin` of the domain on every non-periodic axis (NaN: no).
-    #[inline(always)]
-    pub fn within(&self, p: D::V, margin: f64) -> bool {
-        (0..D::N).all(|axis| {
-            let x = p.comp(axis);
-            self.periodic[axis]
-                || (x >= self.min.comp(axis) - margin && x <= self.max.comp(axis) + margin)
-        })
+    /// The domain's box widened by `margin` on every non-periodic axis, unbounded on the
+    /// periodic ones: what [`Bounds::contains`] tests a point against.
+    pub fn widened(&self, margin: f64) -> Bounds {
+        let (mut lo, mut hi) = ([f64::NEG_INFINITY; 3], [f64::INFINITY; 3]);
+        for axis in (0..D::N).filter(|&axis| !self.periodic[axis]) {
+            lo[axis] = self.min.comp(axis) - margin;
+            hi[axis] = self.max.comp(axis) + margin;
+        }
+        Bounds { lo, hi }
     }
 
     /// How far `p` lies outside the domain (0 inside), and whether it is outside through an
@@ -120,22 +121,13 @@ impl<D: Dim> FreeBoundary<D> {
         rho0: f64,
     ) -> Changes {
         let mut changes = Changes::default();
-        // The domain's box on the non-periodic axes: a fluid point inside it (nearly all) has
-        // nothing to change, known from comparisons without a branch per axis.
-        let (mut lo, mut hi) = ([f64::NEG_INFINITY; 3], [f64::INFINITY; 3]);
-        for axis in (0..D::N).filter(|&axis| !self.periodic[axis]) {
-            (lo[axis], hi[axis]) = (self.min.comp(axis), self.max.comp(axis));
-        }
-        let inside = |x: D::V| {
-            (0..D::N).fold(true, |acc, axis| {
-                let c = x.comp(axis);
-                acc & (c >= lo[axis]) & (c <= hi[axis])
-            })
-        };
+        // A fluid point inside the domain's box (nearly all) has nothing to change, known from
+        // comparisons without a branch per axis.
+        let domain = self.widened(0.0);
         for i in 0..kind.len() {
             match kind[i] {
                 // `outside` gives distance 0 here: neither change applies.
-                Kind::Fluid if inside(pos[i]) => {}
+                Kind::Fluid if domain.contains::<D>(pos[i]) => {}
                 Kind::Fluid => {
                     let (dist, open) = self.outside(pos[i]);
                     if dist > self.removal_distance && open {
@@ -166,6 +158,25 @@ impl<D: Dim> FreeBoundary<D> {
             }
         }
         changes
+    }
+}
+
+/// An axis-aligned box, unbounded along the axes it does not limit ([`FreeBoundary::widened`]).
+#[derive(Clone, Copy, Debug)]
+pub struct Bounds {
+    lo: [f64; 3],
+    hi: [f64; 3],
+}
+
+impl Bounds {
+    /// Whether `p` lies in the box, faces included (NaN: no): every axis compared and the
+    /// results combined without a branch per axis.
+    #[inline(always)]
+    pub fn contains<D: Dim>(&self, p: D::V) -> bool {
+        (0..D::N).fold(true, |inside, axis| {
+            let x = p.comp(axis);
+            inside & (x >= self.lo[axis]) & (x <= self.hi[axis])
+        })
     }
 }
 

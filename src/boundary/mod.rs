@@ -7,7 +7,7 @@ mod free_boundary;
 mod inflow;
 mod periodic;
 
-pub use free_boundary::FreeBoundary;
+pub use free_boundary::{Bounds, FreeBoundary};
 pub use inflow::Inflow;
 pub use periodic::Periodic;
 
