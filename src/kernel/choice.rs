@@ -63,6 +63,28 @@ impl<D: Dim> Kernel<D> {
         }
     }
 
+    /// `out` replaced by [`Self::grad_factor`] of each of `dist2`: the match taken once, and a
+    /// plain loop over the slice, which vectorises wherever it is inlined (a `Vec::extend`
+    /// over a map is not always inlined, and then neither is the kernel's arithmetic).
+    #[inline(always)]
+    pub fn grad_factors(&self, dist2: &[f64], out: &mut Vec<f64>) {
+        #[inline(always)]
+        fn fill(dist2: &[f64], out: &mut Vec<f64>, f: impl Fn(f64) -> f64) {
+            out.clear();
+            out.reserve(dist2.len());
+            let spare = &mut out.spare_capacity_mut()[..dist2.len()];
+            for (slot, &d2) in spare.iter_mut().zip(dist2) {
+                slot.write(f(d2));
+            }
+            // SAFETY: the first dist2.len() entries were written above.
+            unsafe { out.set_len(dist2.len()) };
+        }
+        match self {
+            Self::CubicSpline(k) => fill(dist2, out, |d2| k.grad_factor(d2)),
+            Self::WendlandC2(k) => fill(dist2, out, |d2| k.grad_factor(d2)),
+        }
+    }
+
     /// grad W(r) where `r = x_i - x_j` and `dist2 = |r|^2`; odd in r.
     #[inline(always)]
     pub fn gradient(&self, r: D::V, dist2: f64) -> D::V {

@@ -41,26 +41,63 @@ impl SlotColumns {
         }
     }
 
+    /// Whether slots are point indices (the arrays sorted by cell): [`Self::point`] is the
+    /// identity.
+    #[inline(always)]
+    pub(super) fn sorted(&self) -> bool {
+        self.index.is_empty()
+    }
+
+    /// [`Self::point`] with its test hoisted out of a loop: `SORTED` is [`Self::sorted`].
+    #[inline(always)]
+    pub(super) fn point_of<const SORTED: bool>(&self, slot: usize) -> usize {
+        if SORTED {
+            slot
+        } else {
+            self.index[slot] as usize
+        }
+    }
+
     /// Fills the columns from `pos` and `kind`, read through `order` (slot -> point) if given.
     pub fn fill<D: Dim>(&mut self, pos: &[D::V], kind: &[Kind], order: Option<&[u32]>) {
         self.index.clear();
-        if let Some(order) = order {
-            self.index.extend_from_slice(order);
-        }
-        let point = |slot: usize| match order {
-            Some(order) => order[slot] as usize,
-            None => slot,
-        };
         let n = pos.len();
-        for (axis, col) in self.coords.iter_mut().enumerate() {
-            col.clear();
-            if axis < D::N {
-                fill_with(col, n, |s| pos[point(s)].comp(axis));
-                // Infinitely far: a padding lane is never inside.
-                col.extend([f64::INFINITY; LANES]);
+        match order {
+            Some(order) => {
+                self.index.extend_from_slice(order);
+                let point = |slot: usize| order[slot] as usize;
+                for axis in 0..D::N {
+                    fill_with(&mut self.coords[axis], n, |s| pos[point(s)].comp(axis));
+                }
+                fill_with(&mut self.kind_bit, n, |s| 1u8 << (kind[point(s)] as u8));
+            }
+            // Slots are points: straight copies, one axis (a constant) at a time.
+            None => {
+                let [x, y, z] = &mut self.coords;
+                copy_column(x, pos, |p| p.comp(0));
+                copy_column(y, pos, |p| p.comp(1));
+                if D::N == 3 {
+                    copy_column(z, pos, |p| p.comp(2));
+                }
+                copy_column(&mut self.kind_bit, kind, |&k| 1u8 << (k as u8));
             }
         }
-        fill_with(&mut self.kind_bit, n, |s| 1u8 << (kind[point(s)] as u8));
+        for col in self.coords.iter_mut().take(D::N) {
+            // Infinitely far: a padding lane is never inside.
+            col.extend([f64::INFINITY; LANES]);
+        }
+    }
+}
+
+/// Replaces `out` with `f` of each item of `from`, in one loop on the calling thread for a
+/// small scene or in rayon tasks ([`fill_with`]).
+#[inline(always)]
+fn copy_column<T: Sync, U: Send>(out: &mut Vec<U>, from: &[T], f: impl Fn(&T) -> U + Sync + Send) {
+    if super::runs_inline(from.len()) {
+        out.clear();
+        out.extend(from.iter().map(f));
+    } else {
+        fill_with(out, from.len(), |k| f(&from[k]));
     }
 }
 
@@ -177,10 +214,8 @@ impl<D: Dim> CandidateScan<'_, D> {
             chunk.offsets.push(chunk.index.len() as u32);
         }
         chunk.cells = cells;
-        chunk.grad_factor.clear();
-        chunk
-            .grad_factor
-            .extend(chunk.dist2.iter().map(|&d2| self.kernel.grad_factor(d2)));
+        self.kernel
+            .grad_factors(&chunk.dist2, &mut chunk.grad_factor);
     }
 
     /// Appends the neighbours of point `i` (at `pi`, of kind `ki`) in the cell runs `cells`
@@ -240,92 +275,115 @@ pub(super) fn scan_run<D: Dim>(
     (index, dist2): (&mut Vec<u32>, &mut Vec<f64>),
     point: impl Fn(usize) -> (u32, bool),
 ) {
-    // r_ij = (r_i - r_j) + shift, axis by axis.
-    let seam = components::<D>(shift);
-    // Without a seam the shift is not added: (c - x) + 0.0 differs from c - x only in the
-    // sign of a zero, which squaring removes, so |r|^2 has the same bits.
-    let across = seam != [0.0; 3];
-    let test = Inside {
-        centre,
-        seam,
-        support2,
+    debug_assert_eq!(index.len(), dist2.len());
+    let test = Inside::new(centre, components::<D>(shift), support2);
+    index.reserve(slots.len());
+    dist2.reserve(slots.len());
+    let out = (index.as_mut_ptr(), dist2.as_mut_ptr());
+    // SAFETY: both have room for every slot of the run past their (equal) lengths, and `avx2`
+    // is set only where the processor has it.
+    let len = unsafe {
+        if test.across() {
+            scan_slots::<D, true>(cols, test, slots, avx2, d2, out, index.len(), point)
+        } else {
+            scan_slots::<D, false>(cols, test, slots, avx2, d2, out, index.len(), point)
+        }
     };
-    let (mut s, b) = (slots.start, slots.end);
-    while s < b {
-        let len = (b - s).min(BLOCK);
-        let c = &cols.coords;
-        // A 2D build has no third column; its lanes read the first and are not used.
-        let z = if D::N == 3 { &c[2] } else { &c[0] };
-        let padded = s + len.div_ceil(LANES) * LANES;
-        let block = [&c[0][s..padded], &c[1][s..padded], &z[s..padded]];
-        let bits = match (D::N, across, avx2) {
-            #[cfg(target_arch = "x86_64")]
-            // SAFETY: `avx2` is set only where the processor has it; `block` holds whole groups.
-            (2, false, true) => unsafe { test.lanes::<2, false>(block, len, d2) },
-            #[cfg(target_arch = "x86_64")]
-            (2, true, true) => unsafe { test.lanes::<2, true>(block, len, d2) },
-            #[cfg(target_arch = "x86_64")]
-            (_, false, true) => unsafe { test.lanes::<3, false>(block, len, d2) },
-            #[cfg(target_arch = "x86_64")]
-            (_, true, true) => unsafe { test.lanes::<3, true>(block, len, d2) },
-            (2, false, _) => test.scalar::<2, false>(block, len, d2),
-            (2, true, _) => test.scalar::<2, true>(block, len, d2),
-            (_, false, _) => test.scalar::<3, false>(block, len, d2),
-            (_, true, _) => test.scalar::<3, true>(block, len, d2),
-        };
-        append_kept(bits, s, d2, index, dist2, &point);
-        s += len;
+    // SAFETY: entries up to `len` were written by the scan.
+    unsafe {
+        index.set_len(len);
+        dist2.set_len(len);
     }
 }
 
-/// Appends, for each set bit `k` of `bits` in order, `point` of slot `s + k` and `d2[k]` to
-/// `index` and `dist2` when `point` keeps it (its flag). Writes without a capacity check per
-/// pair: room for a whole block is reserved once, and a refused slot is written over.
+/// Writes, in slot order, `point(slot)` and |r_ij|^2 for every slot of `slots` inside the
+/// support of `test` that `point` keeps (its flag) to `out` (an index and a |r|^2 column) from
+/// entry `w` on, and returns the entry after the last written: the scan of [`scan_run`] for a
+/// caller that reserves once for several runs. `SEAM` is `test.across()`. A refused slot is
+/// written over by the next one, so no entry is checked against a capacity.
+///
+/// # Safety
+/// Both columns of `out` have room for `slots.len()` entries from `w` on; `avx2` only where
+/// the processor has AVX2.
+#[allow(clippy::too_many_arguments)]
 #[inline(always)]
-fn append_kept(
-    mut bits: u64,
-    s: usize,
-    d2: &[f64; BLOCK],
-    index: &mut Vec<u32>,
-    dist2: &mut Vec<f64>,
+pub(super) unsafe fn scan_slots<D: Dim, const SEAM: bool>(
+    cols: &SlotColumns,
+    test: Inside,
+    slots: Range<usize>,
+    avx2: bool,
+    d2: &mut [f64; BLOCK],
+    (index, dist2): (*mut u32, *mut f64),
+    mut w: usize,
     point: impl Fn(usize) -> (u32, bool),
-) {
-    index.reserve(BLOCK);
-    dist2.reserve(BLOCK);
-    let (index_len, dist2_len) = (index.len(), dist2.len());
-    let (ip, dp) = (
-        index.spare_capacity_mut().as_mut_ptr(),
-        dist2.spare_capacity_mut().as_mut_ptr(),
-    );
-    let mut w = 0;
-    while bits != 0 {
-        let k = bits.trailing_zeros() as usize;
-        bits &= bits - 1;
-        let (j, kept) = point(s + k);
-        // SAFETY: w < BLOCK, and BLOCK slots are reserved past each vector's length.
-        unsafe {
-            ip.add(w).write(std::mem::MaybeUninit::new(j));
-            dp.add(w).write(std::mem::MaybeUninit::new(d2[k]));
+) -> usize {
+    let c = &cols.coords;
+    // A 2D build has no third column; its lanes read the first and are not used.
+    let z = if D::N == 3 { &c[2] } else { &c[0] };
+    let (mut s, b) = (slots.start, slots.end);
+    debug_assert!(b + LANES <= c[0].len() && b + LANES <= z.len());
+    while s < b {
+        let len = (b - s).min(BLOCK);
+        let padded = len.div_ceil(LANES) * LANES;
+        // SAFETY: every column holds each slot and LANES padding entries past the last, so the
+        // whole groups from `s` lie within it.
+        let block = [c[0].as_ptr(), c[1].as_ptr(), z.as_ptr()]
+            .map(|col| unsafe { std::slice::from_raw_parts(col.add(s), padded) });
+        let mut bits = match (D::N, avx2) {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: `avx2` is set only where the processor has it; `block` holds whole groups.
+            (2, true) => unsafe { test.lanes::<2, SEAM>(block, len, d2) },
+            #[cfg(target_arch = "x86_64")]
+            (_, true) => unsafe { test.lanes::<3, SEAM>(block, len, d2) },
+            (2, _) => test.scalar::<2, SEAM>(block, len, d2),
+            _ => test.scalar::<3, SEAM>(block, len, d2),
+        };
+        while bits != 0 {
+            let k = bits.trailing_zeros() as usize;
+            bits &= bits - 1;
+            let (j, kept) = point(s + k);
+            // SAFETY: w is below the entry count at the call plus the slots tested so far,
+            // for which the caller has room; k < len <= BLOCK.
+            unsafe {
+                index.add(w).write(j);
+                dist2.add(w).write(*d2.get_unchecked(k));
+            }
+            w += usize::from(kept);
         }
-        w += usize::from(kept);
+        s += len;
     }
-    // SAFETY: the first w spare slots of both were written above.
-    unsafe {
-        index.set_len(index_len + w);
-        dist2.set_len(dist2_len + w);
-    }
+    w
 }
 
 /// The support test of one block: |r|^2 = x*x + y*y (+ z*z) summed left to right, as
 /// [`Vector::length_squared`] does, against the support squared.
 #[derive(Clone, Copy)]
-struct Inside {
+pub(super) struct Inside {
     centre: [f64; 3],
     seam: [f64; 3],
     support2: f64,
 }
 
 impl Inside {
+    /// The test of the candidates around `centre`, across a seam shifting them by `seam`
+    /// (r_ij = (r_i - r_j) + seam, axis by axis), within the support squared `support2`.
+    #[inline(always)]
+    pub(super) fn new(centre: [f64; 3], seam: [f64; 3], support2: f64) -> Self {
+        Self {
+            centre,
+            seam,
+            support2,
+        }
+    }
+
+    /// Whether the candidates lie across a seam. Without one the shift is not added: adding
+    /// 0.0 to c - x changes at most the sign of a zero, which squaring removes, so |r|^2 has
+    /// the same bits.
+    #[inline(always)]
+    pub(super) fn across(&self) -> bool {
+        self.seam != [0.0; 3]
+    }
+
     /// The bits of the first `len` candidates of `cols` inside the support, their |r|^2 in `d2`.
     #[inline(always)]
     fn scalar<const N: usize, const SEAM: bool>(
@@ -503,21 +561,51 @@ mod tests {
     }
 
     #[test]
-    fn appended_pairs_are_the_kept_set_bits_in_order() {
-        let d2: [f64; BLOCK] = std::array::from_fn(|k| k as f64 * 0.5);
-        let bits = 0b1011_0110_0000_0000_0000_0000_0000_0000_0000_0000_0000_0000_0000_0001_1101u64;
-        let (mut index, mut dist2) = (vec![99u32], vec![-1.0]);
-        // Slots 100 + k; keep the even ones.
-        append_kept(bits, 100, &d2, &mut index, &mut dist2, |t| {
-            (t as u32, t % 2 == 0)
-        });
-        let want: Vec<u32> = (0..BLOCK)
-            .filter(|&k| bits >> k & 1 == 1 && (100 + k) % 2 == 0)
-            .map(|k| 100 + k as u32)
-            .collect();
-        assert_eq!(index[1..], want[..]);
-        assert_eq!(index[0], 99);
-        let want_d2: Vec<f64> = want.iter().map(|&t| d2[t as usize - 100]).collect();
-        assert_eq!(dist2[1..], want_d2[..]);
+    fn a_run_scan_appends_the_kept_slots_inside_the_support_in_order() {
+        // 150 slots in 2D (three blocks, the last partial), scattered over a few supports.
+        let n = 150;
+        let mut cols = SlotColumns::default();
+        for axis in 0..2 {
+            cols.coords[axis] = column(n, 11 + axis as u64);
+        }
+        cols.kind_bit = vec![1; n];
+        let (centre, support2) = ([0.001, -0.002, 0.0], 0.026f64 * 0.026);
+        for (shift, avx2) in [
+            (0.0, false),
+            (0.0, has_avx2()),
+            (-0.03, false),
+            (-0.03, has_avx2()),
+        ] {
+            let (mut index, mut dist2) = (vec![99u32], vec![-1.0]);
+            let mut d2 = [0.0; BLOCK];
+            // Slots 7..150; keep the even ones.
+            let shift = glam::DVec2::new(0.0, shift);
+            scan_run::<crate::dim::D2>(
+                &cols,
+                centre,
+                shift,
+                7..n,
+                support2,
+                avx2,
+                &mut d2,
+                (&mut index, &mut dist2),
+                |t| (t as u32, t % 2 == 0),
+            );
+            let r2 = |t: usize| {
+                let (x, y) = (centre[0] - cols.coords[0][t], centre[1] - cols.coords[1][t]);
+                let y = if shift.y != 0.0 { y + shift.y } else { y };
+                x * x + y * y
+            };
+            let want: Vec<u32> = (7..n)
+                .filter(|&t| r2(t) < support2 && t % 2 == 0)
+                .map(|t| t as u32)
+                .collect();
+            assert!(want.len() > 5 && want.len() < 60, "{} kept", want.len());
+            assert_eq!(index[0], 99);
+            assert_eq!(index[1..], want[..]);
+            let want_d2: Vec<u64> = want.iter().map(|&t| r2(t as usize).to_bits()).collect();
+            let got_d2: Vec<u64> = dist2[1..].iter().map(|d| d.to_bits()).collect();
+            assert_eq!(got_d2, want_d2);
+        }
     }
 }

@@ -66,6 +66,8 @@ pub struct CellGrid {
     pub origin: [f64; 3],
     pub inv_cell: [f64; 3],
     pub dims: [usize; 3],
+    /// `dims - 1` as floats: the last cell's coordinate, the clamp of [`Self::cell_coords`].
+    last: [f64; 3],
     pub periodic_len: [Option<f64>; 3],
     /// Points of cell `c` are `cell_start[c]..cell_start[c + 1]` after sorting.
     pub cell_start: Vec<u32>,
@@ -87,6 +89,7 @@ impl CellGrid {
         self.origin = other.origin;
         self.inv_cell = other.inv_cell;
         self.dims = other.dims;
+        self.last = other.last;
         self.periodic_len = other.periodic_len;
         self.cell_start.clone_from(&other.cell_start);
         self.interior_runs.clone_from(&other.interior_runs);
@@ -229,6 +232,7 @@ impl CellGrid {
             .try_fold(1usize, |acc, &d| acc.checked_mul(d));
         match total {
             Some(t) if t <= MAX_CELLS => {
+                self.last = self.dims.map(|d| (d - 1) as f64);
                 self.lay_out_interior_runs::<D>();
                 Ok(())
             }
@@ -279,8 +283,7 @@ impl CellGrid {
         let mut c = [0usize; 3];
         for (axis, slot) in c.iter_mut().enumerate().take(D::N) {
             let f = (p.comp(axis) - self.origin[axis]) * self.inv_cell[axis];
-            let last = (self.dims[axis] - 1) as f64;
-            *slot = truncate(f.max(0.0).min(last));
+            *slot = truncate(f.max(0.0).min(self.last[axis]));
         }
         c
     }

@@ -7,7 +7,7 @@
 //! sees fluid only ([`Kind::sees`]). Every point scans, whatever its kind, because the fluid
 //! point of a pair may lie behind it.
 
-use super::candidates::{components, scan_run, CandidateScan, BLOCK};
+use super::candidates::{components, scan_slots, CandidateScan, Inside, BLOCK};
 use crate::dim::Dim;
 use crate::particles::Kind;
 use std::ops::Range;
@@ -33,6 +33,15 @@ pub struct HalfChunk<V> {
     pub(super) candidates: usize,
     dist2: Vec<f64>,
     cells: Vec<(usize, usize, V)>,
+    runs: Vec<SlotRun>,
+}
+
+/// A run of a cell's forward stencil as slots `a..b`, with the seam shift of its cells.
+#[derive(Clone, Copy, Debug, Default)]
+pub(super) struct SlotRun {
+    a: usize,
+    b: usize,
+    seam: [f64; 3],
 }
 
 impl<V> HalfChunk<V> {
@@ -68,19 +77,33 @@ impl<D: Dim> CandidateScan<'_, D> {
             // SAFETY: `avx2` is set only where the processor has it.
             return unsafe { self.fill_half_chunk_avx2(chunk, slots) };
         }
-        self.fill_half_chunk_portable(chunk, slots);
+        self.fill_half_chunk_sorted_or_not(chunk, slots);
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     unsafe fn fill_half_chunk_avx2(&self, chunk: &mut HalfChunk<D::V>, slots: Range<usize>) {
-        self.fill_half_chunk_portable(chunk, slots);
+        self.fill_half_chunk_sorted_or_not(chunk, slots);
     }
 
     #[inline(always)]
-    fn fill_half_chunk_portable(&self, chunk: &mut HalfChunk<D::V>, slots: Range<usize>) {
+    fn fill_half_chunk_sorted_or_not(&self, chunk: &mut HalfChunk<D::V>, slots: Range<usize>) {
+        if self.columns.sorted() {
+            self.fill_half_chunk_portable::<true>(chunk, slots);
+        } else {
+            self.fill_half_chunk_portable::<false>(chunk, slots);
+        }
+    }
+
+    #[inline(always)]
+    fn fill_half_chunk_portable<const SORTED: bool>(
+        &self,
+        chunk: &mut HalfChunk<D::V>,
+        slots: Range<usize>,
+    ) {
         let cols = self.columns;
         let keep = keep_masks();
+        let cell_start = &self.grid.cell_start[..];
         // The growing lists as locals, which the compiler keeps in registers.
         let (mut first, mut offsets) = (
             take_cleared(&mut chunk.first),
@@ -92,44 +115,67 @@ impl<D: Dim> CandidateScan<'_, D> {
         );
         let mut candidates = 0;
         offsets.push(0);
-        let mut cells = std::mem::take(&mut chunk.cells);
-        // Slots are in cell order: the cell (and its stencil) changes only where its slots end.
-        let mut cell_end = 0;
+        let (mut cells, mut runs) = (
+            std::mem::take(&mut chunk.cells),
+            std::mem::take(&mut chunk.runs),
+        );
         let mut d2 = [0.0; BLOCK];
         chunk.start = slots.start;
-        for s in slots {
-            let i = cols.point(s);
-            first.push(i as u32);
-            let mask = keep[self.kind[i] as usize];
-            let pi = self.pos[i];
-            if s >= cell_end {
-                let cc = self.grid.cell_coords::<D>(pi);
-                self.grid.forward_cells::<D>(cc, &mut cells);
-                cell_end = self.grid.cell_start[self.grid.linear(cc) + 1] as usize;
-            }
-            let centre = components::<D>(pi);
-            for (run, &(first_cell, end, shift)) in cells.iter().enumerate() {
-                // The first run starts with i's own cell: only the points after i.
-                let a = if run == 0 {
-                    s + 1
-                } else {
-                    self.grid.cell_start[first_cell] as usize
+        // Slots are in cell order: a cell's runs are laid out once for all its slots.
+        let mut s = slots.start;
+        while s < slots.end {
+            let cc = self
+                .grid
+                .cell_coords::<D>(self.pos[cols.point_of::<SORTED>(s)]);
+            self.grid.forward_cells::<D>(cc, &mut cells);
+            let cell_end = (cell_start[self.grid.linear(cc) + 1] as usize).clamp(s + 1, slots.end);
+            runs.clear();
+            runs.extend(cells.iter().map(|&(first_cell, end, shift)| SlotRun {
+                a: cell_start[first_cell] as usize,
+                b: cell_start[end] as usize,
+                seam: components::<D>(shift),
+            }));
+            // Room for every candidate of a slot's runs.
+            let span: usize = runs.iter().map(|r| r.b.saturating_sub(r.a)).sum();
+            for s in s..cell_end {
+                let i = cols.point_of::<SORTED>(s);
+                first.push(i as u32);
+                let mask = keep[self.kind[i] as usize];
+                let centre = components::<D>(self.pos[i]);
+                second.reserve(span);
+                dist2.reserve(span);
+                let out = (second.as_mut_ptr(), dist2.as_mut_ptr());
+                let mut len = second.len();
+                let kept = |t: usize| {
+                    let j = cols.point_of::<SORTED>(t) as u32;
+                    (j, cols.kind_bit[t] & mask != 0)
                 };
-                let b = self.grid.cell_start[end] as usize;
-                candidates += b.saturating_sub(a);
-                scan_run::<D>(
-                    cols,
-                    centre,
-                    shift,
-                    a..b,
-                    self.support2,
-                    self.avx2,
-                    &mut d2,
-                    (&mut second, &mut dist2),
-                    |t| (cols.point(t) as u32, cols.kind_bit[t] & mask != 0),
-                );
+                for (run, r) in runs.iter().enumerate() {
+                    // The first run starts with i's own cell: only the points after i.
+                    let a = if run == 0 { s + 1 } else { r.a };
+                    candidates += r.b.saturating_sub(a);
+                    let test = Inside::new(centre, r.seam, self.support2);
+                    // SAFETY: `span` entries are reserved past the lists' (equal) lengths, the
+                    // runs' slots together no more, and `avx2` is set only where the processor
+                    // has it.
+                    len = unsafe {
+                        if test.across() {
+                            let f = scan_slots::<D, true>;
+                            f(cols, test, a..r.b, self.avx2, &mut d2, out, len, kept)
+                        } else {
+                            let f = scan_slots::<D, false>;
+                            f(cols, test, a..r.b, self.avx2, &mut d2, out, len, kept)
+                        }
+                    };
+                }
+                // SAFETY: the scans wrote every entry up to `len`.
+                unsafe {
+                    second.set_len(len);
+                    dist2.set_len(len);
+                }
+                offsets.push(len as u32);
             }
-            offsets.push(second.len() as u32);
+            s = cell_end;
         }
         // Each list reduced on its own: a fold over one slice vectorises, over a chain not.
         let bounds = |v: &[u32]| {
@@ -142,13 +188,10 @@ impl<D: Dim> CandidateScan<'_, D> {
         } else {
             lo_f.min(lo_s) as usize..hi_f.max(hi_s) as usize + 1
         };
-        chunk.cells = cells;
+        (chunk.cells, chunk.runs) = (cells, runs);
         chunk.candidates = candidates;
         (chunk.first, chunk.offsets, chunk.second, chunk.dist2) = (first, offsets, second, dist2);
-        chunk.factor.clear();
-        chunk
-            .factor
-            .extend(chunk.dist2.iter().map(|&d2| self.kernel.grad_factor(d2)));
+        self.kernel.grad_factors(&chunk.dist2, &mut chunk.factor);
     }
 }
 
