@@ -42,6 +42,8 @@ pub(super) struct SlotRun {
     a: usize,
     b: usize,
     seam: [f64; 3],
+    /// Whether the run lies across a seam ([`Inside::across`]).
+    across: bool,
 }
 
 impl<V> HalfChunk<V> {
@@ -77,26 +79,31 @@ impl<D: Dim> CandidateScan<'_, D> {
             // SAFETY: `avx2` is set only where the processor has it.
             return unsafe { self.fill_half_chunk_avx2(chunk, slots) };
         }
-        self.fill_half_chunk_sorted_or_not(chunk, slots);
+        self.fill_half_chunk_sorted_or_not::<false>(chunk, slots);
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     unsafe fn fill_half_chunk_avx2(&self, chunk: &mut HalfChunk<D::V>, slots: Range<usize>) {
-        self.fill_half_chunk_sorted_or_not(chunk, slots);
+        self.fill_half_chunk_sorted_or_not::<true>(chunk, slots);
     }
 
+    /// `AVX2`: compiled for AVX2 (the caller checked [`Self::avx2`]).
     #[inline(always)]
-    fn fill_half_chunk_sorted_or_not(&self, chunk: &mut HalfChunk<D::V>, slots: Range<usize>) {
+    fn fill_half_chunk_sorted_or_not<const AVX2: bool>(
+        &self,
+        chunk: &mut HalfChunk<D::V>,
+        slots: Range<usize>,
+    ) {
         if self.columns.sorted() {
-            self.fill_half_chunk_portable::<true>(chunk, slots);
+            self.fill_half_chunk_portable::<true, AVX2>(chunk, slots);
         } else {
-            self.fill_half_chunk_portable::<false>(chunk, slots);
+            self.fill_half_chunk_portable::<false, AVX2>(chunk, slots);
         }
     }
 
     #[inline(always)]
-    fn fill_half_chunk_portable<const SORTED: bool>(
+    fn fill_half_chunk_portable<const SORTED: bool, const AVX2: bool>(
         &self,
         chunk: &mut HalfChunk<D::V>,
         slots: Range<usize>,
@@ -104,6 +111,9 @@ impl<D: Dim> CandidateScan<'_, D> {
         let cols = self.columns;
         let keep = keep_masks();
         let cell_start = &self.grid.cell_start[..];
+        // A local slice, so that its pointer is not reloaded past the scans' stores.
+        let kind_bit = &cols.kind_bit[..];
+        debug_assert_eq!(kind_bit.len(), self.pos.len());
         // The growing lists as locals, which the compiler keeps in registers.
         let (mut first, mut offsets) = (
             take_cleared(&mut chunk.first),
@@ -134,6 +144,7 @@ impl<D: Dim> CandidateScan<'_, D> {
                 a: cell_start[first_cell] as usize,
                 b: cell_start[end] as usize,
                 seam: components::<D>(shift),
+                across: Inside::new([0.0; 3], components::<D>(shift), 0.0).across(),
             }));
             // Room for every candidate of a slot's runs.
             let span: usize = runs.iter().map(|r| r.b.saturating_sub(r.a)).sum();
@@ -148,7 +159,9 @@ impl<D: Dim> CandidateScan<'_, D> {
                 let mut len = second.len();
                 let kept = |t: usize| {
                     let j = cols.point_of::<SORTED>(t) as u32;
-                    (j, cols.kind_bit[t] & mask != 0)
+                    // SAFETY: the scans pass slots of the grid's runs, all below the point
+                    // count, which is the length of `kind_bit`.
+                    (j, unsafe { *kind_bit.get_unchecked(t) } & mask != 0)
                 };
                 for (run, r) in runs.iter().enumerate() {
                     // The first run starts with i's own cell: only the points after i.
@@ -159,12 +172,12 @@ impl<D: Dim> CandidateScan<'_, D> {
                     // runs' slots together no more, and `avx2` is set only where the processor
                     // has it.
                     len = unsafe {
-                        if test.across() {
+                        if r.across {
                             let f = scan_slots::<D, true>;
-                            f(cols, test, a..r.b, self.avx2, &mut d2, out, len, kept)
+                            f(cols, test, a..r.b, AVX2, &mut d2, out, len, kept)
                         } else {
                             let f = scan_slots::<D, false>;
-                            f(cols, test, a..r.b, self.avx2, &mut d2, out, len, kept)
+                            f(cols, test, a..r.b, AVX2, &mut d2, out, len, kept)
                         }
                     };
                 }
