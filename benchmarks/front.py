@@ -358,6 +358,9 @@ def main() -> None:
         ).stdout.strip()
         or "unknown"
     )
+    if os.environ.get("SURF_SIM"):
+        # The cases ran another binary than this tree's: say which, not the tree's commit.
+        build = f"the tree at {build}, cases run by $SURF_SIM = {os.environ['SURF_SIM']}"
     md, png = args.out / "front.md", args.out / "front.png"
     if args.docs:
         md, png = ROOT / "docs" / "accuracy_front.md", ROOT / "docs" / "figures" / "front.png"
