@@ -275,7 +275,9 @@ pub(super) fn scan_run<D: Dim>(
     (index, dist2): (&mut Vec<u32>, &mut Vec<f64>),
     point: impl Fn(usize) -> (u32, bool),
 ) {
-    debug_assert_eq!(index.len(), dist2.len());
+    // The scan writes both from the same entry on: the reservations below cover it only if
+    // the lengths agree.
+    assert_eq!(index.len(), dist2.len());
     let test = Inside::new(centre, components::<D>(shift), support2);
     index.reserve(slots.len());
     dist2.reserve(slots.len());
@@ -355,6 +357,14 @@ pub(super) unsafe fn scan_slots<D: Dim, const SEAM: bool>(
     w
 }
 
+/// Whether a run's seam shift is not zero. Without one the shift is not added: adding 0.0 to
+/// c - x changes at most the sign of a zero, which squaring removes, so |r|^2 has the same
+/// bits.
+#[inline(always)]
+pub(super) fn crosses_seam(seam: &[f64; 3]) -> bool {
+    *seam != [0.0; 3]
+}
+
 /// The support test of one block: |r|^2 = x*x + y*y (+ z*z) summed left to right, as
 /// [`Vector::length_squared`] does, against the support squared.
 #[derive(Clone, Copy)]
@@ -376,12 +386,10 @@ impl Inside {
         }
     }
 
-    /// Whether the candidates lie across a seam. Without one the shift is not added: adding
-    /// 0.0 to c - x changes at most the sign of a zero, which squaring removes, so |r|^2 has
-    /// the same bits.
+    /// Whether the candidates lie across a seam ([`crosses_seam`]).
     #[inline(always)]
     pub(super) fn across(&self) -> bool {
-        self.seam != [0.0; 3]
+        crosses_seam(&self.seam)
     }
 
     /// The bits of the first `len` candidates of `cols` inside the support, their |r|^2 in `d2`.

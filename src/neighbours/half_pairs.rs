@@ -7,7 +7,7 @@
 //! sees fluid only ([`Kind::sees`]). Every point scans, whatever its kind, because the fluid
 //! point of a pair may lie behind it.
 
-use super::candidates::{components, scan_slots, CandidateScan, Inside, BLOCK};
+use super::candidates::{components, crosses_seam, scan_slots, CandidateScan, Inside, BLOCK};
 use crate::dim::Dim;
 use crate::particles::Kind;
 use std::ops::Range;
@@ -42,7 +42,7 @@ pub(super) struct SlotRun {
     a: usize,
     b: usize,
     seam: [f64; 3],
-    /// Whether the run lies across a seam ([`Inside::across`]).
+    /// Whether the run lies across a seam ([`crosses_seam`]).
     across: bool,
 }
 
@@ -111,9 +111,10 @@ impl<D: Dim> CandidateScan<'_, D> {
         let cols = self.columns;
         let keep = keep_masks();
         let cell_start = &self.grid.cell_start[..];
-        // A local slice, so that its pointer is not reloaded past the scans' stores.
+        // A local slice, so that its pointer is not reloaded past the scans' stores. Its
+        // unchecked reads below rest on its length: every slot of the grid has an entry.
         let kind_bit = &cols.kind_bit[..];
-        debug_assert_eq!(kind_bit.len(), self.pos.len());
+        assert_eq!(kind_bit.len(), self.pos.len());
         // The growing lists as locals, which the compiler keeps in registers.
         let (mut first, mut offsets) = (
             take_cleared(&mut chunk.first),
@@ -140,11 +141,14 @@ impl<D: Dim> CandidateScan<'_, D> {
             self.grid.forward_cells::<D>(cc, &mut cells);
             let cell_end = (cell_start[self.grid.linear(cc) + 1] as usize).clamp(s + 1, slots.end);
             runs.clear();
-            runs.extend(cells.iter().map(|&(first_cell, end, shift)| SlotRun {
-                a: cell_start[first_cell] as usize,
-                b: cell_start[end] as usize,
-                seam: components::<D>(shift),
-                across: Inside::new([0.0; 3], components::<D>(shift), 0.0).across(),
+            runs.extend(cells.iter().map(|&(first_cell, end, shift)| {
+                let seam = components::<D>(shift);
+                SlotRun {
+                    a: cell_start[first_cell] as usize,
+                    b: cell_start[end] as usize,
+                    seam,
+                    across: crosses_seam(&seam),
+                }
             }));
             // Room for every candidate of a slot's runs.
             let span: usize = runs.iter().map(|r| r.b.saturating_sub(r.a)).sum();
