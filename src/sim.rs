@@ -361,7 +361,23 @@ impl<D: Dim> Simulation<D> {
     }
 
     /// One step t -> t + tau, in the order of the paper's Figure 3.
+    ///
+    /// A step whose loops split into rayon tasks runs on a thread of the pool: called from
+    /// outside it (a plain loop of steps, Python), each of the step's dozen parallel loops would
+    /// otherwise be sent to the pool and waited for on its own, which on two threads cost the 2D
+    /// scene most of what splitting gains. Where the step runs changes none of its results.
     pub fn step(&mut self) -> Result<()> {
+        let splits = !crate::neighbours::serial_mode()
+            && !self.lists.inline_below(self.particles.len())
+            && rayon::current_num_threads() > 1;
+        if splits && rayon::current_thread_index().is_none() {
+            return rayon::scope(|_| self.step_here());
+        }
+        self.step_here()
+    }
+
+    /// [`Self::step`] on the calling thread.
+    fn step_here(&mut self) -> Result<()> {
         let mut dt = self.config.time.dt;
         let t0 = Instant::now();
         self.update_neighbours()?;

@@ -13,11 +13,13 @@ use crate::particles::Kind;
 use rayon::prelude::*;
 use std::sync::{Mutex, OnceLock};
 
-/// Below this many chunks a loop runs on the calling thread: a few thousand points (the 2D
-/// scenes have about a thousand) gain less from splitting than a rayon call costs. Above it
-/// every chunk is a task of its own, so that the last one to finish keeps the other threads
-/// waiting for no more than one chunk (a few tenths of a millisecond in 3D).
-pub const INLINE_BELOW_CHUNKS: usize = 4;
+/// Up to this many chunks a loop runs on the calling thread: a scene of one chunk (a few
+/// hundred points) gains less from splitting than a rayon call costs. Above it every chunk is a
+/// task of its own, so that the last one to finish keeps the other threads waiting for no more
+/// than one chunk (a few tenths of a millisecond in 3D). The 2D scenes' thousand points are two
+/// or three chunks: on two threads their step is about a third faster split than inline, once
+/// the step runs on a pool thread ([`crate::sim::Simulation::step`]).
+pub const INLINE_BELOW_CHUNKS: usize = 1;
 
 /// Neighbours of the points `start .. start + offsets.len() - 1`, in CSR form.
 #[derive(Clone, Debug, Default)]
@@ -217,11 +219,10 @@ impl<D: Dim> NeighbourLists<D> {
         (chunk.offsets[k + 1] - chunk.offsets[k]) as usize
     }
 
-    /// Whether a loop over `n` points runs as one task on the calling thread: a scene this small
-    /// (a 2D slice of about a thousand points) gains nothing from splitting, and a rayon call
-    /// from outside the pool would cost a wake-up of its threads.
+    /// Whether a loop over `n` points runs as one task on the calling thread: a scene of one
+    /// chunk gains nothing from splitting ([`INLINE_BELOW_CHUNKS`]).
     #[inline]
-    pub(super) fn inline_below(&self, n: usize) -> bool {
+    pub(crate) fn inline_below(&self, n: usize) -> bool {
         n <= self.chunk_size * INLINE_BELOW_CHUNKS
     }
 

@@ -83,15 +83,16 @@ fn run_polling_signals<'scope>(
 /// How often a waiting call looks at Python's signal handlers.
 const SIGNAL_POLL: Duration = Duration::from_millis(50);
 
-/// Runs `f` without the GIL: on the calling thread when `pool` is None (the SPH loops then
-/// use the global pool, and `f`'s own [`Cancel::check`]s look at Python's signal handlers every
-/// [`SIGNAL_POLL`]), else on `pool` as [`guarded_on`] does.
+/// Runs `f` without the GIL: on `pool`, or on the global pool if it has more than one thread,
+/// as [`guarded_on`] does (an SPH step's parallel loops then start from a worker, and a call of
+/// many steps enters the pool once, not once per step); else on the calling thread, where
+/// `f`'s own [`Cancel::check`]s look at Python's signal handlers every [`SIGNAL_POLL`].
 pub(crate) fn guarded<T: Send>(
     py: Python<'_>,
     pool: Option<&rayon::ThreadPool>,
     f: impl FnOnce(&Cancel) -> Result<T, SimError> + Send,
 ) -> PyResult<T> {
-    if pool.is_some() {
+    if pool.is_some() || rayon::current_num_threads() > 1 {
         return guarded_on(py, pool, f);
     }
     let signal: Arc<Mutex<Option<PyErr>>> = Arc::default();

@@ -73,13 +73,16 @@ fn restore_default_sigpipe() {
 fn main() -> ExitCode {
     restore_default_sigpipe();
     let cli = Cli::parse();
+    // Worker threads with the main thread's stack, since the command runs on one of them.
+    let mut pool = rayon::ThreadPoolBuilder::new().stack_size(8 << 20);
     if let Some(n) = cli.threads {
-        rayon::ThreadPoolBuilder::new()
-            .num_threads(n)
-            .build_global()
-            .ok();
+        pool = pool.num_threads(n);
     }
-    match dispatch(cli.command) {
+    pool.build_global().ok();
+    // The whole command on a thread of the pool: a step's parallel loops then start from a
+    // worker instead of each being sent to the pool and waited for (about 6 % of a 2D episode
+    // on two threads against entering the pool once per step, `Simulation::step`).
+    match rayon::scope(|_| dispatch(cli.command)) {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("error: {e}");
