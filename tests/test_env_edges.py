@@ -8,6 +8,7 @@ Needs `pip install -e .` (or `pip install .` run from outside the tree) first; 2
 from __future__ import annotations
 
 import copy
+import multiprocessing
 import os
 import pickle
 import signal
@@ -180,6 +181,36 @@ def test_a_copy_is_independent_and_continues_bitwise(cache, how):
     # The original's next reset does not touch the copy.
     env.reset(seed=5)
     assert twin.step(a(0.0))[4]["t"] > ours[-1][4]["t"]
+
+
+def _three_steps(cache: str) -> bytes:
+    env = SurfEnv(cache_dir=cache, **SHORT)
+    obs, _ = env.reset(seed=3)
+    for x in (0.2, -0.4, 0.0):
+        obs, *_ = env.step(a(x))
+    return obs.tobytes()
+
+
+def _three_steps_into(cache: str, queue) -> None:
+    queue.put(_three_steps(cache))
+
+
+@pytest.mark.skipif(sys.platform != "linux", reason="fork is Linux's start method")
+def test_an_env_steps_in_a_process_forked_after_the_pool_ran(cache):
+    """No rayon thread survives a fork (gymnasium's AsyncVectorEnv forks its workers): a call
+    that went to the parent's pool would wait forever in the child."""
+    here = _three_steps(cache)  # the parent's thread pool has run
+    ctx = multiprocessing.get_context("fork")
+    queue = ctx.Queue()
+    child = ctx.Process(target=_three_steps_into, args=(cache, queue))
+    child.start()
+    child.join(timeout=120)
+    hung = child.is_alive()
+    if hung:
+        child.kill()
+    assert not hung, "the forked child did not finish three env steps in 120 s"
+    assert child.exitcode == 0
+    assert queue.get(timeout=10) == here  # and bitwise the parent's
 
 
 def test_an_env_before_its_first_reset_pickles(cache):

@@ -7,7 +7,7 @@ use crate::error::SimError;
 use pyo3::exceptions::{PyException, PyKeyboardInterrupt, PyValueError};
 use pyo3::prelude::*;
 use std::panic::{catch_unwind, AssertUnwindSafe};
-use std::sync::{mpsc, Arc, Mutex};
+use std::sync::{mpsc, Arc, Mutex, OnceLock};
 use std::time::Duration;
 
 pyo3::create_exception!(
@@ -83,15 +83,53 @@ fn run_polling_signals<'scope>(
 /// How often a waiting call looks at Python's signal handlers.
 const SIGNAL_POLL: Duration = Duration::from_millis(50);
 
+/// The process the module was imported in ([`note_import`]).
+static IMPORTER: OnceLock<u32> = OnceLock::new();
+
+/// Records this process as the one that imported the module (at import).
+pub(crate) fn note_import() {
+    IMPORTER.get_or_init(std::process::id);
+}
+
+/// In a process forked from the importer (gymnasium's `AsyncVectorEnv` forks its workers on
+/// Linux), a pool of one thread of the child's own. No rayon thread survives a fork, so a call
+/// sent to the global pool or to an env's own pool would wait forever once the parent had
+/// started them. One thread, as a forked process is usually one worker among several.
+fn forked_pool() -> Option<&'static rayon::ThreadPool> {
+    let pid = std::process::id();
+    if *IMPORTER.get()? == pid {
+        return None;
+    }
+    static CHILD: Mutex<Option<(u32, &'static rayon::ThreadPool)>> = Mutex::new(None);
+    let mut child = CHILD.lock().unwrap_or_else(|p| p.into_inner());
+    match *child {
+        Some((owner, pool)) if owner == pid => Some(pool),
+        _ => {
+            // Built once per forked process and kept for its lifetime.
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(1)
+                .build()
+                .ok()?;
+            let pool: &'static rayon::ThreadPool = Box::leak(Box::new(pool));
+            *child = Some((pid, pool));
+            Some(pool)
+        }
+    }
+}
+
 /// Runs `f` without the GIL: on `pool`, or on the global pool if it has more than one thread,
 /// as [`guarded_on`] does (an SPH step's parallel loops then start from a worker, and a call of
 /// many steps enters the pool once, not once per step); else on the calling thread, where
-/// `f`'s own [`Cancel::check`]s look at Python's signal handlers every [`SIGNAL_POLL`].
+/// `f`'s own [`Cancel::check`]s look at Python's signal handlers every [`SIGNAL_POLL`]. In a
+/// forked process every call runs on the child's own pool ([`forked_pool`]).
 pub(crate) fn guarded<T: Send>(
     py: Python<'_>,
     pool: Option<&rayon::ThreadPool>,
     f: impl FnOnce(&Cancel) -> Result<T, SimError> + Send,
 ) -> PyResult<T> {
+    if let Some(child) = forked_pool() {
+        return guarded_on(py, Some(child), f);
+    }
     if pool.is_some() || rayon::current_num_threads() > 1 {
         return guarded_on(py, pool, f);
     }
@@ -120,6 +158,7 @@ pub(crate) fn guarded_on<T: Send>(
     pool: Option<&rayon::ThreadPool>,
     f: impl FnOnce(&Cancel) -> Result<T, SimError> + Send,
 ) -> PyResult<T> {
+    let pool = forked_pool().or(pool);
     let cancel = Cancel::new();
     let mut outcome = None;
     let signal = py.detach(|| {

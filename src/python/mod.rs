@@ -81,6 +81,7 @@ fn _sleep_for_test(py: Python<'_>, seconds: f64) -> PyResult<f64> {
 #[pyo3(name = "_core")]
 fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     let py = m.py();
+    errors::note_import();
     m.add_class::<spec::PySpec>()?;
     m.add_class::<env::PyEnv>()?;
     m.add_class::<vec_env::PyVecEnv>()?;
