@@ -14,7 +14,9 @@ use crate::fluid::shifting::Shifting;
 use crate::fluid::{continuity, momentum, Tait};
 use crate::kernel::Kernel;
 use crate::leapfrog::{self, DensityUpdate};
-use crate::neighbours::{fill_with, has_avx2, CellGrid, GridAxis, NeighbourLists, SumWindows};
+use crate::neighbours::{
+    fill_with, has_avx2, CellGrid, GridAxis, NeighbourLists, SplitChoice, SplitPolicy, SumWindows,
+};
 use crate::particles::{Particles, PermuteScratch};
 use crate::scene::{initial_points, BoundaryDensity, InitialPoints, Precision, SceneConfig};
 use crate::stability;
@@ -77,6 +79,8 @@ pub struct Simulation<D: Dim> {
     lists: NeighbourLists<D>,
     order: Vec<u32>,
     permute: PermuteScratch<D>,
+    /// Whether a small scene's step splits its loops (measured as the run goes).
+    split: SplitChoice,
     acc: Vec<D::V>,
     drho: Vec<f64>,
     /// The per-chunk partial sums of (3.11) and (3.9).
@@ -193,6 +197,7 @@ impl<D: Dim> Simulation<D> {
             lists: NeighbourLists::default(),
             order: Vec::new(),
             permute: PermuteScratch::default(),
+            split: SplitChoice::default(),
             acc: Vec::new(),
             drho: Vec::new(),
             acc_windows: SumWindows::default(),
@@ -366,14 +371,29 @@ impl<D: Dim> Simulation<D> {
     /// outside it (a plain loop of steps, Python), each of the step's dozen parallel loops would
     /// otherwise be sent to the pool and waited for on its own, which on two threads cost the 2D
     /// scene most of what splitting gains. Where the step runs changes none of its results.
+    ///
+    /// A small scene splits its loops or not as its [`SplitChoice`] measures pays.
     pub fn step(&mut self) -> Result<()> {
-        let splits = !crate::neighbours::serial_mode()
-            && !self.lists.inline_below(self.particles.len())
-            && rayon::current_num_threads() > 1;
-        if splits && rayon::current_thread_index().is_none() {
-            return rayon::scope(|_| self.step_here());
+        let n = self.particles.len();
+        let parallel = rayon::current_num_threads() > 1 && !crate::neighbours::serial_mode();
+        let choosing = parallel && self.lists.is_small(n);
+        self.lists.split_small = choosing && self.split.next();
+        let splits = parallel && !self.lists.inline_below(n);
+        let started = Instant::now();
+        let done = if splits && rayon::current_thread_index().is_none() {
+            rayon::scope(|_| self.step_here())
+        } else {
+            self.step_here()
+        };
+        if choosing {
+            self.split.record(started.elapsed().as_secs_f64());
         }
-        self.step_here()
+        done
+    }
+
+    /// How a small scene chooses whether its step splits ([`SplitChoice`]); measured by default.
+    pub fn set_split_policy(&mut self, policy: SplitPolicy) {
+        self.split = SplitChoice::with_policy(policy);
     }
 
     /// [`Self::step`] on the calling thread.

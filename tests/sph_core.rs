@@ -5,6 +5,7 @@ mod common;
 use common::{scene, with_threads, Lcg};
 use glam::{DVec2, DVec3};
 use surf_env::dim::Vector;
+use surf_env::neighbours::SplitPolicy;
 use surf_env::{Dim, Kind, SimError, Simulation, D2, D3};
 
 const PERIODIC_2D: &str = r#"
@@ -216,6 +217,32 @@ fn trajectories_are_bitwise_identical_on_one_and_two_threads() {
     assert!(
         one == two,
         "3D periodic dam break differs between 1 and 2 threads"
+    );
+}
+
+#[test]
+fn a_small_scene_steps_bitwise_alike_split_inline_or_choosing_as_it_goes() {
+    // 878-924 points: two chunks, so the step may split or not (SplitChoice).
+    let cfg = scene("surf_flow_2d", &[]);
+    let run = |policy: SplitPolicy| {
+        with_threads(2, || {
+            let mut sim = Simulation::<D2>::new(cfg.clone()).unwrap();
+            sim.set_split_policy(policy);
+            for _ in 0..300 {
+                sim.step().unwrap();
+            }
+            fingerprint(&sim)
+        })
+    };
+    let inline = run(SplitPolicy::Never);
+    assert!(
+        inline == run(SplitPolicy::Always),
+        "split differs from inline"
+    );
+    // The measured choice changes its way at least at the trial steps of each period.
+    assert!(
+        inline == run(SplitPolicy::Measured),
+        "measured differs from inline"
     );
 }
 

@@ -12,6 +12,7 @@ mod neighbour_lists;
 mod pair_lanes;
 mod pair_lanes_f32;
 mod pair_sums;
+mod split_choice;
 
 pub use candidates::has_avx2;
 pub(crate) use candidates::with_avx2;
@@ -29,6 +30,7 @@ pub use pair_lanes_f32::{
 #[cfg(target_arch = "x86_64")]
 pub use pair_sums::LANES_ENABLED;
 pub use pair_sums::{LaneTerm, PairTerm, SumWindows};
+pub use split_choice::{SplitChoice, SplitPolicy, SMALL_CHUNKS};
 
 use rayon::prelude::*;
 use std::cell::Cell;

@@ -7,6 +7,7 @@
 use super::candidates::{has_avx2, listed_masks, seen_masks, CandidateScan, SlotColumns};
 use super::cell_grid::CellGrid;
 use super::half_pairs::{HalfChunk, HALF_CHUNK};
+use super::split_choice::SMALL_CHUNKS;
 use crate::dim::{Dim, Vector};
 use crate::kernel::Kernel;
 use crate::particles::Kind;
@@ -14,11 +15,11 @@ use rayon::prelude::*;
 use std::sync::{Mutex, OnceLock};
 
 /// Up to this many chunks a loop runs on the calling thread: a scene of one chunk (a few
-/// hundred points) gains less from splitting than a rayon call costs. Above it every chunk is a
-/// task of its own, so that the last one to finish keeps the other threads waiting for no more
-/// than one chunk (a few tenths of a millisecond in 3D). The 2D scenes' thousand points are two
-/// or three chunks: on two threads their step is about a third faster split than inline, once
-/// the step runs on a pool thread ([`crate::sim::Simulation::step`]).
+/// hundred points) gains less from splitting than a rayon call costs. Above it, and up to
+/// [`SMALL_CHUNKS`], as the simulation's [`super::SplitChoice`] measures pays
+/// ([`NeighbourLists::split_small`]); above that every chunk is a task of its own, so that the
+/// last one to finish keeps the other threads waiting for no more than one chunk (a few tenths
+/// of a millisecond in 3D).
 pub const INLINE_BELOW_CHUNKS: usize = 1;
 
 /// Neighbours of the points `start .. start + offsets.len() - 1`, in CSR form.
@@ -152,6 +153,9 @@ impl MinimumImage {
 pub struct NeighbourLists<D: Dim> {
     /// Points per chunk of the directed lists and of a pair sum's output.
     pub chunk_size: usize,
+    /// Whether a scene of more than [`INLINE_BELOW_CHUNKS`] and at most [`SMALL_CHUNKS`]
+    /// chunks splits its loops into tasks (the same results either way).
+    pub split_small: bool,
     pub(super) half: Vec<HalfChunk<D::V>>,
     /// The minimum image of the last build's grid.
     pub(super) image: MinimumImage,
@@ -173,6 +177,7 @@ impl<D: Dim> Default for NeighbourLists<D> {
     fn default() -> Self {
         Self {
             chunk_size: 512,
+            split_small: false,
             half: Vec::new(),
             image: MinimumImage::default(),
             pos: Vec::new(),
@@ -220,10 +225,17 @@ impl<D: Dim> NeighbourLists<D> {
     }
 
     /// Whether a loop over `n` points runs as one task on the calling thread: a scene of one
-    /// chunk gains nothing from splitting ([`INLINE_BELOW_CHUNKS`]).
+    /// chunk ([`INLINE_BELOW_CHUNKS`]), or a small one that does not split
+    /// ([`Self::split_small`]).
     #[inline]
     pub(crate) fn inline_below(&self, n: usize) -> bool {
-        n <= self.chunk_size * INLINE_BELOW_CHUNKS
+        n <= self.chunk_size * INLINE_BELOW_CHUNKS || (!self.split_small && self.is_small(n))
+    }
+
+    /// Whether a scene of `n` points chooses whether to split ([`super::SplitChoice`]).
+    #[inline]
+    pub(crate) fn is_small(&self, n: usize) -> bool {
+        n > self.chunk_size * INLINE_BELOW_CHUNKS && n <= self.chunk_size * SMALL_CHUNKS
     }
 
     /// The directed lists of the last build, built now if this is their first use.

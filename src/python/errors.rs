@@ -117,11 +117,10 @@ fn forked_pool() -> Option<&'static rayon::ThreadPool> {
     }
 }
 
-/// Runs `f` without the GIL: on `pool`, or on the global pool if it has more than one thread,
-/// as [`guarded_on`] does (an SPH step's parallel loops then start from a worker, and a call of
-/// many steps enters the pool once, not once per step); else on the calling thread, where
-/// `f`'s own [`Cancel::check`]s look at Python's signal handlers every [`SIGNAL_POLL`]. In a
-/// forked process every call runs on the child's own pool ([`forked_pool`]).
+/// Runs `f` without the GIL: on the calling thread when `pool` is None (the SPH loops then
+/// use the global pool, and `f`'s own [`Cancel::check`]s look at Python's signal handlers every
+/// [`SIGNAL_POLL`]), else on `pool` as [`guarded_on`] does. In a forked process every call
+/// runs on the child's own pool ([`forked_pool`]).
 pub(crate) fn guarded<T: Send>(
     py: Python<'_>,
     pool: Option<&rayon::ThreadPool>,
@@ -130,7 +129,7 @@ pub(crate) fn guarded<T: Send>(
     if let Some(child) = forked_pool() {
         return guarded_on(py, Some(child), f);
     }
-    if pool.is_some() || rayon::current_num_threads() > 1 {
+    if pool.is_some() {
         return guarded_on(py, pool, f);
     }
     let signal: Arc<Mutex<Option<PyErr>>> = Arc::default();
