@@ -551,6 +551,12 @@ impl<D: Dim> Simulation<D> {
         self.lists.count(i)
     }
 
+    /// The neighbour lists of the last step.
+    #[cfg(test)]
+    pub(crate) fn lists(&self) -> &NeighbourLists<D> {
+        &self.lists
+    }
+
     /// Neighbour pairs listed in the last step (for benchmarks).
     pub fn pair_count(&self) -> usize {
         self.lists.pair_count()

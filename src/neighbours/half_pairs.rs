@@ -29,9 +29,14 @@ pub struct HalfChunk<V> {
     /// The points the chunk's pairs touch lie in `window`: a pair sum accumulates the chunk's
     /// terms over it.
     pub(super) window: Range<usize>,
+    /// The parts of `window` the chunk's pairs touch, as runs `a..b` of offsets from its
+    /// start, in increasing order ([`touched_runs`]); a sum leaves the rest of a window
+    /// zero, so neither clears nor adds it.
+    pub(super) touched: Vec<Range<usize>>,
     /// Candidates tested.
     pub(super) candidates: usize,
     dist2: Vec<f64>,
+    marks: Vec<bool>,
     cells: Vec<(usize, usize, V)>,
     runs: Vec<SlotRun>,
 }
@@ -57,11 +62,63 @@ impl<V> HalfChunk<V> {
         })
     }
 
-    /// `window` zeroed over the chunk's window, ready to accumulate into.
+    /// `window` as long as the chunk's window and zeroed over its touched runs, ready to
+    /// accumulate into. What lies outside the runs is never written or read.
     #[inline(always)]
     pub(super) fn clear_window<S: Copy + Default>(&self, window: &mut Vec<S>) {
-        window.clear();
         window.resize(self.window.len(), S::default());
+        for run in &self.touched {
+            window[run.clone()].fill(S::default());
+        }
+    }
+}
+
+/// Windows up to this long are one run: a 2D chunk's window is hardly longer than the chunk.
+const DENSE_WINDOW: usize = 4 * HALF_CHUNK;
+/// Points per block of a sparse window's touched runs.
+const RUN_BLOCK: usize = 64;
+
+/// The runs of `window` that the points of `first` and `second` fall in, in blocks of
+/// [`RUN_BLOCK`] points, merged where adjacent. In 3D the forward stencil reaches a plane of
+/// cells ahead in the grid's order, so a chunk's window spans a plane of points (tens of
+/// thousands at 10^5 points) of which it touches a few rows: clearing and adding whole windows
+/// was most of the memory traffic of the sums there.
+fn touched_runs(
+    first: &[u32],
+    second: &[u32],
+    window: Range<usize>,
+    marks: &mut Vec<bool>,
+    runs: &mut Vec<Range<usize>>,
+) {
+    runs.clear();
+    let len = window.len();
+    if len <= DENSE_WINDOW {
+        if len > 0 {
+            runs.push(0..len);
+        }
+        return;
+    }
+    marks.clear();
+    marks.resize(len.div_ceil(RUN_BLOCK), false);
+    let lo = window.start;
+    // Two loops: a loop over one slice compiles tighter than over a chain.
+    for &p in first {
+        marks[(p as usize - lo) / RUN_BLOCK] = true;
+    }
+    for &p in second {
+        marks[(p as usize - lo) / RUN_BLOCK] = true;
+    }
+    let mut b = 0;
+    while b < marks.len() {
+        if !marks[b] {
+            b += 1;
+            continue;
+        }
+        let start = b;
+        while b < marks.len() && marks[b] {
+            b += 1;
+        }
+        runs.push(start * RUN_BLOCK..(b * RUN_BLOCK).min(len));
     }
 }
 
@@ -205,6 +262,13 @@ impl<D: Dim> CandidateScan<'_, D> {
         } else {
             lo_f.min(lo_s) as usize..hi_f.max(hi_s) as usize + 1
         };
+        touched_runs(
+            &first,
+            &second,
+            chunk.window.clone(),
+            &mut chunk.marks,
+            &mut chunk.touched,
+        );
         (chunk.cells, chunk.runs) = (cells, runs);
         chunk.candidates = candidates;
         (chunk.first, chunk.offsets, chunk.second, chunk.dist2) = (first, offsets, second, dist2);

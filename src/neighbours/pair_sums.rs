@@ -110,11 +110,19 @@ impl<D: Dim> NeighbourLists<D> {
             out.fill(S::default());
             for (chunk, window) in half.iter().zip(windows) {
                 let w = &chunk.window;
-                let (a, b) = (base.max(w.start), end.min(w.end));
-                if a < b {
-                    let from = &window[a - w.start..b - w.start];
-                    for (slot, &v) in out[a - base..b - base].iter_mut().zip(from) {
-                        *slot += v;
+                if base.max(w.start) >= end.min(w.end) {
+                    continue;
+                }
+                // Only the touched runs: the rest of the window is zero, and adding +0.0 to a
+                // sum that starts at +0.0 changes no bit (it is never -0.0), so the sums are
+                // those of adding the whole window.
+                for run in &chunk.touched {
+                    let (a, b) = (base.max(w.start + run.start), end.min(w.start + run.end));
+                    if a < b {
+                        let from = &window[a - w.start..b - w.start];
+                        for (slot, &v) in out[a - base..b - base].iter_mut().zip(from) {
+                            *slot += v;
+                        }
                     }
                 }
             }
@@ -156,5 +164,86 @@ impl<D: Dim> NeighbourLists<D> {
             }
             window[i - lo] += own;
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::dim::D3;
+    use crate::scene::SceneConfig;
+    use crate::sim::Simulation;
+
+    /// r_ij . grad to i, twice that to j: a term whose sums depend on every pair.
+    struct Probe;
+
+    impl PairTerm<glam::DVec3> for Probe {
+        type Sum = f64;
+        type Point = ();
+        fn point(&self, _: usize) {}
+        fn pair(&self, _: &(), _: usize, r: glam::DVec3, grad: glam::DVec3) -> (f64, f64) {
+            let x = r.dot(grad);
+            (x, 2.0 * x - 1e-3)
+        }
+    }
+
+    #[test]
+    fn sums_over_the_touched_runs_are_the_sums_over_whole_windows() {
+        // At half the scene's spacing a 3D window spans a plane of cells, far longer than a
+        // chunk.
+        let config =
+            SceneConfig::load_with("dam_break_3d", &["fluid.spacing=0.005".into()]).unwrap();
+        let mut sim = Simulation::<D3>::new(config).unwrap();
+        for _ in 0..3 {
+            sim.step().unwrap();
+        }
+        let lists = sim.lists();
+        let mut sparse = 0;
+        for chunk in &lists.half {
+            let runs = &chunk.touched;
+            let len = chunk.window.len();
+            assert!(
+                runs.windows(2).all(|w| w[0].end < w[1].start),
+                "sorted, apart"
+            );
+            assert!(runs.iter().all(|r| r.start < r.end && r.end <= len));
+            let covered = |p: usize| runs.iter().any(|r| r.contains(&(p - chunk.window.start)));
+            for (i, range) in chunk.first_points() {
+                assert!(covered(i), "first point {i} outside the runs");
+                assert!(chunk.second[range].iter().all(|&j| covered(j as usize)));
+            }
+            sparse += usize::from(runs.iter().map(|r| r.len()).sum::<usize>() < len / 2);
+        }
+        assert!(sparse > lists.half.len() / 2, "{sparse} sparse windows");
+
+        // Whole windows, added in chunk order: the reduction before the runs.
+        let n = lists.pos.len();
+        let mut dense = vec![0.0; n];
+        for chunk in &lists.half {
+            let mut window = vec![0.0; chunk.window.len()];
+            let lo = chunk.window.start;
+            for (i, range) in chunk.first_points() {
+                let mut own = 0.0;
+                for (&j, &f) in chunk.second[range.clone()].iter().zip(&chunk.factor[range]) {
+                    let j = j as usize;
+                    let r = lists.image.apply::<D3>(lists.pos[i] - lists.pos[j]);
+                    let (to_i, to_j) = Probe.pair(&(), j, r, r * f);
+                    own += to_i;
+                    window[j - lo] += to_j;
+                }
+                window[i - lo] += own;
+            }
+            for (k, v) in window.iter().enumerate() {
+                dense[lo + k] += v;
+            }
+        }
+        let mut out = vec![0.0; n];
+        lists.pair_sums(&Probe, &mut SumWindows::default(), &mut out, |_, s| s);
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert!(
+            bits(&out) == bits(&dense),
+            "the sums differ from whole windows'"
+        );
+        assert!(out.iter().any(|&x| x != 0.0));
     }
 }
