@@ -65,10 +65,6 @@ impl SplitChoice {
         }
     }
 
-    pub fn policy(&self) -> SplitPolicy {
-        self.policy
-    }
-
     /// Whether the next step splits.
     pub fn next(&self) -> bool {
         match self.policy {

@@ -126,10 +126,7 @@ pub(crate) fn guarded<T: Send>(
     pool: Option<&rayon::ThreadPool>,
     f: impl FnOnce(&Cancel) -> Result<T, SimError> + Send,
 ) -> PyResult<T> {
-    if let Some(child) = forked_pool() {
-        return guarded_on(py, Some(child), f);
-    }
-    if pool.is_some() {
+    if pool.is_some() || forked_pool().is_some() {
         return guarded_on(py, pool, f);
     }
     let signal: Arc<Mutex<Option<PyErr>>> = Arc::default();
