@@ -57,8 +57,16 @@ impl<D: Dim> LaneTerm<D> for Continuity<'_, D::V> {
     }
 
     #[inline(always)]
-    fn lane_sum(c: &[[f64; 4]; 3], l: usize) -> f64 {
-        c[0][l]
+    unsafe fn add_lanes(
+        own: &mut f64,
+        window: &mut [f64],
+        lo: usize,
+        j: &[u32; 4],
+        n: usize,
+        to_i: &crate::neighbours::LaneSums,
+        to_j: &crate::neighbours::LaneSums,
+    ) {
+        crate::neighbours::add_scalar_lanes(own, window, lo, j, n, to_i, to_j);
     }
 }
 

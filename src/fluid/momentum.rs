@@ -98,12 +98,16 @@ impl<D: Dim, const VISCOUS: bool> LaneTerm<D> for Momentum<'_, D::V, VISCOUS> {
     }
 
     #[inline(always)]
-    fn lane_sum(c: &[[f64; 4]; 3], l: usize) -> D::V {
-        let mut v = D::V::ZERO;
-        for axis in 0..D::N {
-            v.set_comp(axis, c[axis][l]);
-        }
-        v
+    unsafe fn add_lanes(
+        own: &mut D::V,
+        window: &mut [D::V],
+        lo: usize,
+        j: &[u32; 4],
+        n: usize,
+        to_i: &crate::neighbours::LaneSums,
+        to_j: &crate::neighbours::LaneSums,
+    ) {
+        crate::neighbours::add_vector_lanes::<D>(own, window, lo, j, n, to_i, to_j);
     }
 }
 

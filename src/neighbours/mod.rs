@@ -22,7 +22,9 @@ pub use neighbour_lists::{
     MinimumImage, NeighbourChunk, NeighbourLists, Pair, Pairs, INLINE_BELOW_CHUNKS,
 };
 #[cfg(target_arch = "x86_64")]
-pub use pair_lanes::{difference, dot, gather, select, FourPairs, LaneSums};
+pub use pair_lanes::{
+    add_scalar_lanes, add_vector_lanes, difference, dot, gather, select, FourPairs, LaneSums,
+};
 #[cfg(target_arch = "x86_64")]
 pub use pair_lanes_f32::{
     difference_rounded, dot32, gather32, round_into, EightPairs, LaneSums32, LaneTerm32,

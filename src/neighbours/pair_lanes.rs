@@ -41,8 +41,109 @@ pub trait LaneTerm<D: Dim>: PairTerm<D::V> {
     /// a gather reads is below it.
     fn points(&self) -> usize;
 
-    /// The sum of lane `l` of `c`, `c` stored as `[component][lane]`.
-    fn lane_sum(c: &[[f64; 4]; 3], l: usize) -> Self::Sum;
+    /// Adds lanes `0..n` of `to_i` to `own` and of `to_j` to `window[j_l - lo]`, a pair at a
+    /// time in lane order: the scalar loop's additions ([`add_scalar_lanes`] or
+    /// [`add_vector_lanes`]).
+    ///
+    /// # Safety
+    /// AVX2, `1 <= n <= 4`, and every `j_l - lo` of the first `n` lanes indexes `window`.
+    unsafe fn add_lanes(
+        own: &mut Self::Sum,
+        window: &mut [Self::Sum],
+        lo: usize,
+        j: &[u32; 4],
+        n: usize,
+        to_i: &LaneSums,
+        to_j: &LaneSums,
+    );
+}
+
+/// Runs `add(l)` for `l` in `0..n` (`1 <= n <= 4`), each count a loop of constant length,
+/// which unrolls and keeps lane arrays in registers.
+#[inline(always)]
+fn for_lanes(n: usize, mut add: impl FnMut(usize)) {
+    match n {
+        4 => (0..4).for_each(&mut add),
+        3 => (0..3).for_each(&mut add),
+        2 => (0..2).for_each(&mut add),
+        _ => (0..1).for_each(&mut add),
+    }
+}
+
+/// [`LaneTerm::add_lanes`] for a scalar sum (component 0 of the lanes).
+///
+/// # Safety
+/// As [`LaneTerm::add_lanes`].
+#[inline(always)]
+pub unsafe fn add_scalar_lanes(
+    own: &mut f64,
+    window: &mut [f64],
+    lo: usize,
+    j: &[u32; 4],
+    n: usize,
+    to_i: &LaneSums,
+    to_j: &LaneSums,
+) {
+    let (mut ti, mut tj) = ([0.0; 4], [0.0; 4]);
+    _mm256_storeu_pd(ti.as_mut_ptr(), to_i[0]);
+    _mm256_storeu_pd(tj.as_mut_ptr(), to_j[0]);
+    for_lanes(n, |l| {
+        *own += ti[l];
+        *window.get_unchecked_mut(j[l] as usize - lo) += tj[l];
+    });
+}
+
+/// [`LaneTerm::add_lanes`] for a vector sum: the lanes transposed in registers, x and y of
+/// each added as one 128-bit pair (each lane's IEEE addition is the scalar one), z on its own.
+///
+/// # Safety
+/// As [`LaneTerm::add_lanes`].
+#[inline(always)]
+pub unsafe fn add_vector_lanes<D: Dim>(
+    own: &mut D::V,
+    window: &mut [D::V],
+    lo: usize,
+    j: &[u32; 4],
+    n: usize,
+    to_i: &LaneSums,
+    to_j: &LaneSums,
+) {
+    // glam's vectors are #[repr(C)] structs of D::N f64: x and y lie side by side.
+    const { assert!(std::mem::size_of::<D::V>() == 8 * D::N) };
+    /// Lane l's (x, y) of the four lanes of `x` and `y`.
+    #[inline(always)]
+    unsafe fn transpose(x: __m256d, y: __m256d) -> [__m128d; 4] {
+        let (even, odd) = (_mm256_unpacklo_pd(x, y), _mm256_unpackhi_pd(x, y));
+        [
+            _mm256_castpd256_pd128(even),
+            _mm256_castpd256_pd128(odd),
+            _mm256_extractf128_pd::<1>(even),
+            _mm256_extractf128_pd::<1>(odd),
+        ]
+    }
+    let (xy_i, xy_j) = (transpose(to_i[0], to_i[1]), transpose(to_j[0], to_j[1]));
+    let (mut zi, mut zj) = ([0.0; 4], [0.0; 4]);
+    if D::N == 3 {
+        _mm256_storeu_pd(zi.as_mut_ptr(), to_i[2]);
+        _mm256_storeu_pd(zj.as_mut_ptr(), to_j[2]);
+    }
+    let own = (own as *mut D::V).cast::<f64>();
+    let base = window.as_mut_ptr();
+    let mut own_xy = _mm_loadu_pd(own);
+    let mut own_z = if D::N == 3 { *own.add(2) } else { 0.0 };
+    for_lanes(n, |l| {
+        own_xy = _mm_add_pd(own_xy, xy_i[l]);
+        let w = base.add(j[l] as usize - lo).cast::<f64>();
+        _mm_storeu_pd(w, _mm_add_pd(_mm_loadu_pd(w), xy_j[l]));
+        if D::N == 3 {
+            own_z += zi[l];
+            *w.add(2) += zj[l];
+        }
+    });
+    _mm_storeu_pd(own, own_xy);
+    if D::N == 3 {
+        *own.add(2) = own_z;
+    }
 }
 
 /// Column `v[j_l]` of four lanes. Four scalar loads: on the machines measured they beat the
@@ -134,7 +235,7 @@ impl<D: Dim> NeighbourLists<D> {
         // The gathers read unchecked: every point of the chunk's pairs lies in its window.
         assert!(chunk.window.end <= pos.len().min(term.points()));
         chunk.clear_window(window);
-        let (mut to_i, mut to_j) = ([[0.0; 4]; 3], [[0.0; 4]; 3]);
+        let periodic = [0, 1, 2].map(|axis| image.axis(axis).1 != 0.0);
         for (i, range) in chunk.first_points() {
             let (xi, p) = (pos[i], term.point(i));
             let mut own = P::Sum::default();
@@ -158,27 +259,18 @@ impl<D: Dim> NeighbourLists<D> {
                 let mut r = difference::<D>(xi, pos, &j);
                 let mut grad = [_mm256_setzero_pd(); 3];
                 for axis in 0..D::N {
-                    r[axis] = image_axis(&image, axis, r[axis]);
+                    // On an open axis the image's x + 0.0 changes at most the sign of a zero,
+                    // and no sum's bits depend on that sign (they start at +0.0).
+                    if periodic[axis] {
+                        r[axis] = image_axis(&image, axis, r[axis]);
+                    }
                     grad[axis] = _mm256_mul_pd(r[axis], f);
                 }
                 let pairs = FourPairs { j, r, grad };
                 let (li, lj) = term.four_pairs(&p, &pairs);
-                for c in 0..3 {
-                    _mm256_storeu_pd(to_i[c].as_mut_ptr(), li[c]);
-                    _mm256_storeu_pd(to_j[c].as_mut_ptr(), lj[c]);
-                }
-                // In pair order. A full group takes a loop of constant length, which unrolls.
-                let mut add = |l: usize| {
-                    own += P::lane_sum(&to_i, l);
-                    // SAFETY: the chunk's window spans every point of its pairs (it is their
-                    // minimum to maximum, `fill_half_chunk`), and `window` is that long.
-                    *window.get_unchecked_mut(j[l] as usize - lo) += P::lane_sum(&to_j, l);
-                };
-                if n == 4 {
-                    (0..4).for_each(&mut add);
-                } else {
-                    (0..n).for_each(&mut add);
-                }
+                // In pair order. SAFETY: the chunk's window spans every point of its pairs (it
+                // is their minimum to maximum, `fill_half_chunk`), and `window` is that long.
+                P::add_lanes(&mut own, window, lo, &j, n, &li, &lj);
                 s += n;
             }
             window[i - lo] += own;
