@@ -74,7 +74,17 @@ impl<V: Vector> ViscousState<'_, V> {
         self.vel.len().min(self.rho.len())
     }
 
-    /// [`Self::pair_pi`] for four pairs (i, j_l): lane by lane the same operations.
+    /// u_i and rho_i, what [`Self::four_pi`] reads of the first point.
+    ///
+    /// # Safety
+    /// `i` indexes the state's arrays ([`Self::points`]).
+    #[inline(always)]
+    pub unsafe fn point_unchecked(&self, i: usize) -> (V, f64) {
+        (*self.vel.get_unchecked(i), *self.rho.get_unchecked(i))
+    }
+
+    /// [`Self::pair_pi`] for four pairs (i, j_l), with `vel_i` and `rho_i` u_i and rho_i: lane
+    /// by lane the same operations.
     ///
     /// # Safety
     /// AVX2, and every j_l indexes the state's arrays.
@@ -82,16 +92,17 @@ impl<V: Vector> ViscousState<'_, V> {
     #[inline(always)]
     pub unsafe fn four_pi<D: crate::dim::Dim<V = V>>(
         &self,
-        i: usize,
+        vel_i: V,
+        rho_i: f64,
         pairs: &crate::neighbours::FourPairs,
     ) -> std::arch::x86_64::__m256d {
         use crate::neighbours::{difference, dot, gather};
         use std::arch::x86_64::*;
-        let du = difference::<D>(self.vel[i], self.vel, &pairs.j);
+        let du = difference::<D>(vel_i, self.vel, &pairs.j);
         let ur = dot::<D>(&du, &pairs.r);
         let r2 = dot::<D>(&pairs.r, &pairs.r);
         let c = self.params;
-        let rho_sum = _mm256_add_pd(_mm256_set1_pd(self.rho[i]), gather(self.rho, &pairs.j));
+        let rho_sum = _mm256_add_pd(_mm256_set1_pd(rho_i), gather(self.rho, &pairs.j));
         let denominator = _mm256_mul_pd(
             _mm256_mul_pd(
                 _mm256_add_pd(r2, _mm256_set1_pd(c.eps)),

@@ -36,6 +36,13 @@ impl<V: Vector> PairTerm<V> for Continuity<'_, V> {
 /// [`Continuity::pair`] for four pairs: lane by lane the same operations.
 #[cfg(target_arch = "x86_64")]
 impl<D: Dim> LaneTerm<D> for Continuity<'_, D::V> {
+    type LanePoint = (D::V, f64);
+
+    #[inline(always)]
+    unsafe fn lane_point(&self, i: usize) -> (D::V, f64) {
+        (*self.vel.get_unchecked(i), *self.volume.get_unchecked(i))
+    }
+
     #[inline(always)]
     unsafe fn four_pairs(
         &self,
@@ -62,11 +69,10 @@ impl<D: Dim> LaneTerm<D> for Continuity<'_, D::V> {
         window: &mut [f64],
         lo: usize,
         j: &[u32; 4],
-        n: usize,
         to_i: &crate::neighbours::LaneSums,
         to_j: &crate::neighbours::LaneSums,
     ) {
-        crate::neighbours::add_scalar_lanes(own, window, lo, j, n, to_i, to_j);
+        crate::neighbours::add_scalar_lanes(own, window, lo, j, to_i, to_j);
     }
 }
 

@@ -52,10 +52,29 @@ impl<V: Vector, const VISCOUS: bool> PairTerm<V> for Momentum<'_, V, VISCOUS> {
 /// [`Momentum::pair`] for four pairs: lane by lane the same operations.
 #[cfg(target_arch = "x86_64")]
 impl<D: Dim, const VISCOUS: bool> LaneTerm<D> for Momentum<'_, D::V, VISCOUS> {
+    /// p_i / rho_i^2, m_i, whether i is fluid, and for the viscosity u_i and rho_i: read once
+    /// per first point rather than once per group of four.
+    type LanePoint = (f64, f64, bool, D::V, f64);
+
+    #[inline(always)]
+    unsafe fn lane_point(&self, i: usize) -> Self::LanePoint {
+        let (vel, rho) = match self.viscosity {
+            Some(visc) if VISCOUS => visc.point_unchecked(i),
+            _ => (D::V::ZERO, 0.0),
+        };
+        (
+            *self.p_over_rho2.get_unchecked(i),
+            *self.mass.get_unchecked(i),
+            *self.kind.get_unchecked(i) == Kind::Fluid,
+            vel,
+            rho,
+        )
+    }
+
     #[inline(always)]
     unsafe fn four_pairs(
         &self,
-        &(i, pi, mi, fluid_i): &Self::Point,
+        &(pi, mi, fluid_i, vel_i, rho_i): &Self::LanePoint,
         pairs: &crate::neighbours::FourPairs,
     ) -> (crate::neighbours::LaneSums, crate::neighbours::LaneSums) {
         use crate::neighbours::{gather, select};
@@ -64,11 +83,11 @@ impl<D: Dim, const VISCOUS: bool> LaneTerm<D> for Momentum<'_, D::V, VISCOUS> {
         let mj = gather(self.mass, &pairs.j);
         let (si, sj) = match self.viscosity {
             Some(visc) if VISCOUS => {
-                let viscous = visc.four_pi::<D>(i, pairs);
+                let viscous = visc.four_pi::<D>(vel_i, rho_i, pairs);
                 let with = _mm256_add_pd(s, viscous);
                 let fluid_j = pairs
                     .j
-                    .map(|j| -i64::from(self.kind[j as usize] == Kind::Fluid));
+                    .map(|j| -i64::from(*self.kind.get_unchecked(j as usize) == Kind::Fluid));
                 let fluid_j = _mm256_castsi256_pd(_mm256_loadu_si256(fluid_j.as_ptr().cast()));
                 (if fluid_i { with } else { s }, select(fluid_j, with, s))
             }
@@ -103,11 +122,10 @@ impl<D: Dim, const VISCOUS: bool> LaneTerm<D> for Momentum<'_, D::V, VISCOUS> {
         window: &mut [D::V],
         lo: usize,
         j: &[u32; 4],
-        n: usize,
         to_i: &crate::neighbours::LaneSums,
         to_j: &crate::neighbours::LaneSums,
     ) {
-        crate::neighbours::add_vector_lanes::<D>(own, window, lo, j, n, to_i, to_j);
+        crate::neighbours::add_vector_lanes::<D>(own, window, lo, j, to_i, to_j);
     }
 }
 

@@ -4,8 +4,9 @@
 //! Every lane does the scalar term's operations in the scalar order (Rust never fuses a multiply
 //! and an add), and the lanes' results are then added to the sums one pair at a time in pair
 //! order, as the scalar loop adds them: the sums are the same bit for bit
-//! (`lanes_match_the_scalar_sums` in `sim.rs`). A group short of four pairs repeats its last
-//! pair in the spare lanes, whose results are not used.
+//! (`lanes_match_the_scalar_sums` in `sim.rs`). A group short of four pairs fills its spare
+//! lanes with the chunk's next pairs (or, at the chunk's end, its last pair again) and adds
+//! +0.0 from them, which changes no sum.
 
 #![cfg(target_arch = "x86_64")]
 
@@ -30,44 +31,55 @@ pub type LaneSums = [__m256d; 3];
 
 /// A pair term with a four-lane form: [`PairTerm::pair`] for four pairs at once.
 pub trait LaneTerm<D: Dim>: PairTerm<D::V> {
+    /// What the four-lane form reads of the first point, once for all its pairs.
+    type LanePoint: Copy;
+
+    /// The first point's data, read without bounds checks.
+    ///
+    /// # Safety
+    /// `i` indexes the term's arrays (is below [`Self::points`]).
+    unsafe fn lane_point(&self, i: usize) -> Self::LanePoint;
+
     /// The contributions to i and to each j_l of four pairs, as [`PairTerm::pair`] computes
     /// them lane by lane, component by component.
     ///
     /// # Safety
     /// The processor has AVX2, and every j_l indexes the term's arrays.
-    unsafe fn four_pairs(&self, i: &Self::Point, pairs: &FourPairs) -> (LaneSums, LaneSums);
+    unsafe fn four_pairs(&self, i: &Self::LanePoint, pairs: &FourPairs) -> (LaneSums, LaneSums);
 
     /// The number of points the term's arrays hold (the shortest of them): every second point
     /// a gather reads is below it.
     fn points(&self) -> usize;
 
-    /// Adds lanes `0..n` of `to_i` to `own` and of `to_j` to `window[j_l - lo]`, a pair at a
+    /// Adds the four lanes of `to_i` to `own` and of `to_j` to `window[j_l - lo]`, a pair at a
     /// time in lane order: the scalar loop's additions ([`add_scalar_lanes`] or
-    /// [`add_vector_lanes`]).
+    /// [`add_vector_lanes`]). A spare lane holds +0.0 ([`spare_lanes_zeroed`]), which changes
+    /// no sum: every sum starts at +0.0, so it is never -0.0, and v + 0.0 = v for any other v.
     ///
     /// # Safety
-    /// AVX2, `1 <= n <= 4`, and every `j_l - lo` of the first `n` lanes indexes `window`.
+    /// AVX2, and every `j_l - lo` indexes `window`.
     unsafe fn add_lanes(
         own: &mut Self::Sum,
         window: &mut [Self::Sum],
         lo: usize,
         j: &[u32; 4],
-        n: usize,
         to_i: &LaneSums,
         to_j: &LaneSums,
     );
 }
 
-/// Runs `add(l)` for `l` in `0..n` (`1 <= n <= 4`), each count a loop of constant length,
-/// which unrolls and keeps lane arrays in registers.
+/// `sums` with the lanes from `n` on set to +0.0: what a group of `n` pairs adds, without a
+/// branch on `n` (which varies from point to point in no pattern a predictor learns).
+///
+/// # Safety
+/// AVX2.
 #[inline(always)]
-fn for_lanes(n: usize, mut add: impl FnMut(usize)) {
-    match n {
-        4 => (0..4).for_each(&mut add),
-        3 => (0..3).for_each(&mut add),
-        2 => (0..2).for_each(&mut add),
-        _ => (0..1).for_each(&mut add),
-    }
+unsafe fn spare_lanes_zeroed(sums: LaneSums, n: usize) -> LaneSums {
+    let used = _mm256_castsi256_pd(_mm256_cmpgt_epi64(
+        _mm256_set1_epi64x(n as i64),
+        _mm256_setr_epi64x(0, 1, 2, 3),
+    ));
+    sums.map(|c| _mm256_and_pd(c, used))
 }
 
 /// [`LaneTerm::add_lanes`] for a scalar sum (component 0 of the lanes).
@@ -80,17 +92,16 @@ pub unsafe fn add_scalar_lanes(
     window: &mut [f64],
     lo: usize,
     j: &[u32; 4],
-    n: usize,
     to_i: &LaneSums,
     to_j: &LaneSums,
 ) {
     let (mut ti, mut tj) = ([0.0; 4], [0.0; 4]);
     _mm256_storeu_pd(ti.as_mut_ptr(), to_i[0]);
     _mm256_storeu_pd(tj.as_mut_ptr(), to_j[0]);
-    for_lanes(n, |l| {
+    for l in 0..4 {
         *own += ti[l];
         *window.get_unchecked_mut(j[l] as usize - lo) += tj[l];
-    });
+    }
 }
 
 /// [`LaneTerm::add_lanes`] for a vector sum: the lanes transposed in registers, x and y of
@@ -104,7 +115,6 @@ pub unsafe fn add_vector_lanes<D: Dim>(
     window: &mut [D::V],
     lo: usize,
     j: &[u32; 4],
-    n: usize,
     to_i: &LaneSums,
     to_j: &LaneSums,
 ) {
@@ -131,7 +141,7 @@ pub unsafe fn add_vector_lanes<D: Dim>(
     let base = window.as_mut_ptr();
     let mut own_xy = _mm_loadu_pd(own);
     let mut own_z = if D::N == 3 { *own.add(2) } else { 0.0 };
-    for_lanes(n, |l| {
+    for l in 0..4 {
         own_xy = _mm_add_pd(own_xy, xy_i[l]);
         let w = base.add(j[l] as usize - lo).cast::<f64>();
         _mm_storeu_pd(w, _mm_add_pd(_mm_loadu_pd(w), xy_j[l]));
@@ -139,7 +149,7 @@ pub unsafe fn add_vector_lanes<D: Dim>(
             own_z += zi[l];
             *w.add(2) += zj[l];
         }
-    });
+    }
     _mm_storeu_pd(own, own_xy);
     if D::N == 3 {
         *own.add(2) = own_z;
@@ -237,22 +247,25 @@ impl<D: Dim> NeighbourLists<D> {
         chunk.clear_window(window);
         let periodic = [0, 1, 2].map(|axis| image.axis(axis).1 != 0.0);
         for (i, range) in chunk.first_points() {
-            let (xi, p) = (pos[i], term.point(i));
+            // SAFETY: i lies in the window, below the arrays' lengths (asserted above).
+            let (xi, p) = (*pos.get_unchecked(i), term.lane_point(i));
             let mut own = P::Sum::default();
-            let (js, fs) = (&chunk.second[range.clone()], &chunk.factor[range]);
-            let mut s = 0;
-            while s < js.len() {
-                let n = (js.len() - s).min(4);
-                let (j, f) = if n == 4 {
-                    // SAFETY: s + 4 <= js.len() = fs.len().
-                    let j = [0, 1, 2, 3].map(|l| *js.get_unchecked(s + l));
-                    (j, _mm256_loadu_pd(fs.as_ptr().add(s)))
+            let (all_j, all_f) = (&chunk.second[..], &chunk.factor[..]);
+            let mut s = range.start;
+            while s < range.end {
+                let n = (range.end - s).min(4);
+                let (j, f) = if s + 4 <= all_j.len() {
+                    // The lanes past n take the chunk's next pairs: points of its window, whose
+                    // results are zeroed.
+                    // SAFETY: s + 4 <= all_j.len() = all_f.len().
+                    let j = [0, 1, 2, 3].map(|l| *all_j.get_unchecked(s + l));
+                    (j, _mm256_loadu_pd(all_f.as_ptr().add(s)))
                 } else {
-                    // The spare lanes repeat the last pair; their results are not used.
+                    // The chunk's last pairs: the spare lanes repeat the last one.
                     let last = |l: usize| s + l.min(n - 1);
-                    let f = [0, 1, 2, 3].map(|l| fs[last(l)]);
+                    let f = [0, 1, 2, 3].map(|l| all_f[last(l)]);
                     (
-                        [0, 1, 2, 3].map(|l| js[last(l)]),
+                        [0, 1, 2, 3].map(|l| all_j[last(l)]),
                         _mm256_loadu_pd(f.as_ptr()),
                     )
                 };
@@ -268,9 +281,10 @@ impl<D: Dim> NeighbourLists<D> {
                 }
                 let pairs = FourPairs { j, r, grad };
                 let (li, lj) = term.four_pairs(&p, &pairs);
+                let (li, lj) = (spare_lanes_zeroed(li, n), spare_lanes_zeroed(lj, n));
                 // In pair order. SAFETY: the chunk's window spans every point of its pairs (it
                 // is their minimum to maximum, `fill_half_chunk`), and `window` is that long.
-                P::add_lanes(&mut own, window, lo, &j, n, &li, &lj);
+                P::add_lanes(&mut own, window, lo, &j, &li, &lj);
                 s += n;
             }
             window[i - lo] += own;
