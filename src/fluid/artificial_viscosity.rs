@@ -74,45 +74,14 @@ impl<V: Vector> ViscousState<'_, V> {
         self.vel.len().min(self.rho.len())
     }
 
-    /// u_i and rho_i, what [`Self::four_pi`] reads of the first point.
-    ///
-    /// # Safety
-    /// `i` indexes the state's arrays ([`Self::points`]).
-    #[inline(always)]
-    pub unsafe fn point_unchecked(&self, i: usize) -> (V, f64) {
-        (*self.vel.get_unchecked(i), *self.rho.get_unchecked(i))
-    }
-
-    /// [`Self::pair_pi`] for four pairs (i, j_l), with `vel_i` and `rho_i` u_i and rho_i: lane
-    /// by lane the same operations.
-    ///
-    /// # Safety
-    /// AVX2, and every j_l indexes the state's arrays.
-    #[cfg(target_arch = "x86_64")]
-    #[inline(always)]
-    pub unsafe fn four_pi<D: crate::dim::Dim<V = V>>(
-        &self,
-        vel_i: V,
-        rho_i: f64,
-        pairs: &crate::neighbours::FourPairs,
-    ) -> std::arch::x86_64::__m256d {
-        use crate::neighbours::{difference, dot, gather};
-        use std::arch::x86_64::*;
-        let du = difference::<D>(vel_i, self.vel, &pairs.j);
-        let ur = dot::<D>(&du, &pairs.r);
-        let r2 = dot::<D>(&pairs.r, &pairs.r);
-        let c = self.params;
-        let rho_sum = _mm256_add_pd(_mm256_set1_pd(rho_i), gather(self.rho, &pairs.j));
-        let denominator = _mm256_mul_pd(
-            _mm256_mul_pd(
-                _mm256_add_pd(r2, _mm256_set1_pd(c.eps)),
-                _mm256_set1_pd(0.5),
-            ),
-            rho_sum,
-        );
-        let pi = _mm256_div_pd(_mm256_mul_pd(_mm256_set1_pd(-c.alpha_c_h), ur), denominator);
-        let approaching = _mm256_cmp_pd::<_CMP_LT_OQ>(ur, _mm256_setzero_pd());
-        _mm256_and_pd(pi, approaching)
+    /// The arrays and constants by value, for the four-lane form of the term.
+    pub fn lanes(&self) -> ViscousLanes<'_, V> {
+        ViscousLanes {
+            vel: self.vel,
+            rho: self.rho,
+            alpha_c_h: self.params.alpha_c_h,
+            eps: self.params.eps,
+        }
     }
 
     /// m_j Pi_ij grad psi_ij for the pair (i, j), zero for separating pairs. r_ij is the
@@ -133,5 +102,69 @@ impl<V: Vector> ViscousState<'_, V> {
         } else {
             V::ZERO
         }
+    }
+}
+
+/// [`ViscousState`]'s arrays and constants held by value, for the four-lane term
+/// ([`ViscousState::lanes`]): a lane loop reads them through the term's own reference rather
+/// than through a second one, which the compiler re-reads in every group of four pairs.
+/// Empty where a scene has no viscosity.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct ViscousLanes<'a, V> {
+    vel: &'a [V],
+    rho: &'a [f64],
+    /// alpha c h.
+    alpha_c_h: f64,
+    /// 0.01 h^2.
+    eps: f64,
+}
+
+impl<V: Vector> ViscousLanes<'_, V> {
+    /// The number of points the arrays hold.
+    pub fn points(&self) -> usize {
+        self.vel.len().min(self.rho.len())
+    }
+
+    /// u_i and rho_i, what [`Self::four_pi`] reads of the first point.
+    ///
+    /// # Safety
+    /// `i` indexes the arrays ([`Self::points`]).
+    #[inline(always)]
+    pub unsafe fn point_unchecked(&self, i: usize) -> (V, f64) {
+        (*self.vel.get_unchecked(i), *self.rho.get_unchecked(i))
+    }
+
+    /// [`ViscousState::pair_pi`] for four pairs (i, j_l), with `vel_i` and `rho_i` u_i and
+    /// rho_i: lane by lane the same operations.
+    ///
+    /// # Safety
+    /// AVX2, and every j_l indexes the arrays.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    pub unsafe fn four_pi<D: crate::dim::Dim<V = V>>(
+        &self,
+        vel_i: V,
+        rho_i: f64,
+        pairs: &crate::neighbours::FourPairs,
+    ) -> std::arch::x86_64::__m256d {
+        use crate::neighbours::{difference, dot, gather};
+        use std::arch::x86_64::*;
+        let du = difference::<D>(vel_i, self.vel, &pairs.j);
+        let ur = dot::<D>(&du, &pairs.r);
+        let r2 = dot::<D>(&pairs.r, &pairs.r);
+        let rho_sum = _mm256_add_pd(_mm256_set1_pd(rho_i), gather(self.rho, &pairs.j));
+        let denominator = _mm256_mul_pd(
+            _mm256_mul_pd(
+                _mm256_add_pd(r2, _mm256_set1_pd(self.eps)),
+                _mm256_set1_pd(0.5),
+            ),
+            rho_sum,
+        );
+        let pi = _mm256_div_pd(
+            _mm256_mul_pd(_mm256_set1_pd(-self.alpha_c_h), ur),
+            denominator,
+        );
+        let approaching = _mm256_cmp_pd::<_CMP_LT_OQ>(ur, _mm256_setzero_pd());
+        _mm256_and_pd(pi, approaching)
     }
 }

@@ -2,7 +2,7 @@
 //! viscosity (not the paper's) summed in the same pass over the pairs.
 
 use crate::dim::{Dim, Vector};
-use crate::fluid::artificial_viscosity::ViscousState;
+use crate::fluid::artificial_viscosity::{ViscousLanes, ViscousState};
 use crate::neighbours::{LaneTerm, NeighbourLists, PairTerm, SumWindows};
 use crate::particles::Kind;
 
@@ -15,6 +15,8 @@ struct Momentum<'a, V: Vector, const VISCOUS: bool> {
     mass: &'a [f64],
     p_over_rho2: &'a [f64],
     viscosity: Option<&'a ViscousState<'a, V>>,
+    /// The viscosity's arrays and constants for the four-lane form (empty without one).
+    lanes: ViscousLanes<'a, V>,
 }
 
 impl<V: Vector, const VISCOUS: bool> PairTerm<V> for Momentum<'_, V, VISCOUS> {
@@ -58,9 +60,10 @@ impl<D: Dim, const VISCOUS: bool> LaneTerm<D> for Momentum<'_, D::V, VISCOUS> {
 
     #[inline(always)]
     unsafe fn lane_point(&self, i: usize) -> Self::LanePoint {
-        let (vel, rho) = match self.viscosity {
-            Some(visc) if VISCOUS => visc.point_unchecked(i),
-            _ => (D::V::ZERO, 0.0),
+        let (vel, rho) = if VISCOUS {
+            self.lanes.point_unchecked(i)
+        } else {
+            (D::V::ZERO, 0.0)
         };
         (
             *self.p_over_rho2.get_unchecked(i),
@@ -81,17 +84,16 @@ impl<D: Dim, const VISCOUS: bool> LaneTerm<D> for Momentum<'_, D::V, VISCOUS> {
         use std::arch::x86_64::*;
         let s = _mm256_add_pd(_mm256_set1_pd(pi), gather(self.p_over_rho2, &pairs.j));
         let mj = gather(self.mass, &pairs.j);
-        let (si, sj) = match self.viscosity {
-            Some(visc) if VISCOUS => {
-                let viscous = visc.four_pi::<D>(vel_i, rho_i, pairs);
-                let with = _mm256_add_pd(s, viscous);
-                let fluid_j = pairs
-                    .j
-                    .map(|j| -i64::from(*self.kind.get_unchecked(j as usize) == Kind::Fluid));
-                let fluid_j = _mm256_castsi256_pd(_mm256_loadu_si256(fluid_j.as_ptr().cast()));
-                (if fluid_i { with } else { s }, select(fluid_j, with, s))
-            }
-            _ => (s, s),
+        let (si, sj) = if VISCOUS {
+            let viscous = self.lanes.four_pi::<D>(vel_i, rho_i, pairs);
+            let with = _mm256_add_pd(s, viscous);
+            let fluid_j = pairs
+                .j
+                .map(|j| -i64::from(*self.kind.get_unchecked(j as usize) == Kind::Fluid));
+            let fluid_j = _mm256_castsi256_pd(_mm256_loadu_si256(fluid_j.as_ptr().cast()));
+            (if fluid_i { with } else { s }, select(fluid_j, with, s))
+        } else {
+            (s, s)
         };
         let (ki, kj) = (_mm256_mul_pd(mj, si), _mm256_mul_pd(_mm256_set1_pd(mi), sj));
         let sign = _mm256_set1_pd(-0.0);
@@ -110,9 +112,10 @@ impl<D: Dim, const VISCOUS: bool> LaneTerm<D> for Momentum<'_, D::V, VISCOUS> {
             .len()
             .min(self.mass.len())
             .min(self.p_over_rho2.len());
-        match self.viscosity {
-            Some(visc) if VISCOUS => own.min(visc.points()),
-            _ => own,
+        if VISCOUS {
+            own.min(self.lanes.points())
+        } else {
+            own
         }
     }
 
@@ -181,6 +184,7 @@ pub fn accelerations<D: Dim>(
             mass,
             p_over_rho2,
             viscosity,
+            lanes: viscosity.map(|v| v.lanes()).unwrap_or_default(),
         };
         lists.pair_sums_lanes(&term, windows, out, finish);
     } else {
@@ -189,6 +193,7 @@ pub fn accelerations<D: Dim>(
             mass,
             p_over_rho2,
             viscosity: None,
+            lanes: ViscousLanes::default(),
         };
         lists.pair_sums_lanes(&term, windows, out, finish);
     }
