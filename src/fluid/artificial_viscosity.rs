@@ -48,35 +48,15 @@ impl ArtificialViscosity {
 }
 
 impl<V: Vector> ViscousState<'_, V> {
-    /// Pi_ij of the pair (i, j) with r = r_i - r_j, zero for separating pairs: the same from
-    /// both sides, so one evaluation serves both points of a pair. The value is computed for
-    /// every pair and then masked.
-    #[inline(always)]
-    pub fn pair_pi(&self, i: usize, j: usize, r: V) -> f64 {
-        let ur = (self.vel[i] - self.vel[j]).dot(r);
-        let c = self.params;
-        let pi =
-            -c.alpha_c_h * ur / ((r.length_squared() + c.eps) * 0.5 * (self.rho[i] + self.rho[j]));
-        // A mask rather than a branch (which the compiler would put around the division):
-        // about half the pairs approach, in no pattern a predictor learns.
-        let approaching = u64::from(ur < 0.0).wrapping_neg();
-        f64::from_bits(pi.to_bits() & approaching)
-    }
-
     /// u(t) and rho of every point, and the constants alpha c h and 0.01 h^2: what the
     /// single-precision form of the term reads.
     pub fn parts(&self) -> (&[V], &[f64], f64, f64) {
         (self.vel, self.rho, self.params.alpha_c_h, self.params.eps)
     }
 
-    /// The number of points the state's arrays hold.
-    pub fn points(&self) -> usize {
-        self.vel.len().min(self.rho.len())
-    }
-
-    /// The arrays and constants by value, for the four-lane form of the term.
-    pub fn lanes(&self) -> ViscousLanes<'_, V> {
-        ViscousLanes {
+    /// The arrays and constants by value, for the pair term ([`ViscousTerm`]).
+    pub fn term(&self) -> ViscousTerm<'_, V> {
+        ViscousTerm {
             vel: self.vel,
             rho: self.rho,
             alpha_c_h: self.params.alpha_c_h,
@@ -105,12 +85,12 @@ impl<V: Vector> ViscousState<'_, V> {
     }
 }
 
-/// [`ViscousState`]'s arrays and constants held by value, for the four-lane term
-/// ([`ViscousState::lanes`]): a lane loop reads them through the term's own reference rather
-/// than through a second one, which the compiler re-reads in every group of four pairs.
+/// [`ViscousState`]'s arrays and constants held by value, for the pair term in the momentum
+/// sum ([`ViscousState::term`]): its lane loop reads them through the sum's own reference
+/// rather than through a second one, which the compiler re-reads in every group of four pairs.
 /// Empty where a scene has no viscosity.
 #[derive(Clone, Copy, Debug, Default)]
-pub struct ViscousLanes<'a, V> {
+pub struct ViscousTerm<'a, V> {
     vel: &'a [V],
     rho: &'a [f64],
     /// alpha c h.
@@ -119,10 +99,24 @@ pub struct ViscousLanes<'a, V> {
     eps: f64,
 }
 
-impl<V: Vector> ViscousLanes<'_, V> {
+impl<V: Vector> ViscousTerm<'_, V> {
     /// The number of points the arrays hold.
     pub fn points(&self) -> usize {
         self.vel.len().min(self.rho.len())
+    }
+
+    /// Pi_ij of the pair (i, j) with r = r_i - r_j, zero for separating pairs: the same from
+    /// both sides, so one evaluation serves both points of a pair. The value is computed for
+    /// every pair and then masked.
+    #[inline(always)]
+    pub fn pair_pi(&self, i: usize, j: usize, r: V) -> f64 {
+        let ur = (self.vel[i] - self.vel[j]).dot(r);
+        let pi = -self.alpha_c_h * ur
+            / ((r.length_squared() + self.eps) * 0.5 * (self.rho[i] + self.rho[j]));
+        // A mask rather than a branch (which the compiler would put around the division):
+        // about half the pairs approach, in no pattern a predictor learns.
+        let approaching = u64::from(ur < 0.0).wrapping_neg();
+        f64::from_bits(pi.to_bits() & approaching)
     }
 
     /// u_i and rho_i, what [`Self::four_pi`] reads of the first point.
@@ -134,7 +128,7 @@ impl<V: Vector> ViscousLanes<'_, V> {
         (*self.vel.get_unchecked(i), *self.rho.get_unchecked(i))
     }
 
-    /// [`ViscousState::pair_pi`] for four pairs (i, j_l), with `vel_i` and `rho_i` u_i and
+    /// [`Self::pair_pi`] for four pairs (i, j_l), with `vel_i` and `rho_i` u_i and
     /// rho_i: lane by lane the same operations.
     ///
     /// # Safety

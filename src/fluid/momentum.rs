@@ -2,7 +2,7 @@
 //! viscosity (not the paper's) summed in the same pass over the pairs.
 
 use crate::dim::{Dim, Vector};
-use crate::fluid::artificial_viscosity::{ViscousLanes, ViscousState};
+use crate::fluid::artificial_viscosity::{ViscousState, ViscousTerm};
 use crate::neighbours::{LaneTerm, NeighbourLists, PairTerm, SumWindows};
 use crate::particles::Kind;
 
@@ -14,9 +14,8 @@ struct Momentum<'a, V: Vector, const VISCOUS: bool> {
     kind: &'a [Kind],
     mass: &'a [f64],
     p_over_rho2: &'a [f64],
-    viscosity: Option<&'a ViscousState<'a, V>>,
-    /// The viscosity's arrays and constants for the four-lane form (empty without one).
-    lanes: ViscousLanes<'a, V>,
+    /// The viscosity's arrays and constants (empty, and unread, unless `VISCOUS`).
+    viscosity: ViscousTerm<'a, V>,
 }
 
 impl<V: Vector, const VISCOUS: bool> PairTerm<V> for Momentum<'_, V, VISCOUS> {
@@ -38,15 +37,14 @@ impl<V: Vector, const VISCOUS: bool> PairTerm<V> for Momentum<'_, V, VISCOUS> {
     fn pair(&self, &(i, pi, mi, fluid_i): &Self::Point, j: usize, r: V, grad: V) -> (V, V) {
         let s = pi + self.p_over_rho2[j];
         let mj = self.mass[j];
-        match self.viscosity {
-            Some(visc) if VISCOUS => {
-                let viscous = visc.pair_pi(i, j, r);
-                let fluid_j = self.kind[j] == Kind::Fluid;
-                let si = if fluid_i { s + viscous } else { s };
-                let sj = if fluid_j { s + viscous } else { s };
-                (grad * (mj * si), -(grad * (mi * sj)))
-            }
-            _ => (grad * (mj * s), -(grad * (mi * s))),
+        if VISCOUS {
+            let viscous = self.viscosity.pair_pi(i, j, r);
+            let fluid_j = self.kind[j] == Kind::Fluid;
+            let si = if fluid_i { s + viscous } else { s };
+            let sj = if fluid_j { s + viscous } else { s };
+            (grad * (mj * si), -(grad * (mi * sj)))
+        } else {
+            (grad * (mj * s), -(grad * (mi * s)))
         }
     }
 }
@@ -61,7 +59,7 @@ impl<D: Dim, const VISCOUS: bool> LaneTerm<D> for Momentum<'_, D::V, VISCOUS> {
     #[inline(always)]
     unsafe fn lane_point(&self, i: usize) -> Self::LanePoint {
         let (vel, rho) = if VISCOUS {
-            self.lanes.point_unchecked(i)
+            self.viscosity.point_unchecked(i)
         } else {
             (D::V::ZERO, 0.0)
         };
@@ -85,7 +83,7 @@ impl<D: Dim, const VISCOUS: bool> LaneTerm<D> for Momentum<'_, D::V, VISCOUS> {
         let s = _mm256_add_pd(_mm256_set1_pd(pi), gather(self.p_over_rho2, &pairs.j));
         let mj = gather(self.mass, &pairs.j);
         let (si, sj) = if VISCOUS {
-            let viscous = self.lanes.four_pi::<D>(vel_i, rho_i, pairs);
+            let viscous = self.viscosity.four_pi::<D>(vel_i, rho_i, pairs);
             let with = _mm256_add_pd(s, viscous);
             let fluid_j = pairs
                 .j
@@ -113,7 +111,7 @@ impl<D: Dim, const VISCOUS: bool> LaneTerm<D> for Momentum<'_, D::V, VISCOUS> {
             .min(self.mass.len())
             .min(self.p_over_rho2.len());
         if VISCOUS {
-            own.min(self.lanes.points())
+            own.min(self.viscosity.points())
         } else {
             own
         }
@@ -178,13 +176,12 @@ pub fn accelerations<D: Dim>(
     }
     #[cfg(not(target_arch = "x86_64"))]
     let _ = single;
-    if viscosity.is_some() {
+    if let Some(visc) = viscosity {
         let term = Momentum::<D::V, true> {
             kind,
             mass,
             p_over_rho2,
-            viscosity,
-            lanes: viscosity.map(|v| v.lanes()).unwrap_or_default(),
+            viscosity: visc.term(),
         };
         lists.pair_sums_lanes(&term, windows, out, finish);
     } else {
@@ -192,8 +189,7 @@ pub fn accelerations<D: Dim>(
             kind,
             mass,
             p_over_rho2,
-            viscosity: None,
-            lanes: ViscousLanes::default(),
+            viscosity: ViscousTerm::default(),
         };
         lists.pair_sums_lanes(&term, windows, out, finish);
     }

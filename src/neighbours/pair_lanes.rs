@@ -246,11 +246,11 @@ impl<D: Dim> NeighbourLists<D> {
         assert!(chunk.window.end <= pos.len().min(term.points()));
         chunk.clear_window(window);
         let periodic = [0, 1, 2].map(|axis| image.axis(axis).1 != 0.0);
+        let (all_j, all_f) = (&chunk.second[..], &chunk.factor[..]);
         for (i, range) in chunk.first_points() {
             // SAFETY: i lies in the window, below the arrays' lengths (asserted above).
             let (xi, p) = (*pos.get_unchecked(i), term.lane_point(i));
             let mut own = P::Sum::default();
-            let (all_j, all_f) = (&chunk.second[..], &chunk.factor[..]);
             let mut s = range.start;
             while s < range.end {
                 let n = (range.end - s).min(4);
