@@ -28,6 +28,12 @@ pub struct SlotColumns {
     pub(super) kind_bit: Vec<u8>,
     /// Point index of each slot; empty when slots are point indices (arrays sorted by cell).
     index: Vec<u32>,
+    /// `fluid_from[s]`: the first slot at or after `s` that holds a fluid point (the slot
+    /// count if none), for `s` in `0..=n`.
+    fluid_from: Vec<u32>,
+    /// `fluid_until[s]`: one past the last slot before `s` that holds a fluid point (0 if
+    /// none), for `s` in `0..=n`.
+    fluid_until: Vec<u32>,
 }
 
 impl SlotColumns {
@@ -86,6 +92,44 @@ impl SlotColumns {
             // Infinitely far: a padding lane is never inside.
             col.extend([f64::INFINITY; LANES]);
         }
+        self.fill_fluid_bounds();
+    }
+
+    /// [`Self::fluid_from`] and [`Self::fluid_until`] from the kind column.
+    fn fill_fluid_bounds(&mut self) {
+        let n = self.kind_bit.len();
+        let fluid = 1u8 << (Kind::Fluid as u8);
+        let mut until = 0u32;
+        self.fluid_until.clear();
+        self.fluid_until.push(0);
+        self.fluid_until
+            .extend(self.kind_bit.iter().enumerate().map(|(s, &bit)| {
+                if bit == fluid {
+                    until = s as u32 + 1;
+                }
+                until
+            }));
+        let mut from = n as u32;
+        self.fluid_from.resize(n + 1, 0);
+        self.fluid_from[n] = from;
+        for (s, (out, &bit)) in self.fluid_from[..n]
+            .iter_mut()
+            .zip(&self.kind_bit)
+            .enumerate()
+            .rev()
+        {
+            if bit == fluid {
+                from = s as u32;
+            }
+            *out = from;
+        }
+    }
+
+    /// The part of the slots `a..b` from their first to their last fluid point (empty if they
+    /// hold none): all a point that sees fluid only needs to scan.
+    #[inline(always)]
+    pub(super) fn fluid_part(&self, a: usize, b: usize) -> (usize, usize) {
+        (self.fluid_from[a] as usize, self.fluid_until[b] as usize)
     }
 }
 
@@ -516,6 +560,28 @@ mod tests {
             .collect();
         c.extend([f64::INFINITY; LANES]);
         c
+    }
+
+    #[test]
+    fn the_fluid_part_of_a_run_spans_its_first_to_its_last_fluid_slot() {
+        // Slots: wall, fluid, wall, wall, fluid, fluid, rigid, wall.
+        let kinds = [1u8, 0, 1, 1, 0, 0, 4, 1].map(|k| 1u8 << k);
+        let mut cols = SlotColumns {
+            kind_bit: kinds.to_vec(),
+            ..SlotColumns::default()
+        };
+        cols.fill_fluid_bounds();
+        let fluid = |s: usize| kinds[s] == 1;
+        for a in 0..=kinds.len() {
+            for b in a..=kinds.len() {
+                let (from, until) = cols.fluid_part(a, b);
+                let inside: Vec<usize> = (a..b).filter(|&s| fluid(s)).collect();
+                match (inside.first(), inside.last()) {
+                    (Some(&first), Some(&last)) => assert_eq!((from, until), (first, last + 1)),
+                    _ => assert!(from >= until, "{a}..{b}: {from}..{until} should be empty"),
+                }
+            }
+        }
     }
 
     #[test]

@@ -212,6 +212,10 @@ impl<D: Dim> CandidateScan<'_, D> {
             for s in s..cell_end {
                 let i = cols.point_of::<SORTED>(s);
                 first.push(i as u32);
+                // A point that is not fluid keeps fluid pairs only: it scans each run from
+                // the run's first fluid point to its last, which skips only candidates its
+                // kind test would refuse, so the pairs are the same and in the same order.
+                let sees_fluid_only = self.kind[i] != Kind::Fluid;
                 let mask = keep[self.kind[i] as usize];
                 let centre = components::<D>(self.pos[i]);
                 second.reserve(span);
@@ -224,22 +228,42 @@ impl<D: Dim> CandidateScan<'_, D> {
                     // count, which is the length of `kind_bit`.
                     (j, unsafe { *kind_bit.get_unchecked(t) } & mask != 0)
                 };
+                let keep_any = |t: usize| (cols.point_of::<SORTED>(t) as u32, true);
                 for (run, r) in runs.iter().enumerate() {
                     // The first run starts with i's own cell: only the points after i.
                     let a = if run == 0 { s + 1 } else { r.a };
-                    candidates += r.b.saturating_sub(a);
+                    let (a, b) = if sees_fluid_only && a < r.b {
+                        cols.fluid_part(a, r.b)
+                    } else {
+                        (a, r.b)
+                    };
+                    candidates += b.saturating_sub(a);
                     let test = Inside::new(centre, r.seam, self.support2);
                     // SAFETY: `span` entries are reserved past the lists' (equal) lengths, the
                     // runs' slots together no more, and `avx2` is set only where the processor
                     // has it.
-                    len = unsafe {
-                        if r.across {
-                            let f = scan_slots::<D, true>;
-                            f(cols, test, a..r.b, AVX2, &mut d2, out, len, kept)
-                        } else {
-                            let f = scan_slots::<D, false>;
-                            f(cols, test, a..r.b, AVX2, &mut d2, out, len, kept)
-                        }
+                    macro_rules! scan {
+                        ($seam:literal, $kept:expr) => {
+                            unsafe {
+                                scan_slots::<D, $seam>(
+                                    cols,
+                                    test,
+                                    a..b,
+                                    AVX2,
+                                    &mut d2,
+                                    out,
+                                    len,
+                                    $kept,
+                                )
+                            }
+                        };
+                    }
+                    // A fluid point keeps every kind: its scan skips the kind test.
+                    len = match (r.across, sees_fluid_only) {
+                        (true, true) => scan!(true, kept),
+                        (true, false) => scan!(true, keep_any),
+                        (false, true) => scan!(false, kept),
+                        (false, false) => scan!(false, keep_any),
                     };
                 }
                 // SAFETY: the scans wrote every entry up to `len`.

@@ -239,13 +239,57 @@ impl<D: Dim> NeighbourLists<D> {
         term: &P,
         window: &mut Vec<P::Sum>,
     ) {
+        // The periodic axes as constants: the loop carries the image code of those axes only,
+        // with no test per group (which the compiler left in the loop or hoisted out of it
+        // as its inlining of the crate fell).
+        let periodic = [0, 1, 2].map(|axis| self.image.axis(axis).1 != 0.0);
+        match periodic {
+            [false, false, false] => {
+                self.accumulate_lanes_on::<P, false, false, false>(chunk, term, window)
+            }
+            [true, false, false] => {
+                self.accumulate_lanes_on::<P, true, false, false>(chunk, term, window)
+            }
+            [false, true, false] => {
+                self.accumulate_lanes_on::<P, false, true, false>(chunk, term, window)
+            }
+            [false, false, true] => {
+                self.accumulate_lanes_on::<P, false, false, true>(chunk, term, window)
+            }
+            [true, true, false] => {
+                self.accumulate_lanes_on::<P, true, true, false>(chunk, term, window)
+            }
+            [true, false, true] => {
+                self.accumulate_lanes_on::<P, true, false, true>(chunk, term, window)
+            }
+            [false, true, true] => {
+                self.accumulate_lanes_on::<P, false, true, true>(chunk, term, window)
+            }
+            [true, true, true] => {
+                self.accumulate_lanes_on::<P, true, true, true>(chunk, term, window)
+            }
+        }
+    }
+
+    /// [`Self::accumulate_lanes`] with the minimum image on the axes whose flag is set (the
+    /// periodic ones).
+    ///
+    /// # Safety
+    /// The processor has AVX2.
+    #[inline(always)]
+    unsafe fn accumulate_lanes_on<P: LaneTerm<D>, const X: bool, const Y: bool, const Z: bool>(
+        &self,
+        chunk: &HalfChunk<D::V>,
+        term: &P,
+        window: &mut Vec<P::Sum>,
+    ) {
         let pos = &self.pos[..];
         let image = self.image;
         let lo = chunk.window.start;
         // The gathers read unchecked: every point of the chunk's pairs lies in its window.
         assert!(chunk.window.end <= pos.len().min(term.points()));
         chunk.clear_window(window);
-        let periodic = [0, 1, 2].map(|axis| image.axis(axis).1 != 0.0);
+        let periodic = [X, Y, Z];
         let (all_j, all_f) = (&chunk.second[..], &chunk.factor[..]);
         for (i, range) in chunk.first_points() {
             // SAFETY: i lies in the window, below the arrays' lengths (asserted above).
