@@ -68,6 +68,17 @@ pub trait LaneTerm<D: Dim>: PairTerm<D::V> {
     );
 }
 
+/// The four indices from `p` on, as four scalar loads. Left to itself the compiler may load
+/// them as one vector and extract each lane (vpextrd, two micro-ops and three cycles more on
+/// the path of every gather of the group); volatile loads are never merged.
+///
+/// # Safety
+/// `p .. p + 4` is readable.
+#[inline(always)]
+unsafe fn four_indices(p: *const u32) -> [u32; 4] {
+    [0, 1, 2, 3].map(|l| p.add(l).read_volatile())
+}
+
 /// `sums` with the lanes from `n` on set to +0.0: what a group of `n` pairs adds, without a
 /// branch on `n` (which varies from point to point in no pattern a predictor learns).
 ///
@@ -302,7 +313,7 @@ impl<D: Dim> NeighbourLists<D> {
                     // The lanes past n take the chunk's next pairs: points of its window, whose
                     // results are zeroed.
                     // SAFETY: s + 4 <= all_j.len() = all_f.len().
-                    let j = [0, 1, 2, 3].map(|l| *all_j.get_unchecked(s + l));
+                    let j = four_indices(all_j.as_ptr().add(s));
                     (j, _mm256_loadu_pd(all_f.as_ptr().add(s)))
                 } else {
                     // The chunk's last pairs: the spare lanes repeat the last one.
