@@ -71,19 +71,10 @@ pub fn find_problem<D: Dim>(
         }
         None
     };
-    // The first point (lowest index) that fails: in parallel above a task's worth of points (a
-    // 2D scene's thousand are cheaper inline); `find_map_first` keeps the serial answer and
-    // allocates nothing.
-    let problem = |i: usize| {
-        if screen.flags(i) {
-            exact(i).map(|cause| (i, cause))
-        } else {
-            None
-        }
-    };
-    if runs_inline(n) {
-        // A plain loop, the screen inlined into it, the exact checks (rarely reached) called.
-        for i in 0..n {
+    // The first point (lowest index) of `range` that fails: a plain loop, the screen inlined
+    // into it, the exact checks (rarely reached) called.
+    let first_in = |range: std::ops::Range<usize>| {
+        for i in range {
             if screen.flags(i) {
                 if let Some(cause) = exact(i) {
                     return Some((i, cause));
@@ -91,11 +82,18 @@ pub fn find_problem<D: Dim>(
             }
         }
         None
+    };
+    if runs_inline(n) {
+        first_in(0..n)
     } else {
-        (0..p.len())
+        // Runs of a task's worth of points in parallel, the first failing run's answer kept:
+        // the serial answer, without rayon's per-item bookkeeping of a search over points.
+        (0..n.div_ceil(PER_POINT_TASK))
             .into_par_iter()
-            .with_min_len(PER_POINT_TASK)
-            .find_map_first(problem)
+            .find_map_first(|run| {
+                let start = run * PER_POINT_TASK;
+                first_in(start..(start + PER_POINT_TASK).min(n))
+            })
     }
 }
 

@@ -27,9 +27,9 @@ fn extent<D: Dim>(pos: &[D::V], axis: usize) -> (f64, f64) {
     if runs_inline(pos.len()) {
         return pos.iter().fold(empty, |e, p| widen(e, p.comp(axis)));
     }
-    pos.par_iter()
-        .with_min_len(PER_POINT_TASK)
-        .fold(|| empty, |e, p| widen(e, p.comp(axis)))
+    // A plain fold per task: rayon's fold over single points pays its bookkeeping per point.
+    pos.par_chunks(PER_POINT_TASK)
+        .map(|run| run.iter().fold(empty, |e, p| widen(e, p.comp(axis))))
         .reduce(|| empty, |a, b| (a.0.min(b.0), a.1.max(b.1)))
 }
 

@@ -89,7 +89,21 @@ pub fn fill_with<T: Send>(out: &mut Vec<T>, n: usize, f: impl Fn(usize) -> T + S
     out.clear();
     if runs_inline(n) {
         out.extend((0..n).map(f));
-    } else {
-        out.par_extend((0..n).into_par_iter().with_min_len(PER_POINT_TASK).map(f));
+        return;
     }
+    // Each task a plain loop over its run of the spare capacity: a rayon collect checks and
+    // counts every item it writes (about a dozen instructions each), this loop does not.
+    out.reserve(n);
+    out.spare_capacity_mut()[..n]
+        .par_chunks_mut(PER_POINT_TASK)
+        .enumerate()
+        .for_each(|(run, slots)| {
+            let start = run * PER_POINT_TASK;
+            for (k, slot) in slots.iter_mut().enumerate() {
+                slot.write(f(start + k));
+            }
+        });
+    // SAFETY: the tasks wrote each of the first n entries (a panic in `f` leaves the length
+    // at zero, so nothing unwritten is ever read).
+    unsafe { out.set_len(n) };
 }
