@@ -141,11 +141,13 @@ impl<V: Vector> ViscousTerm<'_, V> {
         rho_i: f64,
         pairs: &crate::neighbours::FourPairs,
     ) -> std::arch::x86_64::__m256d {
-        use crate::neighbours::{difference, dot, gather};
+        use crate::neighbours::{dot, gather, negated_difference};
         use std::arch::x86_64::*;
-        let du = difference::<D>(vel_i, self.vel, &pairs.j);
-        let ur = dot::<D>(&du, &pairs.r);
-        let r2 = dot::<D>(&pairs.r, &pairs.r);
+        // (u_j - u_i) . (r_j - r_i) = u_ij . r_ij and |r_ji|^2 = |r_ij|^2: each product's
+        // factors negated or squared.
+        let du_ji = negated_difference::<D>(vel_i, self.vel, &pairs.j);
+        let ur = dot::<D>(&du_ji, &pairs.r_ji);
+        let r2 = dot::<D>(&pairs.r_ji, &pairs.r_ji);
         let rho_sum = _mm256_add_pd(_mm256_set1_pd(rho_i), gather(self.rho, &pairs.j));
         let denominator = _mm256_mul_pd(
             _mm256_mul_pd(

@@ -49,10 +49,12 @@ impl<D: Dim> LaneTerm<D> for Continuity<'_, D::V> {
         &(ui, vi): &(D::V, f64),
         pairs: &crate::neighbours::FourPairs,
     ) -> (crate::neighbours::LaneSums, crate::neighbours::LaneSums) {
-        use crate::neighbours::{difference, dot, gather};
+        use crate::neighbours::{dot, gather, negated_difference};
         use std::arch::x86_64::*;
-        let du = difference::<D>(ui, self.vel, &pairs.j);
-        let d = dot::<D>(&du, &pairs.grad);
+        // (u_j - u_i) . grad psi_ji = (u_i - u_j) . grad psi_ij: each product's two factors
+        // negated.
+        let du_ji = negated_difference::<D>(ui, self.vel, &pairs.j);
+        let d = dot::<D>(&du_ji, &pairs.grad_ji);
         let to_i = _mm256_mul_pd(gather(self.volume, &pairs.j), d);
         let to_j = _mm256_mul_pd(_mm256_set1_pd(vi), d);
         let zero = _mm256_setzero_pd();

@@ -97,9 +97,10 @@ impl<D: Dim, const VISCOUS: bool> LaneTerm<D> for Momentum<'_, D::V, VISCOUS> {
         let sign = _mm256_set1_pd(-0.0);
         let (mut to_i, mut to_j) = ([_mm256_setzero_pd(); 3], [_mm256_setzero_pd(); 3]);
         for axis in 0..D::N {
-            to_i[axis] = _mm256_mul_pd(pairs.grad[axis], ki);
-            // -(x): the sign bit flipped, as the scalar negation does.
-            to_j[axis] = _mm256_xor_pd(_mm256_mul_pd(pairs.grad[axis], kj), sign);
+            // grad psi_ij k_i = -(grad psi_ji k_i): the sign bit flipped, an exact negation.
+            to_i[axis] = _mm256_xor_pd(_mm256_mul_pd(pairs.grad_ji[axis], ki), sign);
+            // -(grad psi_ij k_j) = grad psi_ji k_j.
+            to_j[axis] = _mm256_mul_pd(pairs.grad_ji[axis], kj);
         }
         (to_i, to_j)
     }

@@ -16,14 +16,21 @@ use super::pair_sums::PairTerm;
 use crate::dim::{Dim, Vector};
 use std::arch::x86_64::*;
 
-/// Four pairs (i, j_l) of one first point i, by lane.
+/// Four pairs (i, j_l) of one first point i, by lane, seen from j: the differences are
+/// r_j - r_i, so that the first point's coordinates (and a term's u_i) are the subtrahend, which
+/// the processor can read from memory, rather than registers held across the loop.
+///
+/// Each is the negation of the scalar term's r_i - r_j exactly (IEEE subtraction, the image's
+/// shift and multiplication are symmetric in sign), except that where r_i = r_j it is +0.0
+/// where the negation would be -0.0. No sum's bits depend on the sign of a zero: every sum
+/// starts at +0.0, so it is never -0.0, and a zero term adds nothing either way.
 pub struct FourPairs {
     /// The second points j_l.
     pub j: [u32; 4],
-    /// r = r_i - r_j_l (minimum image), by axis; past `D::N` unset.
-    pub r: [__m256d; 3],
-    /// grad psi_h(r) = r f_ij, by axis.
-    pub grad: [__m256d; 3],
+    /// r_j_l - r_i (minimum image), by axis; past `D::N` unset.
+    pub r_ji: [__m256d; 3],
+    /// grad psi_h(r_j_l - r_i) = (r_j_l - r_i) f_ij = -grad psi_ij, by axis.
+    pub grad_ji: [__m256d; 3],
 }
 
 /// Up to three components of four lanes: what four pairs give one of their points.
@@ -201,6 +208,20 @@ pub unsafe fn difference<D: Dim>(a: D::V, v: &[D::V], j: &[u32; 4]) -> [__m256d;
     d
 }
 
+/// `v[j_l] - a` by axis, of four lanes (zero past `D::N`): [`difference`] negated (but for the
+/// sign of a zero, see [`FourPairs`]), with `a` as the subtrahend.
+///
+/// # Safety
+/// AVX2, and every `j_l` is within `v`.
+#[inline(always)]
+pub unsafe fn negated_difference<D: Dim>(a: D::V, v: &[D::V], j: &[u32; 4]) -> [__m256d; 3] {
+    let mut d = [_mm256_setzero_pd(); 3];
+    for (axis, d) in d.iter_mut().enumerate().take(D::N) {
+        *d = _mm256_sub_pd(gather_comp::<D>(v, j, axis), _mm256_set1_pd(a.comp(axis)));
+    }
+    d
+}
+
 /// a . b over the first `D::N` axes, summed left to right as glam's `dot` does.
 ///
 /// # Safety
@@ -324,17 +345,18 @@ impl<D: Dim> NeighbourLists<D> {
                         _mm256_loadu_pd(f.as_ptr()),
                     )
                 };
-                let mut r = difference::<D>(xi, pos, &j);
-                let mut grad = [_mm256_setzero_pd(); 3];
+                let mut r_ji = negated_difference::<D>(xi, pos, &j);
+                let mut grad_ji = [_mm256_setzero_pd(); 3];
                 for axis in 0..D::N {
                     // On an open axis the image's x + 0.0 changes at most the sign of a zero,
-                    // and no sum's bits depend on that sign (they start at +0.0).
+                    // and no sum's bits depend on that sign (they start at +0.0). On a periodic
+                    // one the image of -x is minus the image of x.
                     if periodic[axis] {
-                        r[axis] = image_axis(&image, axis, r[axis]);
+                        r_ji[axis] = image_axis(&image, axis, r_ji[axis]);
                     }
-                    grad[axis] = _mm256_mul_pd(r[axis], f);
+                    grad_ji[axis] = _mm256_mul_pd(r_ji[axis], f);
                 }
-                let pairs = FourPairs { j, r, grad };
+                let pairs = FourPairs { j, r_ji, grad_ji };
                 let (li, lj) = term.four_pairs(&p, &pairs);
                 let (li, lj) = (spare_lanes_zeroed(li, n), spare_lanes_zeroed(lj, n));
                 // In pair order. SAFETY: the chunk's window spans every point of its pairs (it
