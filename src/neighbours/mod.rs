@@ -23,8 +23,8 @@ pub use neighbour_lists::{
 };
 #[cfg(target_arch = "x86_64")]
 pub use pair_lanes::{
-    add_scalar_lanes, add_vector_lanes, difference, dot, gather, negated_difference, select,
-    FourPairs, LaneSums,
+    add_scalar_lanes, add_vector_lanes, dot, gather, negated_difference, select, FourPairs,
+    LaneSums,
 };
 #[cfg(target_arch = "x86_64")]
 pub use pair_lanes_f32::{
