@@ -274,26 +274,42 @@ impl<D: Dim> NeighbourLists<D> {
         // The periodic axes as constants: the loop carries the image code of those axes only,
         // with no test per group (which the compiler left in the loop or hoisted out of it
         // as its inlining of the crate fell).
-        let periodic = (0..3).filter(|&axis| self.image.axis(axis).1 != 0.0);
-        match periodic.fold(0u8, |mask, axis| mask | 1 << axis) {
-            0 => self.accumulate_lanes_on::<P, 0>(chunk, term, window),
-            1 => self.accumulate_lanes_on::<P, 1>(chunk, term, window),
-            2 => self.accumulate_lanes_on::<P, 2>(chunk, term, window),
-            3 => self.accumulate_lanes_on::<P, 3>(chunk, term, window),
-            4 => self.accumulate_lanes_on::<P, 4>(chunk, term, window),
-            5 => self.accumulate_lanes_on::<P, 5>(chunk, term, window),
-            6 => self.accumulate_lanes_on::<P, 6>(chunk, term, window),
-            _ => self.accumulate_lanes_on::<P, 7>(chunk, term, window),
+        let periodic = [0, 1, 2].map(|axis| self.image.axis(axis).1 != 0.0);
+        match periodic {
+            [false, false, false] => {
+                self.accumulate_lanes_on::<P, false, false, false>(chunk, term, window)
+            }
+            [true, false, false] => {
+                self.accumulate_lanes_on::<P, true, false, false>(chunk, term, window)
+            }
+            [false, true, false] => {
+                self.accumulate_lanes_on::<P, false, true, false>(chunk, term, window)
+            }
+            [false, false, true] => {
+                self.accumulate_lanes_on::<P, false, false, true>(chunk, term, window)
+            }
+            [true, true, false] => {
+                self.accumulate_lanes_on::<P, true, true, false>(chunk, term, window)
+            }
+            [true, false, true] => {
+                self.accumulate_lanes_on::<P, true, false, true>(chunk, term, window)
+            }
+            [false, true, true] => {
+                self.accumulate_lanes_on::<P, false, true, true>(chunk, term, window)
+            }
+            [true, true, true] => {
+                self.accumulate_lanes_on::<P, true, true, true>(chunk, term, window)
+            }
         }
     }
 
-    /// [`Self::accumulate_lanes`] with the minimum image on the axes whose bit is set in
-    /// `PERIODIC` (bit 0 for x).
+    /// [`Self::accumulate_lanes`] with the minimum image on the axes whose flag is set (the
+    /// periodic ones).
     ///
     /// # Safety
     /// The processor has AVX2.
     #[inline(always)]
-    unsafe fn accumulate_lanes_on<P: LaneTerm<D>, const PERIODIC: u8>(
+    unsafe fn accumulate_lanes_on<P: LaneTerm<D>, const X: bool, const Y: bool, const Z: bool>(
         &self,
         chunk: &HalfChunk<D::V>,
         term: &P,
@@ -305,7 +321,7 @@ impl<D: Dim> NeighbourLists<D> {
         // The gathers read unchecked: every point of the chunk's pairs lies in its window.
         assert!(chunk.window.end <= pos.len().min(term.points()));
         chunk.clear_window(window);
-        let periodic = [0, 1, 2].map(|axis| PERIODIC & 1 << axis != 0);
+        let periodic = [X, Y, Z];
         let (all_j, all_f) = (&chunk.second[..], &chunk.factor[..]);
         for (i, range) in chunk.first_points() {
             // SAFETY: i lies in the window, below the arrays' lengths (asserted above).
