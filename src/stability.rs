@@ -71,13 +71,22 @@ pub fn find_problem<D: Dim>(
         }
         None
     };
-    // The first point (lowest index) of `range` that fails: a plain loop, the screen inlined
-    // into it, the exact checks (rarely reached) called.
+    // The first point (lowest index) of `range` that fails: the screen over blocks of points
+    // without a branch per point, and only a flagged block (none in a healthy run of most
+    // scenes) scanned point by point, the exact checks (rarely reached) called.
     let first_in = |range: std::ops::Range<usize>| {
-        for i in range {
-            if screen.flags(i) {
-                if let Some(cause) = exact(i) {
-                    return Some((i, cause));
+        let mut start = range.start;
+        while start < range.end {
+            let block = start..(start + SCREEN_BLOCK).min(range.end);
+            start = block.end;
+            if !screen.any_flagged(block.clone()) {
+                continue;
+            }
+            for i in block {
+                if screen.flags(i) {
+                    if let Some(cause) = exact(i) {
+                        return Some((i, cause));
+                    }
                 }
             }
         }
@@ -112,18 +121,40 @@ struct Screen<'a, D: Dim> {
     domain: Bounds,
 }
 
+/// Points per block of the screen ([`Screen::any_flagged`]).
+const SCREEN_BLOCK: usize = 32;
+
 impl<D: Dim> Screen<'_, D> {
+    /// Whether any point of `block` is flagged ([`Self::flags`]): a fold over the block's
+    /// columns, which the compiler unrolls without a branch per point or bounds checks.
+    #[inline(always)]
+    fn any_flagged(&self, block: std::ops::Range<usize>) -> bool {
+        let (pos, vel) = (&self.pos[block.clone()], &self.vel_half[block.clone()]);
+        let (rho, kind) = (&self.rho[block.clone()], &self.kind[block]);
+        pos.iter()
+            .zip(vel)
+            .zip(rho.iter().zip(kind))
+            .fold(false, |any, ((&x, &u), (&rho, &kind))| {
+                any | self.fails(x, u, rho, kind)
+            })
+    }
+
     /// Whether point `i` is fluid and fails a bound: every test evaluated and combined
     /// without short cuts, so no branch per test and point.
     #[inline(always)]
     fn flags(&self, i: usize) -> bool {
-        let (x, u, rho) = (self.pos[i], self.vel_half[i], self.rho[i]);
+        self.fails(self.pos[i], self.vel_half[i], self.rho[i], self.kind[i])
+    }
+
+    /// [`Self::flags`] of a point's values.
+    #[inline(always)]
+    fn fails(&self, x: D::V, u: D::V, rho: f64, kind: Kind) -> bool {
         let err = (rho / self.rho0 - 1.0).abs();
         let travel2 = u.length_squared() * self.dt2;
         let sound = (err <= self.max_density_error)
             & (travel2 <= self.h2_screen)
             & self.domain.contains::<D>(x);
-        (self.kind[i] == Kind::Fluid) & !sound
+        (kind == Kind::Fluid) & !sound
     }
 }
 
@@ -174,6 +205,7 @@ mod tests {
         let spray = |i: usize| if i < 9000 { 2 } else { 10 };
         let spoil = |p: &mut Particles<D2>| {
             p.rho[100] = 1400.0; // flagged, but 2 neighbours: spray, not a problem
+            p.rho[8_995] = 1400.0; // the same, in the failing point's block of the screen
             p.rho[15_000] = f64::NAN;
             p.rho[9_000] = 1300.0;
         };

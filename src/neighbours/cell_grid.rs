@@ -18,19 +18,54 @@ pub enum GridAxis {
 /// Cells never exceed this count: a wider spread of points means the run has blown up.
 const MAX_CELLS: usize = 1 << 26;
 
-/// The least and greatest coordinate `axis` of `pos` (NaN ignored, as `f64::min` does), in
-/// parallel for a large scene: min and max are exact, so the result does not depend on how
-/// the points are split.
-fn extent<D: Dim>(pos: &[D::V], axis: usize) -> (f64, f64) {
-    let empty = (f64::INFINITY, f64::NEG_INFINITY);
-    let widen = |(lo, hi): (f64, f64), x: f64| (lo.min(x), hi.max(x));
+/// The least and greatest coordinates of `pos` on each axis (past `D::N` unset), NaN ignored
+/// as `f64::min` ignores it, in parallel for a large scene: min and max are exact, so the
+/// result does not depend on how the points are split (but for the sign of a zero bound,
+/// which no cell index depends on).
+fn extent<D: Dim>(pos: &[D::V]) -> Bounds3 {
     if runs_inline(pos.len()) {
-        return pos.iter().fold(empty, |e, p| widen(e, p.comp(axis)));
+        return extent_of::<D>(pos);
     }
     // A plain fold per task: rayon's fold over single points pays its bookkeeping per point.
     pos.par_chunks(PER_POINT_TASK)
-        .map(|run| run.iter().fold(empty, |e, p| widen(e, p.comp(axis))))
-        .reduce(|| empty, |a, b| (a.0.min(b.0), a.1.max(b.1)))
+        .map(extent_of::<D>)
+        .reduce(|| EMPTY, |a, b| widen(a, b.0, b.1))
+}
+
+/// Per axis the least and the greatest coordinate.
+type Bounds3 = ([f64; 3], [f64; 3]);
+const EMPTY: Bounds3 = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
+
+/// `(lo, hi)` widened to take in `[a, b]` on every axis. A compare and a select per bound
+/// (`x < lo` is false for a NaN, which is skipped), which compiles to one `minpd` / `maxpd`
+/// for the axes together; `f64::min` and `max` order NaN themselves and take several
+/// instructions per axis and point.
+#[inline(always)]
+fn widen((mut lo, mut hi): Bounds3, a: [f64; 3], b: [f64; 3]) -> Bounds3 {
+    for axis in 0..3 {
+        lo[axis] = if a[axis] < lo[axis] {
+            a[axis]
+        } else {
+            lo[axis]
+        };
+        hi[axis] = if b[axis] > hi[axis] {
+            b[axis]
+        } else {
+            hi[axis]
+        };
+    }
+    (lo, hi)
+}
+
+/// [`extent`] of one run of points, in one loop.
+fn extent_of<D: Dim>(run: &[D::V]) -> Bounds3 {
+    run.iter().fold(EMPTY, |e, p| {
+        let mut x = [0.0; 3];
+        for (axis, x) in x.iter_mut().enumerate().take(D::N) {
+            *x = p.comp(axis);
+        }
+        widen(e, x, x)
+    })
 }
 
 /// Points per run of the parallel counting sort; fewer sort in one plain loop.
@@ -117,18 +152,22 @@ impl CellGrid {
         }
         self.counts.clear();
         self.counts.resize(ncells + 1, 0);
-        for &k in &self.keys {
-            self.counts[k as usize + 1] += 1;
+        // Local slices: through `self` the compiler reloads each vector's pointer after every
+        // store, which might (for all it knows) have changed it.
+        let (keys, counts) = (&self.keys[..], &mut self.counts[..]);
+        for &k in keys {
+            counts[k as usize + 1] += 1;
         }
         for c in 0..ncells {
-            self.counts[c + 1] += self.counts[c];
+            counts[c + 1] += counts[c];
         }
         self.cell_start.clear();
-        self.cell_start.extend_from_slice(&self.counts);
+        self.cell_start.extend_from_slice(counts);
         order.clear();
         order.resize(pos.len(), 0);
-        for (i, &k) in self.keys.iter().enumerate() {
-            let slot = &mut self.counts[k as usize];
+        let order = &mut order[..];
+        for (i, &k) in keys.iter().enumerate() {
+            let slot = &mut counts[k as usize];
             order[*slot as usize] = i as u32;
             *slot += 1;
         }
@@ -192,6 +231,8 @@ impl CellGrid {
         self.origin = [0.0; 3];
         self.inv_cell = [0.0; 3];
         self.periodic_len = [None; 3];
+        // Every open axis's bounds from one pass over the points, taken at the first.
+        let mut open_extent = None;
         for (axis, layout) in axes.iter().enumerate().take(D::N) {
             match *layout {
                 GridAxis::Periodic { min, length } => {
@@ -209,7 +250,8 @@ impl CellGrid {
                     self.periodic_len[axis] = Some(length);
                 }
                 GridAxis::Open => {
-                    let (mut lo, mut hi) = extent::<D>(pos, axis);
+                    let bounds = *open_extent.get_or_insert_with(|| extent::<D>(pos));
+                    let (mut lo, mut hi) = (bounds.0[axis], bounds.1[axis]);
                     if pos.is_empty() {
                         lo = 0.0;
                         hi = 0.0;
