@@ -40,9 +40,10 @@ pub fn half_step_start<D: Dim>(p: &mut Particles<D>, acc: &[D::V], dt: f64) {
 /// u(t+tau/2) = u(t-tau/2) + du/dt(t) tau   (3.13), fluid points only.
 pub fn kick<D: Dim>(p: &mut Particles<D>, acc: &[D::V], dt: f64) {
     let run = |vel_half: &mut [D::V], kind: &[Kind], acc: &[D::V]| {
-        for k in 0..vel_half.len() {
-            if kind[k] == Kind::Fluid {
-                vel_half[k] += acc[k] * dt;
+        // Zipped: no bounds checks.
+        for ((u, &kind), &a) in vel_half.iter_mut().zip(kind).zip(acc) {
+            if kind == Kind::Fluid {
+                *u += a * dt;
             }
         }
     };
@@ -73,7 +74,11 @@ pub fn drift<D: Dim>(
 ) {
     let half = 0.5 * dt;
     let run = |(pos, vel, vel_half, rho, kind, acc, drho): DriftColumns<'_, D::V>| {
-        for k in 0..pos.len() {
+        // Every column cut to the run's length, so that the loop carries no bounds checks.
+        let n = pos.len();
+        let (vel, vel_half, rho) = (&mut vel[..n], &vel_half[..n], &mut rho[..n]);
+        let (kind, acc, drho) = (&kind[..n], &acc[..n], &drho[..n]);
+        for k in 0..n {
             match kind[k] {
                 Kind::Fluid => {
                     let uh = vel_half[k];
