@@ -18,8 +18,8 @@ pub enum GridAxis {
 /// Cells never exceed this count: a wider spread of points means the run has blown up.
 const MAX_CELLS: usize = 1 << 26;
 
-/// The least and greatest coordinates of `pos` on each axis (past `D::N` unset), NaN ignored
-/// as `f64::min` ignores it, in parallel for a large scene: min and max are exact, so the
+/// The least and greatest coordinates of `pos` on each of its `D::N` axes (the bounds past
+/// them stay infinite), NaN ignored as `f64::min` ignores it, in parallel for a large scene: min and max are exact, so the
 /// result does not depend on how the points are split (but for the sign of a zero bound,
 /// which no cell index depends on).
 fn extent<D: Dim>(pos: &[D::V]) -> Bounds3 {
@@ -29,20 +29,20 @@ fn extent<D: Dim>(pos: &[D::V]) -> Bounds3 {
     // A plain fold per task: rayon's fold over single points pays its bookkeeping per point.
     pos.par_chunks(PER_POINT_TASK)
         .map(extent_of::<D>)
-        .reduce(|| EMPTY, |a, b| widen(a, b.0, b.1))
+        .reduce(|| EMPTY, |a, b| widen::<D>(a, b.0, b.1))
 }
 
 /// Per axis the least and the greatest coordinate.
 type Bounds3 = ([f64; 3], [f64; 3]);
 const EMPTY: Bounds3 = ([f64::INFINITY; 3], [f64::NEG_INFINITY; 3]);
 
-/// `(lo, hi)` widened to take in `[a, b]` on every axis. A compare and a select per bound
-/// (`x < lo` is false for a NaN, which is skipped), which compiles to one `minpd` / `maxpd`
-/// for the axes together; `f64::min` and `max` order NaN themselves and take several
+/// `(lo, hi)` widened to take in `[a, b]` on the first `D::N` axes. A compare and a select
+/// per bound (`x < lo` is false for a NaN, which is skipped), which compiles to one `minpd` /
+/// `maxpd` for two axes together; `f64::min` and `max` order NaN themselves and take several
 /// instructions per axis and point.
 #[inline(always)]
-fn widen((mut lo, mut hi): Bounds3, a: [f64; 3], b: [f64; 3]) -> Bounds3 {
-    for axis in 0..3 {
+fn widen<D: Dim>((mut lo, mut hi): Bounds3, a: [f64; 3], b: [f64; 3]) -> Bounds3 {
+    for axis in 0..D::N {
         lo[axis] = if a[axis] < lo[axis] {
             a[axis]
         } else {
@@ -64,7 +64,7 @@ fn extent_of<D: Dim>(run: &[D::V]) -> Bounds3 {
         for (axis, x) in x.iter_mut().enumerate().take(D::N) {
             *x = p.comp(axis);
         }
-        widen(e, x, x)
+        widen::<D>(e, x, x)
     })
 }
 
