@@ -19,9 +19,9 @@ pub enum GridAxis {
 const MAX_CELLS: usize = 1 << 26;
 
 /// The least and greatest coordinates of `pos` on each of its `D::N` axes (the bounds past
-/// them stay infinite), NaN ignored as `f64::min` ignores it, in parallel for a large scene: min and max are exact, so the
-/// result does not depend on how the points are split (but for the sign of a zero bound,
-/// which no cell index depends on).
+/// them stay infinite), NaN ignored as `f64::min` ignores it, in parallel for a large scene:
+/// min and max are exact, so the result does not depend on how the points are split (but for
+/// the sign of a zero bound, which no cell index depends on).
 fn extent<D: Dim>(pos: &[D::V]) -> Bounds3 {
     if runs_inline(pos.len()) {
         return extent_of::<D>(pos);

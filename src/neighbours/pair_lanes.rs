@@ -27,9 +27,9 @@ use std::arch::x86_64::*;
 pub struct FourPairs {
     /// The second points j_l.
     pub j: [u32; 4],
-    /// r_j_l - r_i (minimum image), by axis; past `D::N` unset.
+    /// r_j_l - r_i (minimum image), by axis; zero past `D::N`.
     pub r_ji: [__m256d; 3],
-    /// grad psi_h(r_j_l - r_i) = (r_j_l - r_i) f_ij = -grad psi_ij, by axis.
+    /// grad psi_h(r_j_l - r_i) = (r_j_l - r_i) f_ij = -grad psi_ij, by axis; zero past `D::N`.
     pub grad_ji: [__m256d; 3],
 }
 
