@@ -17,7 +17,7 @@ use std::ops::Range;
 pub(super) const BLOCK: usize = 64;
 /// Candidates tested together (a multiple of the vector width); the columns carry this many
 /// padding entries at the end.
-const LANES: usize = 4;
+pub(super) const LANES: usize = 4;
 
 /// The points in the grid's slot order, one column per attribute the test reads.
 #[derive(Clone, Debug, Default)]
@@ -526,6 +526,143 @@ impl Inside {
     }
 }
 
+/// For each 4-bit mask of kept lanes, the kept lanes' positions in order, then zeros: where
+/// each packed entry comes from ([`Inside::pack_sorted`]).
+const PACKED_LANES: [[i32; 4]; 16] = {
+    let mut t = [[0; 4]; 16];
+    let mut m = 0usize;
+    while m < 16 {
+        let (mut lane, mut o) = (0i32, 0usize);
+        while lane < 4 {
+            if m & (1 << lane) != 0 {
+                t[m][o] = lane;
+                o += 1;
+            }
+            lane += 1;
+        }
+        m += 1;
+    }
+    t
+};
+
+/// The number of lanes each 4-bit mask keeps (a table: POPCNT is not among the features
+/// detected).
+const PACKED_COUNT: [u8; 16] = [0, 1, 1, 2, 1, 2, 2, 3, 1, 2, 2, 3, 2, 3, 3, 4];
+
+/// [`PACKED_LANES`] as the 32-bit halves of four f64 lanes (2l, 2l + 1), for a permutation of
+/// a vector of four f64.
+const PACKED_HALVES: [[i32; 8]; 16] = {
+    let mut t = [[0; 8]; 16];
+    let mut m = 0;
+    while m < 16 {
+        let mut o = 0;
+        while o < 4 {
+            t[m][2 * o] = 2 * PACKED_LANES[m][o];
+            t[m][2 * o + 1] = 2 * PACKED_LANES[m][o] + 1;
+            o += 1;
+        }
+        m += 1;
+    }
+    t
+};
+
+impl Inside {
+    /// [`scan_slots`] for slots that are point indices ([`SlotColumns::sorted`]), four
+    /// candidates at a time with no branch per candidate: each group's |r|^2 and slots are
+    /// packed to the kept lanes (a permutation) and written whole at the output's end, which
+    /// then advances by the number kept. The same |r|^2 (each lane does the scalar operations
+    /// in the scalar order) and the same slots in the same order as [`scan_slots`] with a
+    /// `point` that keeps a slot whose `kind_bit` meets `kind_mask` (`FILTER`) or every slot.
+    /// The writes run up to [`LANES`] entries past the last kept one.
+    ///
+    /// # Safety
+    /// AVX2; both columns of `out` have room for `slots.len() + LANES` entries from `w` on;
+    /// `cols` has coordinate columns that hold `slots.end + LANES` entries (their padding).
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    pub(super) unsafe fn pack_sorted<const N: usize, const SEAM: bool, const FILTER: bool>(
+        self,
+        cols: &SlotColumns,
+        slots: Range<usize>,
+        (index, dist2): (*mut u32, *mut f64),
+        mut w: usize,
+        kind_mask: u8,
+    ) -> usize {
+        use std::arch::x86_64::*;
+        let c = &cols.coords;
+        // A 2D build has no third column; its lanes read the first and are not used.
+        let z = if N == 3 { &c[2] } else { &c[0] };
+        debug_assert!(slots.end + LANES <= c[0].len() && slots.end + LANES <= z.len());
+        let col = [c[0].as_ptr(), c[1].as_ptr(), z.as_ptr()];
+        let kind_bit = &cols.kind_bit[..];
+        let centre = self.centre.map(|c| _mm256_set1_pd(c));
+        let seam = self.seam.map(|c| _mm256_set1_pd(c));
+        let support2 = _mm256_set1_pd(self.support2);
+        let kinds = _mm_set1_epi8(kind_mask as i8);
+        // Macros, not closures: a closure called from several places may be left out of line,
+        // compiled without AVX2 (it was, at twice the build's time).
+        macro_rules! along {
+            ($axis:expr, $k:expr) => {{
+                let d = _mm256_sub_pd(centre[$axis], _mm256_loadu_pd(col[$axis].add($k)));
+                if SEAM {
+                    _mm256_add_pd(d, seam[$axis])
+                } else {
+                    d
+                }
+            }};
+        }
+        let step = _mm_set1_epi32(LANES as i32);
+        // One group: the lanes `valid` (a mask) of the candidates from slot k, the slots as
+        // `slot` (k in every lane).
+        macro_rules! group {
+            ($k:expr, $slot:expr, $valid:expr) => {{
+                let (k, slot, valid): (usize, __m128i, usize) = ($k, $slot, $valid);
+                let (x, y) = (along!(0, k), along!(1, k));
+                let mut r2 = _mm256_add_pd(_mm256_mul_pd(x, x), _mm256_mul_pd(y, y));
+                if N == 3 {
+                    let z = along!(2, k);
+                    r2 = _mm256_add_pd(r2, _mm256_mul_pd(z, z));
+                }
+                // Ordered and quiet: false for a NaN, as the scalar `<`.
+                let inside = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(r2, support2)) as usize;
+                let mut m = inside & valid;
+                if FILTER {
+                    // The four slots' kind bits (fewer at the columns' end, where the rest are 0).
+                    let bits = if k + LANES <= kind_bit.len() {
+                        kind_bit.as_ptr().add(k).cast::<u32>().read_unaligned()
+                    } else {
+                        (k..kind_bit.len())
+                            .map(|t| u32::from(kind_bit[t]) << (8 * (t - k)))
+                            .fold(0, |a, v| a | v)
+                    };
+                    let met = _mm_and_si128(_mm_cvtsi32_si128(bits as i32), kinds);
+                    let refused = _mm_movemask_epi8(_mm_cmpeq_epi8(met, _mm_setzero_si128()));
+                    m &= !(refused as usize);
+                }
+                let halves = _mm256_loadu_si256(PACKED_HALVES[m].as_ptr().cast());
+                let packed = _mm256_permutevar8x32_ps(_mm256_castpd_ps(r2), halves);
+                _mm256_storeu_pd(dist2.add(w), _mm256_castps_pd(packed));
+                let lanes = _mm_loadu_si128(PACKED_LANES[m].as_ptr().cast());
+                _mm_storeu_si128(index.add(w).cast(), _mm_add_epi32(slot, lanes));
+                w += PACKED_COUNT[m] as usize;
+            }};
+        }
+        let (mut k, b) = (slots.start, slots.end);
+        let mut slot = _mm_set1_epi32(k as i32);
+        while k + LANES <= b {
+            group!(k, slot, 0xF);
+            slot = _mm_add_epi32(slot, step);
+            k += LANES;
+        }
+        // The lanes past the run's end read the next cells' points: not candidates.
+        if k < b {
+            group!(k, slot, (1 << (b - k)) - 1);
+        }
+        w
+    }
+}
+
 /// `bits` with the bits from `len` on cleared.
 #[inline(always)]
 fn first_bits(bits: u64, len: usize) -> u64 {
@@ -631,6 +768,111 @@ mod tests {
         assert!(
             kept.iter().all(|&k| k > total / 50 && k < total / 2),
             "{kept:?} of {total}"
+        );
+    }
+
+    #[test]
+    fn the_packed_scan_writes_the_scalar_scans_lists() {
+        if !has_avx2() {
+            return;
+        }
+        // 90 slots scattered over a few supports, of mixed kinds (fluid about half).
+        let n = 90;
+        let mut cols = SlotColumns::default();
+        for axis in 0..3 {
+            cols.coords[axis] = column(n, 21 + axis as u64);
+        }
+        cols.kind_bit = (0..n)
+            .map(|s| 1u8 << [0, 1, 0, 3, 0, 4, 2][s % 7])
+            .collect();
+        let fluid = 1u8 << (Kind::Fluid as u8);
+        let support2 = 0.026f64 * 0.026;
+        let (mut kept, mut tested) = (0, 0);
+        // Runs of every length from several starts, the last ones ending at the columns' end
+        // (where the kind bits are read one by one).
+        for start in [0, 1, 5, 30, 61, 84, 86, 89] {
+            for end in start..=n {
+                for seam in [[0.0; 3], [0.0, -0.03, 0.01]] {
+                    let test = Inside {
+                        centre: [0.001, -0.002, 0.003],
+                        seam,
+                        support2,
+                    };
+                    // (scalar lists, packed lists) for 2D and 3D, all kinds and fluid only.
+                    let runs = |filter: bool, n3: bool| {
+                        let len = end - start;
+                        let mut scalar = (vec![0u32; len + LANES], vec![0.0f64; len + LANES]);
+                        let mut packed = (vec![0u32; len + LANES], vec![0.0f64; len + LANES]);
+                        let mut d2 = [0.0; BLOCK];
+                        let point = |t: usize| (t as u32, !filter || cols.kind_bit[t] & fluid != 0);
+                        let out = (scalar.0.as_mut_ptr(), scalar.1.as_mut_ptr());
+                        let pout = (packed.0.as_mut_ptr(), packed.1.as_mut_ptr());
+                        let across = seam != [0.0; 3];
+                        // SAFETY: AVX2 was detected; each list has room for the run and LANES
+                        // more; the columns carry their padding.
+                        let (a, b) = unsafe {
+                            macro_rules! both {
+                                ($d:ty, $n:literal, $seam:literal) => {
+                                    (
+                                        scan_slots::<$d, $seam>(
+                                            &cols,
+                                            test,
+                                            start..end,
+                                            false,
+                                            &mut d2,
+                                            out,
+                                            0,
+                                            point,
+                                        ),
+                                        if filter {
+                                            test.pack_sorted::<$n, $seam, true>(
+                                                &cols,
+                                                start..end,
+                                                pout,
+                                                0,
+                                                fluid,
+                                            )
+                                        } else {
+                                            test.pack_sorted::<$n, $seam, false>(
+                                                &cols,
+                                                start..end,
+                                                pout,
+                                                0,
+                                                u8::MAX,
+                                            )
+                                        },
+                                    )
+                                };
+                            }
+                            match (n3, across) {
+                                (false, false) => both!(crate::dim::D2, 2, false),
+                                (false, true) => both!(crate::dim::D2, 2, true),
+                                (true, false) => both!(crate::dim::D3, 3, false),
+                                (true, true) => both!(crate::dim::D3, 3, true),
+                            }
+                        };
+                        assert_eq!(
+                            a, b,
+                            "{start}..{end}, seam {seam:?}, 3D {n3}, filter {filter}"
+                        );
+                        assert_eq!(scalar.0[..a], packed.0[..a]);
+                        let bits = |v: &[f64]| v.iter().map(|d| d.to_bits()).collect::<Vec<_>>();
+                        assert_eq!(bits(&scalar.1[..a]), bits(&packed.1[..a]));
+                        a
+                    };
+                    for filter in [false, true] {
+                        for n3 in [false, true] {
+                            kept += runs(filter, n3);
+                            tested += end - start;
+                        }
+                    }
+                }
+            }
+        }
+        // Some kept and most not: the masks were tested both ways.
+        assert!(
+            kept > tested / 50 && kept < tested / 2,
+            "{kept} of {tested} kept"
         );
     }
 

@@ -7,7 +7,9 @@
 //! sees fluid only ([`Kind::sees`]). Every point scans, whatever its kind, because the fluid
 //! point of a pair may lie behind it.
 
-use super::candidates::{components, crosses_seam, scan_slots, CandidateScan, Inside, BLOCK};
+use super::candidates::{
+    components, crosses_seam, scan_slots, CandidateScan, Inside, BLOCK, LANES,
+};
 use crate::dim::Dim;
 use crate::particles::Kind;
 use std::ops::Range;
@@ -218,8 +220,9 @@ impl<D: Dim> CandidateScan<'_, D> {
                 let sees_fluid_only = self.kind[i] != Kind::Fluid;
                 let mask = keep[self.kind[i] as usize];
                 let centre = components::<D>(self.pos[i]);
-                second.reserve(span);
-                dist2.reserve(span);
+                // The packed scan writes up to LANES entries past its last kept one.
+                second.reserve(span + LANES);
+                dist2.reserve(span + LANES);
                 let out = (second.as_mut_ptr(), dist2.as_mut_ptr());
                 let mut len = second.len();
                 let kept = |t: usize| {
@@ -257,6 +260,34 @@ impl<D: Dim> CandidateScan<'_, D> {
                                 )
                             }
                         };
+                    }
+                    // In 2D a fifth to a half of the candidates is kept, and packing each
+                    // group beats a loop over the kept bits; in 3D, at a quarter, it does
+                    // not (docs/performance.md, round 13).
+                    #[cfg(target_arch = "x86_64")]
+                    if AVX2 && SORTED && D::N == 2 {
+                        // SAFETY: as above, with LANES entries more reserved; the columns
+                        // carry LANES padding entries past the last slot.
+                        macro_rules! pack {
+                            ($seam:literal, $filter:literal) => {
+                                unsafe {
+                                    test.pack_sorted::<2, $seam, $filter>(
+                                        cols,
+                                        a..b,
+                                        out,
+                                        len,
+                                        mask,
+                                    )
+                                }
+                            };
+                        }
+                        len = match (r.across, sees_fluid_only) {
+                            (false, false) => pack!(false, false),
+                            (false, true) => pack!(false, true),
+                            (true, false) => pack!(true, false),
+                            (true, true) => pack!(true, true),
+                        };
+                        continue;
                     }
                     // A fluid point keeps every kind: its scan skips the kind test.
                     len = match (r.across, sees_fluid_only) {
