@@ -162,6 +162,18 @@ pub fn with_avx2<T>(avx2: bool, f: impl FnOnce() -> T) -> T {
     f()
 }
 
+/// Whether the processor has AVX-512 F and VL besides AVX2 (always false off x86-64): the
+/// list build then packs each group of eight candidates with a compress
+/// ([`Inside::compress_sorted`]). The lists are the same whatever the features.
+pub fn has_avx512() -> bool {
+    #[cfg(target_arch = "x86_64")]
+    return has_avx2()
+        && std::arch::is_x86_feature_detected!("avx512f")
+        && std::arch::is_x86_feature_detected!("avx512vl");
+    #[cfg(not(target_arch = "x86_64"))]
+    false
+}
+
 /// Whether the processor has AVX2 (always false off x86-64).
 pub fn has_avx2() -> bool {
     #[cfg(target_arch = "x86_64")]
@@ -210,6 +222,8 @@ pub struct CandidateScan<'a, D: Dim> {
     pub support2: f64,
     pub seen: [u8; 5],
     pub avx2: bool,
+    /// Whether to run the half build compiled for AVX-512 ([`has_avx512`]).
+    pub avx512: bool,
 }
 
 impl<D: Dim> CandidateScan<'_, D> {
@@ -663,6 +677,105 @@ impl Inside {
     }
 }
 
+/// Candidates tested together by [`Inside::compress_sorted`].
+pub(super) const WIDE_LANES: usize = 8;
+
+impl Inside {
+    /// [`Inside::pack_sorted`] eight candidates at a time with AVX-512: each group's |r|^2 and
+    /// slots are compressed to the kept lanes (in lane order) and written whole at the
+    /// output's end. The tail group's coordinates are read under its mask, so the columns
+    /// need no padding past [`LANES`]. The writes run up to [`WIDE_LANES`] entries past the
+    /// last kept one.
+    ///
+    /// # Safety
+    /// AVX2, AVX-512 F and VL ([`has_avx512`]); both columns of `out` have room for
+    /// `slots.len() + WIDE_LANES` entries from `w` on; `slots` lies within the columns.
+    #[cfg(target_arch = "x86_64")]
+    #[inline(always)]
+    pub(super) unsafe fn compress_sorted<const N: usize, const SEAM: bool, const FILTER: bool>(
+        self,
+        cols: &SlotColumns,
+        slots: Range<usize>,
+        (index, dist2): (*mut u32, *mut f64),
+        mut w: usize,
+        kind_mask: u8,
+    ) -> usize {
+        use std::arch::x86_64::*;
+        let c = &cols.coords;
+        // A 2D build has no third column; its lanes read the first and are not used.
+        let z = if N == 3 { &c[2] } else { &c[0] };
+        debug_assert!(slots.end <= c[0].len() && slots.end <= z.len());
+        let col = [c[0].as_ptr(), c[1].as_ptr(), z.as_ptr()];
+        let kind_bit = &cols.kind_bit[..];
+        let centre = self.centre.map(|c| _mm512_set1_pd(c));
+        let seam = self.seam.map(|c| _mm512_set1_pd(c));
+        let support2 = _mm512_set1_pd(self.support2);
+        let kinds = _mm_set1_epi8(kind_mask as i8);
+        let iota = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);
+        let step = _mm256_set1_epi32(WIDE_LANES as i32);
+        // Macros, not closures: a closure called from several places may be left out of line,
+        // compiled without the features.
+        macro_rules! along {
+            ($axis:expr, $k:expr, $valid:expr) => {{
+                let x = _mm512_maskz_loadu_pd($valid, col[$axis].add($k));
+                let d = _mm512_sub_pd(centre[$axis], x);
+                if SEAM {
+                    _mm512_add_pd(d, seam[$axis])
+                } else {
+                    d
+                }
+            }};
+        }
+        // One group: the lanes `valid` (a mask) of the candidates from slot k, the slots as
+        // `slot` (k in every lane plus its lane).
+        macro_rules! group {
+            ($k:expr, $slot:expr, $valid:expr) => {{
+                let (k, slot, valid): (usize, __m256i, __mmask8) = ($k, $slot, $valid);
+                let (x, y) = (along!(0, k, valid), along!(1, k, valid));
+                let mut r2 = _mm512_add_pd(_mm512_mul_pd(x, x), _mm512_mul_pd(y, y));
+                if N == 3 {
+                    let z = along!(2, k, valid);
+                    r2 = _mm512_add_pd(r2, _mm512_mul_pd(z, z));
+                }
+                // Ordered and quiet: false for a NaN, as the scalar `<`.
+                let mut m = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(valid, r2, support2);
+                if FILTER {
+                    // The eight slots' kind bits (fewer at the columns' end, where the rest
+                    // are 0).
+                    let bits = if k + WIDE_LANES <= kind_bit.len() {
+                        kind_bit.as_ptr().add(k).cast::<u64>().read_unaligned()
+                    } else {
+                        (k..kind_bit.len())
+                            .map(|t| u64::from(kind_bit[t]) << (8 * (t - k)))
+                            .fold(0, |a, v| a | v)
+                    };
+                    let met = _mm_and_si128(_mm_cvtsi64_si128(bits as i64), kinds);
+                    let refused = _mm_movemask_epi8(_mm_cmpeq_epi8(met, _mm_setzero_si128()));
+                    m &= !(refused as u8);
+                }
+                if m != 0 {
+                    _mm512_storeu_pd(dist2.add(w), _mm512_maskz_compress_pd(m, r2));
+                    let packed = _mm256_maskz_compress_epi32(m, slot);
+                    _mm256_storeu_si256(index.add(w).cast(), packed);
+                    w += m.count_ones() as usize;
+                }
+            }};
+        }
+        let (mut k, b) = (slots.start, slots.end);
+        let mut slot = _mm256_add_epi32(_mm256_set1_epi32(k as i32), iota);
+        while k + WIDE_LANES <= b {
+            group!(k, slot, 0xFF);
+            slot = _mm256_add_epi32(slot, step);
+            k += WIDE_LANES;
+        }
+        // The lanes past the run's end are not candidates (and not read).
+        if k < b {
+            group!(k, slot, ((1u32 << (b - k)) - 1) as __mmask8);
+        }
+        w
+    }
+}
+
 /// `bits` with the bits from `len` on cleared.
 #[inline(always)]
 fn first_bits(bits: u64, len: usize) -> u64 {
@@ -771,11 +884,69 @@ mod tests {
         );
     }
 
+    /// The lists (slots, |r|^2 bits) that the scans of the slots `slots` around `test` write,
+    /// keeping the slots whose kind bit meets `kinds`: the scalar [`scan_slots`], then
+    /// [`Inside::pack_sorted`] (AVX2), then [`Inside::compress_sorted`] where the processor
+    /// has AVX-512.
+    fn run_lists<D: Dim, const N: usize, const SEAM: bool, const FILTER: bool>(
+        cols: &SlotColumns,
+        test: Inside,
+        slots: Range<usize>,
+        kinds: u8,
+    ) -> Vec<(Vec<u32>, Vec<u64>)> {
+        type Out = (*mut u32, *mut f64);
+        #[target_feature(enable = "avx2")]
+        unsafe fn packed<const N: usize, const SEAM: bool, const FILTER: bool>(
+            test: Inside,
+            cols: &SlotColumns,
+            slots: Range<usize>,
+            out: Out,
+            kinds: u8,
+        ) -> usize {
+            test.pack_sorted::<N, SEAM, FILTER>(cols, slots, out, 0, kinds)
+        }
+        #[target_feature(enable = "avx2,avx512f,avx512vl")]
+        unsafe fn compressed<const N: usize, const SEAM: bool, const FILTER: bool>(
+            test: Inside,
+            cols: &SlotColumns,
+            slots: Range<usize>,
+            out: Out,
+            kinds: u8,
+        ) -> usize {
+            test.compress_sorted::<N, SEAM, FILTER>(cols, slots, out, 0, kinds)
+        }
+        let room = slots.len() + WIDE_LANES;
+        let mut lists = Vec::new();
+        for scan in 0..3 {
+            if scan == 2 && !has_avx512() {
+                break;
+            }
+            let (mut index, mut dist2) = (vec![0u32; room], vec![0.0f64; room]);
+            let out = (index.as_mut_ptr(), dist2.as_mut_ptr());
+            let point = |t: usize| (t as u32, !FILTER || cols.kind_bit[t] & kinds != 0);
+            let mut d2 = [0.0; BLOCK];
+            let r = slots.clone();
+            // SAFETY: AVX2 (and for the last scan AVX-512) was detected; the lists have room
+            // for the run and WIDE_LANES more; the columns carry their padding.
+            let len = unsafe {
+                match scan {
+                    0 => scan_slots::<D, SEAM>(cols, test, r, false, &mut d2, out, 0, point),
+                    1 => packed::<N, SEAM, FILTER>(test, cols, r, out, kinds),
+                    _ => compressed::<N, SEAM, FILTER>(test, cols, r, out, kinds),
+                }
+            };
+            index.truncate(len);
+            lists.push((index, dist2[..len].iter().map(|d| d.to_bits()).collect()));
+        }
+        lists
+    }
+
     #[test]
-    fn the_packed_scan_writes_the_scalar_scans_lists() {
+    fn the_packed_scans_write_the_scalar_scans_lists() {
         if !has_avx2() {
             return;
         }
+        use crate::dim::{D2, D3};
         // 90 slots scattered over a few supports, of mixed kinds (fluid about half).
         let n = 90;
         let mut cols = SlotColumns::default();
@@ -786,85 +957,34 @@ mod tests {
             .map(|s| 1u8 << [0, 1, 0, 3, 0, 4, 2][s % 7])
             .collect();
         let fluid = 1u8 << (Kind::Fluid as u8);
-        let support2 = 0.026f64 * 0.026;
         let (mut kept, mut tested) = (0, 0);
         // Runs of every length from several starts, the last ones ending at the columns' end
         // (where the kind bits are read one by one).
         for start in [0, 1, 5, 30, 61, 84, 86, 89] {
             for end in start..=n {
                 for seam in [[0.0; 3], [0.0, -0.03, 0.01]] {
-                    let test = Inside {
-                        centre: [0.001, -0.002, 0.003],
-                        seam,
-                        support2,
+                    let test = Inside::new([0.001, -0.002, 0.003], seam, 0.026f64 * 0.026);
+                    let r = start..end;
+                    let variants = match test.across() {
+                        false => [
+                            run_lists::<D2, 2, false, false>(&cols, test, r.clone(), u8::MAX),
+                            run_lists::<D2, 2, false, true>(&cols, test, r.clone(), fluid),
+                            run_lists::<D3, 3, false, false>(&cols, test, r.clone(), u8::MAX),
+                            run_lists::<D3, 3, false, true>(&cols, test, r, fluid),
+                        ],
+                        true => [
+                            run_lists::<D2, 2, true, false>(&cols, test, r.clone(), u8::MAX),
+                            run_lists::<D2, 2, true, true>(&cols, test, r.clone(), fluid),
+                            run_lists::<D3, 3, true, false>(&cols, test, r.clone(), u8::MAX),
+                            run_lists::<D3, 3, true, true>(&cols, test, r, fluid),
+                        ],
                     };
-                    // (scalar lists, packed lists) for 2D and 3D, all kinds and fluid only.
-                    let runs = |filter: bool, n3: bool| {
-                        let len = end - start;
-                        let mut scalar = (vec![0u32; len + LANES], vec![0.0f64; len + LANES]);
-                        let mut packed = (vec![0u32; len + LANES], vec![0.0f64; len + LANES]);
-                        let mut d2 = [0.0; BLOCK];
-                        let point = |t: usize| (t as u32, !filter || cols.kind_bit[t] & fluid != 0);
-                        let out = (scalar.0.as_mut_ptr(), scalar.1.as_mut_ptr());
-                        let pout = (packed.0.as_mut_ptr(), packed.1.as_mut_ptr());
-                        let across = seam != [0.0; 3];
-                        // SAFETY: AVX2 was detected; each list has room for the run and LANES
-                        // more; the columns carry their padding.
-                        let (a, b) = unsafe {
-                            macro_rules! both {
-                                ($d:ty, $n:literal, $seam:literal) => {
-                                    (
-                                        scan_slots::<$d, $seam>(
-                                            &cols,
-                                            test,
-                                            start..end,
-                                            false,
-                                            &mut d2,
-                                            out,
-                                            0,
-                                            point,
-                                        ),
-                                        if filter {
-                                            test.pack_sorted::<$n, $seam, true>(
-                                                &cols,
-                                                start..end,
-                                                pout,
-                                                0,
-                                                fluid,
-                                            )
-                                        } else {
-                                            test.pack_sorted::<$n, $seam, false>(
-                                                &cols,
-                                                start..end,
-                                                pout,
-                                                0,
-                                                u8::MAX,
-                                            )
-                                        },
-                                    )
-                                };
-                            }
-                            match (n3, across) {
-                                (false, false) => both!(crate::dim::D2, 2, false),
-                                (false, true) => both!(crate::dim::D2, 2, true),
-                                (true, false) => both!(crate::dim::D3, 3, false),
-                                (true, true) => both!(crate::dim::D3, 3, true),
-                            }
-                        };
-                        assert_eq!(
-                            a, b,
-                            "{start}..{end}, seam {seam:?}, 3D {n3}, filter {filter}"
-                        );
-                        assert_eq!(scalar.0[..a], packed.0[..a]);
-                        let bits = |v: &[f64]| v.iter().map(|d| d.to_bits()).collect::<Vec<_>>();
-                        assert_eq!(bits(&scalar.1[..a]), bits(&packed.1[..a]));
-                        a
-                    };
-                    for filter in [false, true] {
-                        for n3 in [false, true] {
-                            kept += runs(filter, n3);
-                            tested += end - start;
+                    for (v, lists) in variants.iter().enumerate() {
+                        for other in &lists[1..] {
+                            assert_eq!(&lists[0], other, "{start}..{end}, {seam:?}, variant {v}");
                         }
+                        kept += lists[0].0.len();
+                        tested += end - start;
                     }
                 }
             }

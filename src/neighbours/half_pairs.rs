@@ -8,7 +8,7 @@
 //! point of a pair may lie behind it.
 
 use super::candidates::{
-    components, crosses_seam, scan_slots, CandidateScan, Inside, BLOCK, LANES,
+    components, crosses_seam, scan_slots, CandidateScan, Inside, BLOCK, WIDE_LANES,
 };
 use crate::dim::Dim;
 use crate::particles::Kind;
@@ -134,35 +134,47 @@ impl<D: Dim> CandidateScan<'_, D> {
     /// Lists the pairs found from the slots `slots` into `chunk`.
     pub fn fill_half_chunk(&self, chunk: &mut HalfChunk<D::V>, slots: Range<usize>) {
         #[cfg(target_arch = "x86_64")]
+        if self.avx512 {
+            // SAFETY: `avx512` is set only where the processor has AVX2 and AVX-512 F and VL.
+            return unsafe { self.fill_half_chunk_avx512(chunk, slots) };
+        }
+        #[cfg(target_arch = "x86_64")]
         if self.avx2 {
             // SAFETY: `avx2` is set only where the processor has it.
             return unsafe { self.fill_half_chunk_avx2(chunk, slots) };
         }
-        self.fill_half_chunk_sorted_or_not::<false>(chunk, slots);
+        self.fill_half_chunk_sorted_or_not::<false, false>(chunk, slots);
     }
 
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
     unsafe fn fill_half_chunk_avx2(&self, chunk: &mut HalfChunk<D::V>, slots: Range<usize>) {
-        self.fill_half_chunk_sorted_or_not::<true>(chunk, slots);
+        self.fill_half_chunk_sorted_or_not::<true, false>(chunk, slots);
     }
 
-    /// `AVX2`: compiled for AVX2 (the caller checked [`Self::avx2`]).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2,avx512f,avx512vl")]
+    unsafe fn fill_half_chunk_avx512(&self, chunk: &mut HalfChunk<D::V>, slots: Range<usize>) {
+        self.fill_half_chunk_sorted_or_not::<true, true>(chunk, slots);
+    }
+
+    /// `AVX2`: compiled for AVX2 (the caller checked [`Self::avx2`]); `AVX512`: and for
+    /// AVX-512 F and VL ([`Self::avx512`]).
     #[inline(always)]
-    fn fill_half_chunk_sorted_or_not<const AVX2: bool>(
+    fn fill_half_chunk_sorted_or_not<const AVX2: bool, const AVX512: bool>(
         &self,
         chunk: &mut HalfChunk<D::V>,
         slots: Range<usize>,
     ) {
         if self.columns.sorted() {
-            self.fill_half_chunk_portable::<true, AVX2>(chunk, slots);
+            self.fill_half_chunk_portable::<true, AVX2, AVX512>(chunk, slots);
         } else {
-            self.fill_half_chunk_portable::<false, AVX2>(chunk, slots);
+            self.fill_half_chunk_portable::<false, AVX2, AVX512>(chunk, slots);
         }
     }
 
     #[inline(always)]
-    fn fill_half_chunk_portable<const SORTED: bool, const AVX2: bool>(
+    fn fill_half_chunk_portable<const SORTED: bool, const AVX2: bool, const AVX512: bool>(
         &self,
         chunk: &mut HalfChunk<D::V>,
         slots: Range<usize>,
@@ -220,9 +232,9 @@ impl<D: Dim> CandidateScan<'_, D> {
                 let sees_fluid_only = self.kind[i] != Kind::Fluid;
                 let mask = keep[self.kind[i] as usize];
                 let centre = components::<D>(self.pos[i]);
-                // The packed scan writes up to LANES entries past its last kept one.
-                second.reserve(span + LANES);
-                dist2.reserve(span + LANES);
+                // The packed scans write up to WIDE_LANES entries past their last kept one.
+                second.reserve(span + WIDE_LANES);
+                dist2.reserve(span + WIDE_LANES);
                 let out = (second.as_mut_ptr(), dist2.as_mut_ptr());
                 let mut len = second.len();
                 let kept = |t: usize| {
@@ -260,6 +272,34 @@ impl<D: Dim> CandidateScan<'_, D> {
                                 )
                             }
                         };
+                    }
+                    #[cfg(target_arch = "x86_64")]
+                    if AVX512 && SORTED {
+                        // SAFETY: as above, with WIDE_LANES entries more reserved.
+                        macro_rules! compress {
+                            ($n:literal, $seam:literal, $filter:literal) => {
+                                unsafe {
+                                    test.compress_sorted::<$n, $seam, $filter>(
+                                        cols,
+                                        a..b,
+                                        out,
+                                        len,
+                                        mask,
+                                    )
+                                }
+                            };
+                        }
+                        len = match (D::N, r.across, sees_fluid_only) {
+                            (2, false, false) => compress!(2, false, false),
+                            (2, false, true) => compress!(2, false, true),
+                            (2, true, false) => compress!(2, true, false),
+                            (2, true, true) => compress!(2, true, true),
+                            (_, false, false) => compress!(3, false, false),
+                            (_, false, true) => compress!(3, false, true),
+                            (_, true, false) => compress!(3, true, false),
+                            (_, true, true) => compress!(3, true, true),
+                        };
+                        continue;
                     }
                     // In 2D a fifth to a half of the candidates is kept, and packing each
                     // group beats a loop over the kept bits; in 3D, at a quarter, it does

@@ -14,8 +14,8 @@ mod pair_lanes_f32;
 mod pair_sums;
 mod split_choice;
 
-pub use candidates::has_avx2;
 pub(crate) use candidates::with_avx2;
+pub use candidates::{has_avx2, has_avx512};
 pub use cell_grid::{CellGrid, GridAxis};
 pub use half_pairs::HALF_CHUNK;
 pub use neighbour_lists::{

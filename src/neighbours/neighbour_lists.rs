@@ -4,7 +4,9 @@
 //! f_ij (grad psi_h(r_ij) = r_ij f_ij, [`Kernel::grad_factor`]); r_ij is taken again from
 //! the positions when a sum reads the pair: 12 bytes a pair instead of 4 + 8n.
 
-use super::candidates::{has_avx2, listed_masks, seen_masks, CandidateScan, SlotColumns};
+use super::candidates::{
+    has_avx2, has_avx512, listed_masks, seen_masks, CandidateScan, SlotColumns,
+};
 use super::cell_grid::CellGrid;
 use super::half_pairs::{HalfChunk, HALF_CHUNK};
 use super::split_choice::SMALL_CHUNKS;
@@ -335,6 +337,7 @@ impl<D: Dim> NeighbourLists<D> {
             support2: kernel.support() * kernel.support(),
             seen: seen_masks(),
             avx2: has_avx2(),
+            avx512: has_avx512(),
         }
     }
 

@@ -87,7 +87,7 @@ pub fn run(sim: &mut Simulation<D2>, column_height: f64) -> Result<BuchnerResult
             stopped = Some((sim.time * time_scale, e.to_string()));
             break;
         }
-        if sim.step % steps_per_sample == 0 {
+        if sim.step.is_multiple_of(steps_per_sample) {
             p1.push((
                 sim.time * time_scale,
                 probes.sample(sim)[0] / pressure_scale,

@@ -193,7 +193,7 @@ pub fn run_with_series(
     let mut series: Vec<FloatingSample> = Vec::new();
     while sim.time < end - 0.5 * sim.dt() {
         sim.step()?;
-        if sim.time <= release || sim.step % 10 != 0 {
+        if sim.time <= release || !sim.step.is_multiple_of(10) {
             continue;
         }
         let b = sim.board.as_ref().expect("board");

@@ -147,7 +147,7 @@ pub fn run(args: RunArgs) -> Result<(), SimError> {
                     writeln!(f, "{row}").map_err(|e| SimError::io("writing probes.csv", e))?;
                 }
                 rows += 1;
-                if frames > 0 && rows % frames == 0 {
+                if frames > 0 && rows.is_multiple_of(frames) {
                     write_frame(&sim, &mut frame_list)?;
                 }
             }
