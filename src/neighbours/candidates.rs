@@ -162,16 +162,22 @@ pub fn with_avx2<T>(avx2: bool, f: impl FnOnce() -> T) -> T {
     f()
 }
 
-/// Whether the processor has AVX-512 F and VL besides AVX2 (always false off x86-64): the
-/// list build then packs each group of eight candidates with a compress
-/// ([`Inside::compress_sorted`]). The lists are the same whatever the features.
+/// Whether the processor has AVX-512 F and VL besides AVX2 (always false off x86-64), and
+/// `SURF_SIM_AVX512=0` is not set: the list build then packs each group of eight candidates
+/// with a compress ([`Inside::compress_sorted`]). The lists are the same whatever the
+/// features; the variable lets one binary time both builds of the lists.
 pub fn has_avx512() -> bool {
-    #[cfg(target_arch = "x86_64")]
-    return has_avx2()
-        && std::arch::is_x86_feature_detected!("avx512f")
-        && std::arch::is_x86_feature_detected!("avx512vl");
-    #[cfg(not(target_arch = "x86_64"))]
-    false
+    static USE: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *USE.get_or_init(|| {
+        let allowed = std::env::var("SURF_SIM_AVX512").map_or(true, |v| v != "0");
+        #[cfg(target_arch = "x86_64")]
+        return allowed
+            && has_avx2()
+            && std::arch::is_x86_feature_detected!("avx512f")
+            && std::arch::is_x86_feature_detected!("avx512vl");
+        #[cfg(not(target_arch = "x86_64"))]
+        false
+    })
 }
 
 /// Whether the processor has AVX2 (always false off x86-64).
