@@ -764,6 +764,29 @@ mod tests {
         check_lanes::<D3>("dam_break_3d", &[], 5);
     }
 
+    /// The list builds (portable, AVX2, AVX-512 where the processor has them) list the same
+    /// half pairs in the same order with the same factors bit for bit, on periodic and open,
+    /// 2D and 3D scenes with walls, ghosts and a board.
+    #[test]
+    fn every_list_build_lists_the_same_pairs_bit_for_bit() {
+        use crate::neighbours::neighbour_lists::with_widest_build;
+        fn check<D: Dim>(scene: &str, steps: usize) {
+            let mut sim = stepped::<D>(scene, &[], steps);
+            let mut entries = |widest: u8| {
+                with_widest_build(widest, || sim.update_neighbours().unwrap());
+                sim.lists.half_entries()
+            };
+            let portable = entries(0);
+            assert!(portable.len() > 1000, "{scene}: {} entries", portable.len());
+            assert!(entries(1) == portable, "{scene}: the AVX2 build differs");
+            assert!(entries(2) == portable, "{scene}: the AVX-512 build differs");
+        }
+        check::<D2>("surf_board_2d", 20);
+        check::<D2>("hydrostatic_2d", 20);
+        check::<D3>("surf_board_3d_coarse", 5);
+        check::<D3>("dam_break_3d", 5);
+    }
+
     /// The single-precision sums (`numerics.precision = "f32"`) equal the f64 ones on the same
     /// state to f32 rounding: every term (pressure, viscosity, continuity) is in them, on
     /// periodic, viscous and inviscid, 2D and 3D scenes.

@@ -8,7 +8,7 @@
 mod candidates;
 mod cell_grid;
 mod half_pairs;
-mod neighbour_lists;
+pub(crate) mod neighbour_lists;
 mod pair_lanes;
 mod pair_lanes_f32;
 mod pair_sums;

@@ -336,8 +336,8 @@ impl<D: Dim> NeighbourLists<D> {
             dynamic_walls: self.dynamic_walls,
             support2: kernel.support() * kernel.support(),
             seen: seen_masks(),
-            avx2: has_avx2(),
-            avx512: has_avx512(),
+            avx2: has_avx2() && widest_build() >= 1,
+            avx512: has_avx512() && widest_build() >= 2,
         }
     }
 
@@ -358,6 +358,50 @@ impl<D: Dim> NeighbourLists<D> {
             scan.fill_chunk(chunk, start..(start + chunk_size).min(n));
         };
         for_each_chunk(self.inline_below(n), chunks, build_chunk);
+    }
+}
+
+#[cfg(test)]
+thread_local! {
+    /// The widest list build a test lets this thread's builds use: 0 portable, 1 AVX2, 2
+    /// AVX-512 (where the processor has them).
+    static WIDEST_BUILD: std::cell::Cell<u8> = const { std::cell::Cell::new(2) };
+}
+
+/// The widest list build allowed: all that the processor has, except in a test that narrows
+/// it ([`with_widest_build`]).
+#[inline(always)]
+fn widest_build() -> u8 {
+    #[cfg(test)]
+    return WIDEST_BUILD.with(std::cell::Cell::get);
+    #[cfg(not(test))]
+    2
+}
+
+/// Runs `f` with this thread's list builds narrowed to `widest` (0 portable, 1 AVX2, 2
+/// AVX-512).
+#[cfg(test)]
+pub(crate) fn with_widest_build<T>(widest: u8, f: impl FnOnce() -> T) -> T {
+    let before = WIDEST_BUILD.with(|w| w.replace(widest));
+    let out = f();
+    WIDEST_BUILD.with(|w| w.set(before));
+    out
+}
+
+#[cfg(test)]
+impl<D: Dim> NeighbourLists<D> {
+    /// Every entry of the half lists, with each factor's bits: equal for two builds exactly
+    /// when they listed the same pairs in the same order with the same factors.
+    pub(crate) fn half_entries(&self) -> Vec<u64> {
+        let mut out = Vec::new();
+        for c in &self.half {
+            out.extend([c.start as u64, c.window.start as u64, c.window.end as u64]);
+            out.extend(c.first.iter().map(|&p| u64::from(p)));
+            out.extend(c.offsets.iter().map(|&p| u64::from(p)));
+            out.extend(c.second.iter().map(|&p| u64::from(p)));
+            out.extend(c.factor.iter().map(|f| f.to_bits()));
+        }
+        out
     }
 }
 
