@@ -759,7 +759,9 @@ impl Inside {
                     let refused = _mm_movemask_epi8(_mm_cmpeq_epi8(met, _mm_setzero_si128()));
                     m &= !(refused as u8);
                 }
-                if m != 0 {
+                // In 3D about one candidate in eight is kept, so most groups keep nothing
+                // and skipping them pays; in 2D (about three in ten) the branch costs more.
+                if N == 2 || m != 0 {
                     _mm512_storeu_pd(dist2.add(w), _mm512_maskz_compress_pd(m, r2));
                     let packed = _mm256_maskz_compress_epi32(m, slot);
                     _mm256_storeu_si256(index.add(w).cast(), packed);

@@ -301,9 +301,9 @@ impl<D: Dim> CandidateScan<'_, D> {
                         };
                         continue;
                     }
-                    // In 2D a fifth to a half of the candidates is kept, and packing each
-                    // group beats a loop over the kept bits; in 3D, at a quarter, it does
-                    // not (docs/performance.md, round 13).
+                    // In 2D about three candidates in ten are kept, and packing each group
+                    // beats a loop over the kept bits; in 3D, at one in eight, it does not
+                    // (docs/performance.md, round 13).
                     #[cfg(target_arch = "x86_64")]
                     if AVX2 && SORTED && D::N == 2 {
                         // SAFETY: as above, with LANES entries more reserved; the columns
