@@ -229,10 +229,23 @@ pub fn report(rows: &[BenchRow], limits: &MachineLimits) -> String {
         out,
         "machine: {:.1} GB/s streaming read and {:.1} GFLOP/s (f64 multiply-add chains) per core; \
          B/pair and F/pair model one directed pair over the list build and both pair sums; \
-         %flop is of the peak of the threads used",
-        limits.stream_gb_s, limits.peak_gflops
+         %flop is of the peak of the threads used; list build: {} (SURF_SIM_AVX512=0 turns \
+         AVX-512 off; the lists are the same)",
+        limits.stream_gb_s,
+        limits.peak_gflops,
+        list_build_isa()
     );
     out
+}
+
+/// The widest instructions the list build runs with on this processor.
+fn list_build_isa() -> &'static str {
+    use crate::neighbours::{has_avx2, has_avx512};
+    match (has_avx512(), has_avx2()) {
+        (true, _) => "AVX-512",
+        (false, true) => "AVX2",
+        (false, false) => "portable",
+    }
 }
 
 #[cfg(test)]

@@ -769,7 +769,7 @@ mod tests {
     /// 2D and 3D scenes with walls, ghosts and a board.
     #[test]
     fn every_list_build_lists_the_same_pairs_bit_for_bit() {
-        use crate::neighbours::neighbour_lists::with_widest_build;
+        use crate::neighbours::with_widest_build;
         fn check<D: Dim>(scene: &str, steps: usize) {
             let mut sim = stepped::<D>(scene, &[], steps);
             let mut entries = |widest: u8| {

@@ -17,7 +17,7 @@ use std::ops::Range;
 pub(super) const BLOCK: usize = 64;
 /// Candidates tested together (a multiple of the vector width); the columns carry this many
 /// padding entries at the end.
-pub(super) const LANES: usize = 4;
+const LANES: usize = 4;
 
 /// The points in the grid's slot order, one column per attribute the test reads.
 #[derive(Clone, Debug, Default)]

@@ -8,7 +8,7 @@
 mod candidates;
 mod cell_grid;
 mod half_pairs;
-pub(crate) mod neighbour_lists;
+mod neighbour_lists;
 mod pair_lanes;
 mod pair_lanes_f32;
 mod pair_sums;
@@ -18,6 +18,8 @@ pub(crate) use candidates::with_avx2;
 pub use candidates::{has_avx2, has_avx512};
 pub use cell_grid::{CellGrid, GridAxis};
 pub use half_pairs::HALF_CHUNK;
+#[cfg(test)]
+pub(crate) use neighbour_lists::with_widest_build;
 pub use neighbour_lists::{
     MinimumImage, NeighbourChunk, NeighbourLists, Pair, Pairs, INLINE_BELOW_CHUNKS,
 };
