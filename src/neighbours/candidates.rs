@@ -648,17 +648,7 @@ impl Inside {
                 let inside = _mm256_movemask_pd(_mm256_cmp_pd::<_CMP_LT_OQ>(r2, support2)) as usize;
                 let mut m = inside & valid;
                 if FILTER {
-                    // The four slots' kind bits (fewer at the columns' end, where the rest are 0).
-                    let bits = if k + LANES <= kind_bit.len() {
-                        kind_bit.as_ptr().add(k).cast::<u32>().read_unaligned()
-                    } else {
-                        (k..kind_bit.len())
-                            .map(|t| u32::from(kind_bit[t]) << (8 * (t - k)))
-                            .fold(0, |a, v| a | v)
-                    };
-                    let met = _mm_and_si128(_mm_cvtsi32_si128(bits as i32), kinds);
-                    let refused = _mm_movemask_epi8(_mm_cmpeq_epi8(met, _mm_setzero_si128()));
-                    m &= !(refused as usize);
+                    m &= !(refused_kinds(kind_bit, k, kinds) as usize);
                 }
                 let halves = _mm256_loadu_si256(PACKED_HALVES[m].as_ptr().cast());
                 let packed = _mm256_permutevar8x32_ps(_mm256_castpd_ps(r2), halves);
@@ -681,6 +671,28 @@ impl Inside {
         }
         w
     }
+}
+
+/// Bit l set where the slot `k + l` (l < 8) holds a point whose kind bit misses every bit of
+/// `kinds` (a kind mask in each byte), or lies past the columns' end: the slots a packed scan
+/// of a non-fluid point refuses.
+///
+/// # Safety
+/// SSE2 (every x86-64 processor); `k <= kind_bit.len()`.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn refused_kinds(kind_bit: &[u8], k: usize, kinds: std::arch::x86_64::__m128i) -> u32 {
+    use std::arch::x86_64::*;
+    // The eight slots' kind bits (fewer at the columns' end, where the rest are 0).
+    let bits = if k + WIDE_LANES <= kind_bit.len() {
+        kind_bit.as_ptr().add(k).cast::<u64>().read_unaligned()
+    } else {
+        (k..kind_bit.len())
+            .map(|t| u64::from(kind_bit[t]) << (8 * (t - k)))
+            .fold(0, |a, v| a | v)
+    };
+    let met = _mm_and_si128(_mm_cvtsi64_si128(bits as i64), kinds);
+    _mm_movemask_epi8(_mm_cmpeq_epi8(met, _mm_setzero_si128())) as u32
 }
 
 /// Candidates tested together by [`Inside::compress_sorted`].
@@ -746,18 +758,7 @@ impl Inside {
                 // Ordered and quiet: false for a NaN, as the scalar `<`.
                 let mut m = _mm512_mask_cmp_pd_mask::<_CMP_LT_OQ>(valid, r2, support2);
                 if FILTER {
-                    // The eight slots' kind bits (fewer at the columns' end, where the rest
-                    // are 0).
-                    let bits = if k + WIDE_LANES <= kind_bit.len() {
-                        kind_bit.as_ptr().add(k).cast::<u64>().read_unaligned()
-                    } else {
-                        (k..kind_bit.len())
-                            .map(|t| u64::from(kind_bit[t]) << (8 * (t - k)))
-                            .fold(0, |a, v| a | v)
-                    };
-                    let met = _mm_and_si128(_mm_cvtsi64_si128(bits as i64), kinds);
-                    let refused = _mm_movemask_epi8(_mm_cmpeq_epi8(met, _mm_setzero_si128()));
-                    m &= !(refused as u8);
+                    m &= !(refused_kinds(kind_bit, k, kinds) as u8);
                 }
                 // In 3D about one candidate in eight is kept, so most groups keep nothing
                 // and skipping them pays; in 2D (about three in ten) the branch costs more.

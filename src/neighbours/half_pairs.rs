@@ -273,32 +273,45 @@ impl<D: Dim> CandidateScan<'_, D> {
                             }
                         };
                     }
+                    // The packed scans, by dimension, seam and kind test.
+                    // SAFETY: as above, with WIDE_LANES entries more reserved; the columns
+                    // carry LANES padding entries past the last slot.
+                    #[cfg(target_arch = "x86_64")]
+                    macro_rules! packed {
+                        ($scan:ident) => {
+                            unsafe {
+                                match (D::N, r.across, sees_fluid_only) {
+                                    (2, false, false) => {
+                                        test.$scan::<2, false, false>(cols, a..b, out, len, mask)
+                                    }
+                                    (2, false, true) => {
+                                        test.$scan::<2, false, true>(cols, a..b, out, len, mask)
+                                    }
+                                    (2, true, false) => {
+                                        test.$scan::<2, true, false>(cols, a..b, out, len, mask)
+                                    }
+                                    (2, true, true) => {
+                                        test.$scan::<2, true, true>(cols, a..b, out, len, mask)
+                                    }
+                                    (_, false, false) => {
+                                        test.$scan::<3, false, false>(cols, a..b, out, len, mask)
+                                    }
+                                    (_, false, true) => {
+                                        test.$scan::<3, false, true>(cols, a..b, out, len, mask)
+                                    }
+                                    (_, true, false) => {
+                                        test.$scan::<3, true, false>(cols, a..b, out, len, mask)
+                                    }
+                                    (_, true, true) => {
+                                        test.$scan::<3, true, true>(cols, a..b, out, len, mask)
+                                    }
+                                }
+                            }
+                        };
+                    }
                     #[cfg(target_arch = "x86_64")]
                     if AVX512 && SORTED {
-                        // SAFETY: as above, with WIDE_LANES entries more reserved.
-                        macro_rules! compress {
-                            ($n:literal, $seam:literal, $filter:literal) => {
-                                unsafe {
-                                    test.compress_sorted::<$n, $seam, $filter>(
-                                        cols,
-                                        a..b,
-                                        out,
-                                        len,
-                                        mask,
-                                    )
-                                }
-                            };
-                        }
-                        len = match (D::N, r.across, sees_fluid_only) {
-                            (2, false, false) => compress!(2, false, false),
-                            (2, false, true) => compress!(2, false, true),
-                            (2, true, false) => compress!(2, true, false),
-                            (2, true, true) => compress!(2, true, true),
-                            (_, false, false) => compress!(3, false, false),
-                            (_, false, true) => compress!(3, false, true),
-                            (_, true, false) => compress!(3, true, false),
-                            (_, true, true) => compress!(3, true, true),
-                        };
+                        len = packed!(compress_sorted);
                         continue;
                     }
                     // In 2D about three candidates in ten are kept, and packing each group
@@ -306,27 +319,7 @@ impl<D: Dim> CandidateScan<'_, D> {
                     // (docs/performance.md, round 13).
                     #[cfg(target_arch = "x86_64")]
                     if AVX2 && SORTED && D::N == 2 {
-                        // SAFETY: as above, with LANES entries more reserved; the columns
-                        // carry LANES padding entries past the last slot.
-                        macro_rules! pack {
-                            ($seam:literal, $filter:literal) => {
-                                unsafe {
-                                    test.pack_sorted::<2, $seam, $filter>(
-                                        cols,
-                                        a..b,
-                                        out,
-                                        len,
-                                        mask,
-                                    )
-                                }
-                            };
-                        }
-                        len = match (r.across, sees_fluid_only) {
-                            (false, false) => pack!(false, false),
-                            (false, true) => pack!(false, true),
-                            (true, false) => pack!(true, false),
-                            (true, true) => pack!(true, true),
-                        };
+                        len = packed!(pack_sorted);
                         continue;
                     }
                     // A fluid point keeps every kind: its scan skips the kind test.
