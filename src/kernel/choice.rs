@@ -85,6 +85,22 @@ impl<D: Dim> Kernel<D> {
         }
     }
 
+    /// Each |r|^2 of `values` replaced by its [`Self::grad_factor`]: [`Self::grad_factors`] in
+    /// place.
+    #[inline(always)]
+    pub fn grad_factors_in_place(&self, values: &mut [f64]) {
+        #[inline(always)]
+        fn map(values: &mut [f64], f: impl Fn(f64) -> f64) {
+            for v in values {
+                *v = f(*v);
+            }
+        }
+        match self {
+            Self::CubicSpline(k) => map(values, |d2| k.grad_factor(d2)),
+            Self::WendlandC2(k) => map(values, |d2| k.grad_factor(d2)),
+        }
+    }
+
     /// grad W(r) where `r = x_i - x_j` and `dist2 = |r|^2`; odd in r.
     #[inline(always)]
     pub fn gradient(&self, r: D::V, dist2: f64) -> D::V {

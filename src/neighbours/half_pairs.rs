@@ -26,7 +26,9 @@ pub struct HalfChunk<V> {
     pub(super) offsets: Vec<u32>,
     /// The second point of each pair.
     pub(super) second: Vec<u32>,
-    /// f_ij with grad psi_h(r_i - r_j) = (r_i - r_j) f_ij.
+    /// f_ij with grad psi_h(r_i - r_j) = (r_i - r_j) f_ij. The scan writes |r_i - r_j|^2 here,
+    /// which is then replaced by the factor in place: one array of a float per pair rather
+    /// than two, which in a large scene are written back to memory every step.
     pub(super) factor: Vec<f64>,
     /// The points the chunk's pairs touch lie in `window`: a pair sum accumulates the chunk's
     /// terms over it.
@@ -37,7 +39,6 @@ pub struct HalfChunk<V> {
     pub(super) touched: Vec<Range<usize>>,
     /// Candidates tested.
     pub(super) candidates: usize,
-    dist2: Vec<f64>,
     marks: Vec<bool>,
     cells: Vec<(usize, usize, V)>,
     runs: Vec<SlotRun>,
@@ -193,7 +194,7 @@ impl<D: Dim> CandidateScan<'_, D> {
         );
         let (mut second, mut dist2) = (
             take_cleared(&mut chunk.second),
-            take_cleared(&mut chunk.dist2),
+            take_cleared(&mut chunk.factor),
         );
         let mut candidates = 0;
         offsets.push(0);
@@ -359,8 +360,8 @@ impl<D: Dim> CandidateScan<'_, D> {
         );
         (chunk.cells, chunk.runs) = (cells, runs);
         chunk.candidates = candidates;
-        (chunk.first, chunk.offsets, chunk.second, chunk.dist2) = (first, offsets, second, dist2);
-        self.kernel.grad_factors(&chunk.dist2, &mut chunk.factor);
+        self.kernel.grad_factors_in_place(&mut dist2);
+        (chunk.first, chunk.offsets, chunk.second, chunk.factor) = (first, offsets, second, dist2);
     }
 }
 
