@@ -49,6 +49,16 @@ impl<V: Vector, const VISCOUS: bool> PairTerm<V> for Momentum<'_, V, VISCOUS> {
     }
 }
 
+/// All ones where point `j` is fluid, else zero: a lane mask.
+///
+/// # Safety
+/// `j` indexes `kind`.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn fluid_mask(kind: &[Kind], j: u32) -> i64 {
+    -i64::from(*kind.get_unchecked(j as usize) == Kind::Fluid)
+}
+
 /// [`Momentum::pair`] for four pairs: lane by lane the same operations.
 #[cfg(target_arch = "x86_64")]
 impl<D: Dim, const VISCOUS: bool> LaneTerm<D> for Momentum<'_, D::V, VISCOUS> {
@@ -85,9 +95,13 @@ impl<D: Dim, const VISCOUS: bool> LaneTerm<D> for Momentum<'_, D::V, VISCOUS> {
         let (si, sj) = if VISCOUS {
             let viscous = self.viscosity.four_pi::<D>(vel_i, rho_i, pairs);
             let with = _mm256_add_pd(s, viscous);
-            let fluid_j = pairs
-                .j
-                .map(|j| -i64::from(*self.kind.get_unchecked(j as usize) == Kind::Fluid));
+            let (kind, j) = (self.kind, &pairs.j);
+            let fluid_j = [
+                fluid_mask(kind, j[0]),
+                fluid_mask(kind, j[1]),
+                fluid_mask(kind, j[2]),
+                fluid_mask(kind, j[3]),
+            ];
             let fluid_j = _mm256_castsi256_pd(_mm256_loadu_si256(fluid_j.as_ptr().cast()));
             (if fluid_i { with } else { s }, select(fluid_j, with, s))
         } else {

@@ -517,8 +517,16 @@ impl Inside {
         d2: &mut [f64; BLOCK],
     ) -> u64 {
         use std::arch::x86_64::*;
-        let centre = self.centre.map(|c| _mm256_set1_pd(c));
-        let seam = self.seam.map(|c| _mm256_set1_pd(c));
+        let centre = [
+            _mm256_set1_pd(self.centre[0]),
+            _mm256_set1_pd(self.centre[1]),
+            _mm256_set1_pd(self.centre[2]),
+        ];
+        let seam = [
+            _mm256_set1_pd(self.seam[0]),
+            _mm256_set1_pd(self.seam[1]),
+            _mm256_set1_pd(self.seam[2]),
+        ];
         let support2 = _mm256_set1_pd(self.support2);
         let along = |axis: usize, k0: usize| {
             let d = _mm256_sub_pd(centre[axis], _mm256_loadu_pd(cols[axis].as_ptr().add(k0)));
@@ -616,8 +624,16 @@ impl Inside {
         debug_assert!(slots.end + LANES <= c[0].len() && slots.end + LANES <= z.len());
         let col = [c[0].as_ptr(), c[1].as_ptr(), z.as_ptr()];
         let kind_bit = &cols.kind_bit[..];
-        let centre = self.centre.map(|c| _mm256_set1_pd(c));
-        let seam = self.seam.map(|c| _mm256_set1_pd(c));
+        let centre = [
+            _mm256_set1_pd(self.centre[0]),
+            _mm256_set1_pd(self.centre[1]),
+            _mm256_set1_pd(self.centre[2]),
+        ];
+        let seam = [
+            _mm256_set1_pd(self.seam[0]),
+            _mm256_set1_pd(self.seam[1]),
+            _mm256_set1_pd(self.seam[2]),
+        ];
         let support2 = _mm256_set1_pd(self.support2);
         let kinds = _mm_set1_epi8(kind_mask as i8);
         // Macros, not closures: a closure called from several places may be left out of line,
@@ -725,8 +741,16 @@ impl Inside {
         debug_assert!(slots.end <= c[0].len() && slots.end <= z.len());
         let col = [c[0].as_ptr(), c[1].as_ptr(), z.as_ptr()];
         let kind_bit = &cols.kind_bit[..];
-        let centre = self.centre.map(|c| _mm512_set1_pd(c));
-        let seam = self.seam.map(|c| _mm512_set1_pd(c));
+        let centre = [
+            _mm512_set1_pd(self.centre[0]),
+            _mm512_set1_pd(self.centre[1]),
+            _mm512_set1_pd(self.centre[2]),
+        ];
+        let seam = [
+            _mm512_set1_pd(self.seam[0]),
+            _mm512_set1_pd(self.seam[1]),
+            _mm512_set1_pd(self.seam[2]),
+        ];
         let support2 = _mm512_set1_pd(self.support2);
         let kinds = _mm_set1_epi8(kind_mask as i8);
         let iota = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);

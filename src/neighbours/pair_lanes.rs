@@ -75,6 +75,10 @@ pub trait LaneTerm<D: Dim>: PairTerm<D::V> {
     );
 }
 
+/// (The hot loops build their small arrays element by element rather than with `array::map`:
+/// where the compiler did not inline the `try_map` behind it, every group made calls, and the
+/// 3D sums ran 10-15 % slower after changes in unrelated modules.)
+///
 /// The four indices from `p` on, as four scalar loads. Left to itself the compiler may load
 /// them as one vector and extract each lane (vpextrd, two micro-ops and three cycles more on
 /// the path of every gather of the group); volatile loads are never merged.
@@ -83,7 +87,12 @@ pub trait LaneTerm<D: Dim>: PairTerm<D::V> {
 /// `p .. p + 4` is readable.
 #[inline(always)]
 unsafe fn four_indices(p: *const u32) -> [u32; 4] {
-    [0, 1, 2, 3].map(|l| p.add(l).read_volatile())
+    [
+        p.read_volatile(),
+        p.add(1).read_volatile(),
+        p.add(2).read_volatile(),
+        p.add(3).read_volatile(),
+    ]
 }
 
 /// `sums` with the lanes from `n` on set to +0.0: what a group of `n` pairs adds, without a
@@ -97,7 +106,11 @@ unsafe fn spare_lanes_zeroed(sums: LaneSums, n: usize) -> LaneSums {
         _mm256_set1_epi64x(n as i64),
         _mm256_setr_epi64x(0, 1, 2, 3),
     ));
-    sums.map(|c| _mm256_and_pd(c, used))
+    [
+        _mm256_and_pd(sums[0], used),
+        _mm256_and_pd(sums[1], used),
+        _mm256_and_pd(sums[2], used),
+    ]
 }
 
 /// [`LaneTerm::add_lanes`] for a scalar sum (component 0 of the lanes).
@@ -181,8 +194,12 @@ pub unsafe fn add_vector_lanes<D: Dim>(
 /// AVX2, and every `j_l` is within `v`.
 #[inline(always)]
 pub unsafe fn gather(v: &[f64], j: &[u32; 4]) -> __m256d {
-    let at = |l: usize| *v.get_unchecked(j[l] as usize);
-    _mm256_set_pd(at(3), at(2), at(1), at(0))
+    _mm256_set_pd(
+        *v.get_unchecked(j[3] as usize),
+        *v.get_unchecked(j[2] as usize),
+        *v.get_unchecked(j[1] as usize),
+        *v.get_unchecked(j[0] as usize),
+    )
 }
 
 /// Component `axis` of `v[j_l]` of four lanes, for `v` of glam vectors.
@@ -191,8 +208,12 @@ pub unsafe fn gather(v: &[f64], j: &[u32; 4]) -> __m256d {
 /// AVX2, every `j_l` within `v`, `axis < D::N`.
 #[inline(always)]
 pub unsafe fn gather_comp<D: Dim>(v: &[D::V], j: &[u32; 4], axis: usize) -> __m256d {
-    let at = |l: usize| v.get_unchecked(j[l] as usize).comp(axis);
-    _mm256_set_pd(at(3), at(2), at(1), at(0))
+    _mm256_set_pd(
+        v.get_unchecked(j[3] as usize).comp(axis),
+        v.get_unchecked(j[2] as usize).comp(axis),
+        v.get_unchecked(j[1] as usize).comp(axis),
+        v.get_unchecked(j[0] as usize).comp(axis),
+    )
 }
 
 /// `a - v[j_l]` by axis, of four lanes (zero past `D::N`): the scalar `a - v[j]`.
@@ -339,9 +360,19 @@ impl<D: Dim> NeighbourLists<D> {
                 } else {
                     // The chunk's last pairs: the spare lanes repeat the last one.
                     let last = |l: usize| s + l.min(n - 1);
-                    let f = [0, 1, 2, 3].map(|l| all_f[last(l)]);
+                    let f = [
+                        all_f[last(0)],
+                        all_f[last(1)],
+                        all_f[last(2)],
+                        all_f[last(3)],
+                    ];
                     (
-                        [0, 1, 2, 3].map(|l| all_j[last(l)]),
+                        [
+                            all_j[last(0)],
+                            all_j[last(1)],
+                            all_j[last(2)],
+                            all_j[last(3)],
+                        ],
                         _mm256_loadu_pd(f.as_ptr()),
                     )
                 };
