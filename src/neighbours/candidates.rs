@@ -6,11 +6,12 @@
 //! does the scalar operations in the scalar order).
 
 use super::cell_grid::CellGrid;
-use super::fill_with;
 use super::neighbour_lists::NeighbourChunk;
+use super::{fill_with, PER_POINT_TASK};
 use crate::dim::{Dim, Vector};
 use crate::kernel::Kernel;
 use crate::particles::Kind;
+use rayon::prelude::*;
 use std::ops::Range;
 
 /// Candidates tested per mask.
@@ -34,6 +35,23 @@ pub struct SlotColumns {
     /// `fluid_until[s]`: one past the last slot before `s` that holds a fluid point (0 if
     /// none), for `s` in `0..=n`.
     fluid_until: Vec<u32>,
+    /// Each task's first and last fluid slot in [`Self::fill_sorted_in_parallel`].
+    task_fluid: Vec<(Option<usize>, Option<usize>)>,
+}
+
+/// A column written by several rayon tasks at once, each at its own slots.
+struct Shared<T>(*mut T);
+
+// SAFETY: the tasks write disjoint slots ([`SlotColumns::fill_sorted_in_parallel`]).
+unsafe impl<T> Sync for Shared<T> {}
+
+impl<T> Shared<T> {
+    /// # Safety
+    /// `slot` is within the column's capacity and no other task writes it.
+    #[inline(always)]
+    unsafe fn write(&self, slot: usize, value: T) {
+        unsafe { self.0.add(slot).write(value) };
+    }
 }
 
 impl SlotColumns {
@@ -77,6 +95,8 @@ impl SlotColumns {
                 }
                 fill_with(&mut self.kind_bit, n, |s| 1u8 << (kind[point(s)] as u8));
             }
+            // A large scene's columns and fluid bounds in one pass of rayon tasks.
+            None if !super::runs_inline(n) => return self.fill_sorted_in_parallel::<D>(pos, kind),
             // Slots are points: straight copies, one axis (a constant) at a time.
             None => {
                 let [x, y, z] = &mut self.coords;
@@ -93,6 +113,105 @@ impl SlotColumns {
             col.extend([f64::INFINITY; LANES]);
         }
         self.fill_fluid_bounds();
+    }
+
+    /// [`Self::fill`] of slots that are points, in rayon tasks of [`PER_POINT_TASK`] slots:
+    /// each task copies its slots' coordinates and kind bits and finds their fluid bounds as
+    /// far as its own slots tell them; the entries that lie before a task's first fluid slot
+    /// or after its last then take what the other tasks found. The same columns as the serial
+    /// passes: every entry is a copy or a slot index.
+    fn fill_sorted_in_parallel<D: Dim>(&mut self, pos: &[D::V], kind: &[Kind]) {
+        let n = pos.len();
+        let fluid = 1u8 << (Kind::Fluid as u8);
+        for col in self.coords.iter_mut().take(D::N) {
+            col.clear();
+            col.reserve(n + LANES);
+        }
+        for col in [&mut self.fluid_until, &mut self.fluid_from] {
+            col.clear();
+            col.reserve(n + 1);
+        }
+        self.kind_bit.clear();
+        self.kind_bit.reserve(n);
+        let coords = [0, 1, 2].map(|axis| Shared(self.coords[axis].as_mut_ptr()));
+        let kind_bit = Shared(self.kind_bit.as_mut_ptr());
+        let (until, from) = (
+            Shared(self.fluid_until.as_mut_ptr()),
+            Shared(self.fluid_from.as_mut_ptr()),
+        );
+        // Per task: its first and last fluid slot, if any.
+        let mut found = std::mem::take(&mut self.task_fluid);
+        (0..n.div_ceil(PER_POINT_TASK))
+            .into_par_iter()
+            .map(|task| {
+                let (coords, kind_bit, until, from) = (&coords, &kind_bit, &until, &from);
+                let slots = task * PER_POINT_TASK..((task + 1) * PER_POINT_TASK).min(n);
+                let (mut first, mut last) = (None, None);
+                // SAFETY: the tasks write disjoint slots below n (entries below n + 1 for the
+                // bounds), within the capacity reserved above.
+                unsafe {
+                    for s in slots.clone() {
+                        for (axis, col) in coords.iter().enumerate().take(D::N) {
+                            col.write(s, pos[s].comp(axis));
+                        }
+                        let bit = 1u8 << (kind[s] as u8);
+                        kind_bit.write(s, bit);
+                        if bit == fluid {
+                            first.get_or_insert(s);
+                            last = Some(s);
+                        }
+                        // One past the last fluid slot up to s, where this task knows it.
+                        until.write(s + 1, last.map_or(0, |l| l as u32 + 1));
+                    }
+                    let mut next = n as u32;
+                    for s in slots.rev() {
+                        if kind[s] == Kind::Fluid {
+                            next = s as u32;
+                        }
+                        from.write(s, next);
+                    }
+                }
+                (first, last)
+            })
+            .collect_into_vec(&mut found);
+        // SAFETY: every entry below the lengths was written above.
+        unsafe {
+            for col in self.coords.iter_mut().take(D::N) {
+                col.set_len(n);
+            }
+            self.kind_bit.set_len(n);
+            self.fluid_until.set_len(n + 1);
+            self.fluid_from.set_len(n + 1);
+        }
+        self.fluid_until[0] = 0;
+        self.fluid_from[n] = n as u32;
+        // The entries no task could fill from its own slots: before its first fluid slot, one
+        // past the last fluid slot of the tasks before; after its last, the first fluid slot of
+        // the tasks after (none in most steps but where a task holds walls only).
+        let mut until_before = 0u32;
+        for (task, &(first, last)) in found.iter().enumerate() {
+            let start = task * PER_POINT_TASK;
+            let head = first.unwrap_or((start + PER_POINT_TASK).min(n));
+            self.fluid_until[start + 1..=head].fill(until_before);
+            if let Some(last) = last {
+                until_before = last as u32 + 1;
+            }
+        }
+        let mut from_after = n as u32;
+        for (task, &(first, last)) in found.iter().enumerate().rev() {
+            let start = task * PER_POINT_TASK;
+            let end = (start + PER_POINT_TASK).min(n);
+            let tail = last.map_or(start, |l| l + 1);
+            self.fluid_from[tail..end].fill(from_after);
+            if let Some(first) = first {
+                from_after = first as u32;
+            }
+        }
+        self.task_fluid = found;
+        for col in self.coords.iter_mut().take(D::N) {
+            // Infinitely far: a padding lane is never inside.
+            col.extend([f64::INFINITY; LANES]);
+        }
     }
 
     /// [`Self::fluid_from`] and [`Self::fluid_until`] from the kind column.
@@ -843,6 +962,46 @@ mod tests {
             .collect();
         c.extend([f64::INFINITY; LANES]);
         c
+    }
+
+    /// The columns of a large scene's sorted slots, filled in rayon tasks, are those of the
+    /// serial passes: with fluid in every task, in none of a task's slots, before the first
+    /// or after the last fluid slot of the scene, and with no fluid at all.
+    #[test]
+    fn the_parallel_fill_is_the_serial_fill() {
+        use crate::dim::D3;
+        let n = 4 * PER_POINT_TASK + 123;
+        let x = column(n, 7);
+        let pos: Vec<_> = (0..n)
+            .map(|s| <D3 as Dim>::V::new(x[s], 0.5 * x[s], -x[s]))
+            .collect();
+        let patterns: [&dyn Fn(usize) -> Kind; 3] = [
+            // Walls before the first fluid slot, a task of walls only, walls at the end.
+            &|s| match s {
+                _ if s < 300 || (PER_POINT_TASK + 50..2 * PER_POINT_TASK + 70).contains(&s) => {
+                    Kind::Wall
+                }
+                _ if s >= n - 500 => Kind::Rigid,
+                _ if s % 7 == 3 => Kind::InflowGhost,
+                _ => Kind::Fluid,
+            },
+            &|s| if s % 97 == 5 { Kind::Fluid } else { Kind::Wall },
+            &|_| Kind::Wall,
+        ];
+        for pattern in patterns {
+            let kind: Vec<Kind> = (0..n).map(pattern).collect();
+            let mut parallel = SlotColumns::default();
+            parallel.fill::<D3>(&pos, &kind, None);
+            let identity: Vec<u32> = (0..n as u32).collect();
+            let mut serial = SlotColumns::default();
+            serial.fill::<D3>(&pos, &kind, Some(&identity));
+            for axis in 0..3 {
+                assert!(parallel.coords[axis] == serial.coords[axis], "axis {axis}");
+            }
+            assert_eq!(parallel.kind_bit, serial.kind_bit);
+            assert_eq!(parallel.fluid_from, serial.fluid_from);
+            assert_eq!(parallel.fluid_until, serial.fluid_until);
+        }
     }
 
     #[test]
