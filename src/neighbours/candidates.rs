@@ -7,7 +7,7 @@
 
 use super::cell_grid::CellGrid;
 use super::neighbour_lists::NeighbourChunk;
-use super::{fill_with, PER_POINT_TASK};
+use super::{fill_with, SharedSlots, PER_POINT_TASK};
 use crate::dim::{Dim, Vector};
 use crate::kernel::Kernel;
 use crate::particles::Kind;
@@ -37,21 +37,6 @@ pub struct SlotColumns {
     fluid_until: Vec<u32>,
     /// Each task's first and last fluid slot in [`Self::fill_sorted_in_parallel`].
     task_fluid: Vec<(Option<usize>, Option<usize>)>,
-}
-
-/// A column written by several rayon tasks at once, each at its own slots.
-struct Shared<T>(*mut T);
-
-// SAFETY: the tasks write disjoint slots ([`SlotColumns::fill_sorted_in_parallel`]).
-unsafe impl<T> Sync for Shared<T> {}
-
-impl<T> Shared<T> {
-    /// # Safety
-    /// `slot` is within the column's capacity and no other task writes it.
-    #[inline(always)]
-    unsafe fn write(&self, slot: usize, value: T) {
-        unsafe { self.0.add(slot).write(value) };
-    }
 }
 
 impl SlotColumns {
@@ -133,11 +118,11 @@ impl SlotColumns {
         }
         self.kind_bit.clear();
         self.kind_bit.reserve(n);
-        let coords = [0, 1, 2].map(|axis| Shared(self.coords[axis].as_mut_ptr()));
-        let kind_bit = Shared(self.kind_bit.as_mut_ptr());
+        let coords = [0, 1, 2].map(|axis| SharedSlots::new(self.coords[axis].as_mut_ptr()));
+        let kind_bit = SharedSlots::new(self.kind_bit.as_mut_ptr());
         let (until, from) = (
-            Shared(self.fluid_until.as_mut_ptr()),
-            Shared(self.fluid_from.as_mut_ptr()),
+            SharedSlots::new(self.fluid_until.as_mut_ptr()),
+            SharedSlots::new(self.fluid_from.as_mut_ptr()),
         );
         // Per task: its first and last fluid slot, if any.
         let mut found = std::mem::take(&mut self.task_fluid);

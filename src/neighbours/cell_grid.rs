@@ -1,7 +1,7 @@
 //! Uniform cell grid with counting sort; cells are at least the kernel support (2h) wide so that
 //! every neighbour of a point lies in its own or an adjacent cell.
 
-use super::{runs_inline, PER_POINT_TASK};
+use super::{runs_inline, SharedSlots, PER_POINT_TASK};
 use crate::dim::{Dim, Vector};
 use crate::error::SimError;
 use rayon::prelude::*;
@@ -78,21 +78,6 @@ fn sort_tasks(points: usize, ncells: usize) -> usize {
         1
     } else {
         rayon::current_num_threads().min(points / SORT_TASK)
-    }
-}
-
-/// Writes into `order` from several runs at once, each slot by exactly one of them.
-struct SlotWriter(*mut u32);
-
-// SAFETY: the runs write disjoint slots (`CellGrid::sort_in_parallel`).
-unsafe impl Sync for SlotWriter {}
-
-impl SlotWriter {
-    /// # Safety
-    /// `slot` is in bounds and no other run writes it.
-    #[inline(always)]
-    unsafe fn write(&self, slot: usize, value: u32) {
-        unsafe { self.0.add(slot).write(value) };
     }
 }
 
@@ -206,7 +191,7 @@ impl CellGrid {
         self.cell_start.push(next);
         order.clear();
         order.resize(keys.len(), 0);
-        let out = SlotWriter(order.as_mut_ptr());
+        let out = SharedSlots::new(order.as_mut_ptr());
         keys.par_chunks(per)
             .zip(counts.par_iter_mut())
             .enumerate()

@@ -110,3 +110,24 @@ pub fn fill_with<T: Send>(out: &mut Vec<T>, n: usize, f: impl Fn(usize) -> T + S
     // at zero, so nothing unwritten is ever read).
     unsafe { out.set_len(n) };
 }
+
+/// A buffer that several rayon tasks write at once, each at its own slots (a parallel gather,
+/// scatter or column fill).
+pub(crate) struct SharedSlots<T>(*mut T);
+
+// SAFETY: the writers promise disjoint slots ([`SharedSlots::write`]).
+unsafe impl<T> Sync for SharedSlots<T> {}
+
+impl<T> SharedSlots<T> {
+    /// Slots from `start` on; `start` must stay valid while the slots are written.
+    pub(crate) fn new(start: *mut T) -> Self {
+        Self(start)
+    }
+
+    /// # Safety
+    /// `slot` is within the buffer's allocation and no other task writes it.
+    #[inline(always)]
+    pub(crate) unsafe fn write(&self, slot: usize, value: T) {
+        unsafe { self.0.add(slot).write(value) };
+    }
+}
