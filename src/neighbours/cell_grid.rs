@@ -5,6 +5,7 @@ use super::{runs_inline, SharedSlots, PER_POINT_TASK};
 use crate::dim::{Dim, Vector};
 use crate::error::SimError;
 use rayon::prelude::*;
+use std::ops::Range;
 
 /// How one axis of the grid is laid out.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -81,6 +82,25 @@ fn sort_tasks(points: usize, ncells: usize) -> usize {
     }
 }
 
+/// Keys per run of equal keys from which the serial sort takes them a run at a time.
+const LONG_RUNS: usize = 5;
+
+/// Calls `f(key, run)` for each run of equal consecutive keys, `run` their indices.
+#[inline(always)]
+fn for_each_run(keys: &[u32], mut f: impl FnMut(u32, Range<usize>)) {
+    let Some(&first) = keys.first() else {
+        return;
+    };
+    let (mut key, mut start) = (first, 0);
+    for (i, &k) in keys.iter().enumerate().skip(1) {
+        if k != key {
+            f(key, start..i);
+            (key, start) = (k, i);
+        }
+    }
+    f(key, start..keys.len());
+}
+
 #[derive(Clone, Debug, Default)]
 pub struct CellGrid {
     pub origin: [f64; 3],
@@ -100,6 +120,8 @@ pub struct CellGrid {
     counts: Vec<u32>,
     /// Per-run cell counts of the parallel sort.
     task_counts: Vec<Vec<u32>>,
+    /// Whether the last serial sort's keys came in runs of [`LONG_RUNS`] or more on average.
+    long_runs: bool,
 }
 
 impl CellGrid {
@@ -140,9 +162,28 @@ impl CellGrid {
         // Local slices: through `self` the compiler reloads each vector's pointer after every
         // store, which might (for all it knows) have changed it.
         let (keys, counts) = (&self.keys[..], &mut self.counts[..]);
-        for &k in keys {
-            counts[k as usize + 1] += 1;
+        // Where the last sort found long runs of equal keys (the arrays were sorted by cell
+        // at the last step, so most points follow one of their cell: runs of about 7 points in
+        // 3D), the keys are counted and placed a run at a time. A count per point chains each
+        // increment through memory (a store, then a load of the same counter) for the whole
+        // run; with short runs (about 4 in the 2D surf scene) the branch at each run's end
+        // costs more. Both give the same order.
+        let by_runs = self.long_runs;
+        let mut runs = 0;
+        if by_runs {
+            for_each_run(keys, |k, run| {
+                counts[k as usize + 1] += run.len() as u32;
+                runs += 1;
+            });
+        } else {
+            let mut last = u32::MAX;
+            for &k in keys {
+                counts[k as usize + 1] += 1;
+                runs += usize::from(k != last);
+                last = k;
+            }
         }
+        self.long_runs = keys.len() >= LONG_RUNS * runs;
         for c in 0..ncells {
             counts[c + 1] += counts[c];
         }
@@ -151,10 +192,21 @@ impl CellGrid {
         order.clear();
         order.resize(pos.len(), 0);
         let order = &mut order[..];
-        for (i, &k) in keys.iter().enumerate() {
-            let slot = &mut counts[k as usize];
-            order[*slot as usize] = i as u32;
-            *slot += 1;
+        if by_runs {
+            for_each_run(keys, |k, run| {
+                let slot = &mut counts[k as usize];
+                let (start, len) = (*slot as usize, run.len());
+                for (out, i) in order[start..start + len].iter_mut().zip(run) {
+                    *out = i as u32;
+                }
+                *slot += len as u32;
+            });
+        } else {
+            for (i, &k) in keys.iter().enumerate() {
+                let slot = &mut counts[k as usize];
+                order[*slot as usize] = i as u32;
+                *slot += 1;
+            }
         }
         Ok(())
     }
@@ -551,6 +603,55 @@ mod tests {
         check_stencils::<D3>([0.6, 0.45, 0.3], [false, false, false]);
         check_stencils::<D3>([0.6, 0.45, 0.3], [false, true, false]);
         check_stencils::<D3>([0.35, 0.35, 0.35], [true, true, true]);
+    }
+
+    /// The serial counting sort (a run of equal keys at a time) is the stable sort by cell, on
+    /// scattered points (runs of one), on points sorted by cell (runs of a cell's points) and
+    /// on those with every 50th point displaced.
+    #[test]
+    fn the_counting_sort_is_the_stable_sort_by_cell() {
+        let mut state = 99u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let scattered: Vec<_> = (0..5_000)
+            .map(|_| <D2 as Dim>::V::new(next(), 0.5 * next()))
+            .collect();
+        let axes = [GridAxis::Open, GridAxis::Open];
+        let sort = |pos: &[<D2 as Dim>::V]| {
+            let (mut grid, mut order) = (CellGrid::default(), Vec::new());
+            grid.sort::<D2>(pos, &axes, 0.05, &mut order).unwrap();
+            (grid, order)
+        };
+        let (grid, order) = sort(&scattered);
+        let sorted: Vec<_> = order.iter().map(|&i| scattered[i as usize]).collect();
+        let mut displaced = sorted.clone();
+        for k in (0..displaced.len()).step_by(50) {
+            displaced[k] = scattered[(7 * k) % scattered.len()];
+        }
+        // One grid for all: each sort takes the per-point or the run path by the last one's
+        // runs, and each set is sorted after a set of long runs and after one of short.
+        let mut grid2 = CellGrid::default();
+        let mut paths = Vec::new();
+        for pos in [&scattered, &sorted, &displaced, &sorted, &scattered] {
+            paths.push(grid2.long_runs);
+            let mut order = Vec::new();
+            grid2.sort::<D2>(pos, &axes, 0.05, &mut order).unwrap();
+            assert_eq!(grid2.dims, grid.dims);
+            let key = |i: usize| grid2.cell_of::<D2>(pos[i]);
+            let mut expected: Vec<u32> = (0..pos.len() as u32).collect();
+            expected.sort_by_key(|&i| key(i as usize)); // stable
+            assert_eq!(order, expected);
+            let ncells = grid2.dims.iter().product::<usize>();
+            for c in 0..=ncells {
+                let before = (0..pos.len()).filter(|&i| key(i) < c).count();
+                assert_eq!(grid2.cell_start[c] as usize, before, "cell {c}");
+            }
+        }
+        assert_eq!(paths, [false, false, true, true, true]);
     }
 
     /// The parallel counting sort gives the serial one's order and cell starts on any number
