@@ -8,7 +8,8 @@
 # `cargo build --release`). OLD_/NEW_PYTHON: interpreters with each build's wheel installed
 # (for the vector env); omitted, the vector env is not timed. ROUNDS (default 3) sets the rounds.
 # Prints a Markdown table: the paper's 3D scene on 1 and 2 threads (`surf-sim bench`, point-steps
-# per second), one 10 s 2D episode (`surf-sim baseline --targets -0.2`, wall seconds, relaxation
+# per second; and `surf-sim run` with its steps back to back, ms per step, timed alike for both
+# builds), one 10 s 2D episode (`surf-sim baseline --targets -0.2`, wall seconds, relaxation
 # cached beforehand) and the native vector env at N = 32 (`benchmarks/bench_env.py`).
 set -euo pipefail
 OLD=${1:?usage: compare_builds.sh OLD_SURF_SIM NEW_SURF_SIM [OLD_PYTHON NEW_PYTHON]}
@@ -37,6 +38,18 @@ for r in $(seq "$ROUNDS"); do
             awk -v b=$b -v dir="$T" '$1 == "scene" { for (k = 1; k <= NF; k++) if ($k ~ /^pt-steps?\/s$/) col = k }
                 $1 == "surf_board_3d" { print $col > (dir "/3d_" b "_" $2) }'
         for t in 1 2; do cat "$T/3d_${b}_$t" >> "$T/3d_${b}_${t}_all"; done
+        # The same scene run with its steps back to back, as `surf-sim run` takes them, timed
+        # the same way for both builds: 200 steps (0.1 s) after the first 10, set-up excluded.
+        # (`bench` of 242cbbe counts the pairs on one thread between timed steps, which lets
+        # the other thread fall asleep; the current `bench` counts them after the last.)
+        for t in 1 2; do
+            for e in 0.005 0.105; do
+                /usr/bin/time -f "%e" -o "$T/run_$e" "$bin" --threads "$t" run surf_board_3d \
+                    --end "$e" --quiet --out "$T/run_out_$b" > /dev/null
+            done
+            awk -v a="$(cat "$T/run_0.005")" -v b="$(cat "$T/run_0.105")" \
+                'BEGIN { printf "%.2f\n", (b - a) / 200 * 1000 }' >> "$T/run_${b}_${t}_all"
+        done
         /usr/bin/time -f "%e" -o "$T/ep" "$bin" baseline --targets -0.2 --quiet --out "$T/ep_$b" \
             --cache "$T/cache_$b" > /dev/null
         cat "$T/ep" >> "$T/episode_$b"
@@ -57,6 +70,10 @@ echo "|---|---|---|---|"
 for t in 1 2; do
     o=$(best_max < "$T/3d_old_${t}_all"); n=$(best_max < "$T/3d_new_${t}_all")
     echo "| \`surf_board_3d\`, $t thread(s), point-steps/s | $o | $n | $(ratio "$o" "$n") |"
+done
+for t in 1 2; do
+    o=$(best_min < "$T/run_old_${t}_all"); n=$(best_min < "$T/run_new_${t}_all")
+    echo "| \`surf_board_3d\` run back to back, $t thread(s), ms per step | $o | $n | $(ratio "$n" "$o") |"
 done
 o=$(best_min < "$T/episode_old"); n=$(best_min < "$T/episode_new")
 echo "| one 10 s 2D episode, wall s | $o | $n | $(ratio "$n" "$o") |"

@@ -30,9 +30,9 @@ pub struct BenchRow {
     pub ms_per_step: f64,
     /// ms per step in: neighbours, density, forces, bodies, integration, boundaries.
     pub phase_ms: [f64; 6],
-    /// Directed pairs listed per point (each pair counted from both sides).
+    /// Directed pairs listed per point (each pair counted from both sides), at the last step.
     pub pairs_per_point: f64,
-    /// Candidates the list build tests per listed pair.
+    /// Candidates the list build tests per listed pair, at the last step.
     pub candidates_per_pair: f64,
     pub cost: PairCost,
 }
@@ -155,24 +155,24 @@ fn time_scene(config: SceneConfig, steps: u64, threads: usize) -> Result<BenchRo
         sim.step()?;
     }
     let before = sim.timings();
-    let (mut point_steps, mut pairs, mut candidates) = (0usize, 0usize, 0usize);
-    // Only the steps are timed: the pair count below walks every pair.
-    let mut stepping = Duration::ZERO;
+    let mut point_steps = 0usize;
+    // The steps back to back, as a run takes them: the pair count, which walks every pair on
+    // one thread, is taken after the last (between timed steps it let the other threads fall
+    // asleep, and each step then paid their wake-up).
+    let started = Instant::now();
     for _ in 0..steps {
         point_steps += sim.point_count();
-        let started = Instant::now();
         sim.step()?;
-        stepping += started.elapsed();
-        let (p, c) = pair_counts(&sim);
-        pairs += p;
-        candidates += c;
     }
-    let elapsed = stepping.as_secs_f64();
+    let elapsed = started.elapsed().as_secs_f64();
+    let (pairs, candidates) = pair_counts(&sim);
+    let last_points = sim.point_count();
     let after = sim.timings();
     let per_step = |f: fn(&PhaseTimings) -> Duration| {
         (f(&after) - f(&before)).as_secs_f64() * 1e3 / steps as f64
     };
     let candidates_per_pair = candidates as f64 / pairs.max(1) as f64;
+    let pairs_per_point = pairs as f64 / last_points.max(1) as f64;
     let dimension = sim.config().dimension;
     Ok(BenchRow {
         scene,
@@ -188,7 +188,7 @@ fn time_scene(config: SceneConfig, steps: u64, threads: usize) -> Result<BenchRo
             per_step(|t| t.integrate),
             per_step(|t| t.boundaries),
         ],
-        pairs_per_point: pairs as f64 / point_steps.max(1) as f64,
+        pairs_per_point,
         candidates_per_pair,
         cost: PairCost::model(dimension, candidates_per_pair, viscosity),
     })
