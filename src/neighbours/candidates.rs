@@ -961,9 +961,10 @@ mod tests {
             .map(|s| <D3 as Dim>::V::new(x[s], 0.5 * x[s], -x[s]))
             .collect();
         let patterns: [&dyn Fn(usize) -> Kind; 3] = [
-            // Walls before the first fluid slot, a task of walls only, walls at the end.
+            // Walls before the first fluid slot, a task of walls only (the second), rigid
+            // points at the end.
             &|s| match s {
-                _ if s < 300 || (PER_POINT_TASK + 50..2 * PER_POINT_TASK + 70).contains(&s) => {
+                _ if s < 300 || (PER_POINT_TASK - 50..2 * PER_POINT_TASK + 70).contains(&s) => {
                     Kind::Wall
                 }
                 _ if s >= n - 500 => Kind::Rigid,

@@ -7,6 +7,10 @@
 //! (`lanes_match_the_scalar_sums` in `sim.rs`). A group short of four pairs fills its spare
 //! lanes with the chunk's next pairs (or, at the chunk's end, its last pair again) and adds
 //! +0.0 from them, which changes no sum.
+//!
+//! The loops build their small arrays element by element, not with `array::map`: where the
+//! compiler did not inline the `try_map` behind `map`, every group made calls, and the 3D sums
+//! ran 10-15 % slower after changes in unrelated modules.
 
 #![cfg(target_arch = "x86_64")]
 
@@ -75,10 +79,6 @@ pub trait LaneTerm<D: Dim>: PairTerm<D::V> {
     );
 }
 
-/// (The hot loops build their small arrays element by element rather than with `array::map`:
-/// where the compiler did not inline the `try_map` behind it, every group made calls, and the
-/// 3D sums ran 10-15 % slower after changes in unrelated modules.)
-///
 /// The four indices from `p` on, as four scalar loads. Left to itself the compiler may load
 /// them as one vector and extract each lane (vpextrd, two micro-ops and three cycles more on
 /// the path of every gather of the group); volatile loads are never merged.
