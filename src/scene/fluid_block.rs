@@ -2,7 +2,7 @@
 //! initial velocity u0 + G (x - x_ref) and the initial density (rho0, or hydrostatic).
 
 use super::shapes::{region_contains, region_top};
-use super::{lattice_points, FluidBlockConfig, SceneConfig};
+use super::{lattice_count, lattice_points, FluidBlockConfig, SceneConfig};
 
 /// Points on a shape's surface to within this many spacings count as inside it.
 const SURFACE_TOLERANCE: f64 = 1e-9;
@@ -15,6 +15,16 @@ impl FluidBlockConfig {
             points.retain(|p| region_contains(&self.shapes, p, SURFACE_TOLERANCE * dx));
         }
         points
+    }
+
+    /// The number of [`Self::points`]; without shapes, counted without making them (a scene's
+    /// validation counts every block's points, and a reset of an env validates its scene).
+    pub fn point_count(&self, dx: f64) -> usize {
+        if self.shapes.is_empty() {
+            lattice_count(&self.min, &self.max, dx)
+        } else {
+            self.points(dx).len()
+        }
     }
 
     /// u0 + G (p - x_ref), u0 alone without a gradient.

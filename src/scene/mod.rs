@@ -28,7 +28,7 @@ pub use builtin::{builtin_names, builtin_scene_toml, BUILTIN_SCENES};
 pub use components::{Components, NonFiniteComponent};
 pub use faces::{Axis, DomainFace, Face, Plane, UnknownFace};
 pub use hydraulics::{crest_estimate, CrestEstimate};
-pub use lattice::lattice_points;
+pub use lattice::{lattice_count, lattice_points};
 pub use numerics::{BoundaryDensity, NumericsConfig, Precision, Profile, ProfileValues};
 pub use schema::{
     AdaptiveStep, BoardConfig, BoardHold, BoxConfig, ControlConfig, ControlMode, DomainConfig,

@@ -212,7 +212,7 @@ impl SceneConfig {
                     ));
                 }
             }
-            fluid_points += b.points(self.fluid.spacing).len();
+            fluid_points += b.point_count(self.fluid.spacing);
         }
         if fluid_points == 0 {
             return Err(SimError::scene(
