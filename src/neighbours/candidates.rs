@@ -542,6 +542,37 @@ pub(super) struct Inside {
     support2: f64,
 }
 
+/// Each of the three coordinates in every lane of a 256-bit vector. Written out rather than
+/// with `array::map`, whose `try_map` the compiler does not always inline (pair_lanes.rs).
+///
+/// # Safety
+/// The processor has AVX.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn splat4(v: [f64; 3]) -> [std::arch::x86_64::__m256d; 3] {
+    use std::arch::x86_64::_mm256_set1_pd;
+    [
+        _mm256_set1_pd(v[0]),
+        _mm256_set1_pd(v[1]),
+        _mm256_set1_pd(v[2]),
+    ]
+}
+
+/// [`splat4`] for 512-bit vectors.
+///
+/// # Safety
+/// The processor has AVX-512 F.
+#[cfg(target_arch = "x86_64")]
+#[inline(always)]
+unsafe fn splat8(v: [f64; 3]) -> [std::arch::x86_64::__m512d; 3] {
+    use std::arch::x86_64::_mm512_set1_pd;
+    [
+        _mm512_set1_pd(v[0]),
+        _mm512_set1_pd(v[1]),
+        _mm512_set1_pd(v[2]),
+    ]
+}
+
 impl Inside {
     /// The test of the candidates around `centre`, across a seam shifting them by `seam`
     /// (r_ij = (r_i - r_j) + seam, axis by axis), within the support squared `support2`.
@@ -621,16 +652,8 @@ impl Inside {
         d2: &mut [f64; BLOCK],
     ) -> u64 {
         use std::arch::x86_64::*;
-        let centre = [
-            _mm256_set1_pd(self.centre[0]),
-            _mm256_set1_pd(self.centre[1]),
-            _mm256_set1_pd(self.centre[2]),
-        ];
-        let seam = [
-            _mm256_set1_pd(self.seam[0]),
-            _mm256_set1_pd(self.seam[1]),
-            _mm256_set1_pd(self.seam[2]),
-        ];
+        let centre = splat4(self.centre);
+        let seam = splat4(self.seam);
         let support2 = _mm256_set1_pd(self.support2);
         let along = |axis: usize, k0: usize| {
             let d = _mm256_sub_pd(centre[axis], _mm256_loadu_pd(cols[axis].as_ptr().add(k0)));
@@ -728,16 +751,8 @@ impl Inside {
         debug_assert!(slots.end + LANES <= c[0].len() && slots.end + LANES <= z.len());
         let col = [c[0].as_ptr(), c[1].as_ptr(), z.as_ptr()];
         let kind_bit = &cols.kind_bit[..];
-        let centre = [
-            _mm256_set1_pd(self.centre[0]),
-            _mm256_set1_pd(self.centre[1]),
-            _mm256_set1_pd(self.centre[2]),
-        ];
-        let seam = [
-            _mm256_set1_pd(self.seam[0]),
-            _mm256_set1_pd(self.seam[1]),
-            _mm256_set1_pd(self.seam[2]),
-        ];
+        let centre = splat4(self.centre);
+        let seam = splat4(self.seam);
         let support2 = _mm256_set1_pd(self.support2);
         let kinds = _mm_set1_epi8(kind_mask as i8);
         // Macros, not closures: a closure called from several places may be left out of line,
@@ -845,16 +860,8 @@ impl Inside {
         debug_assert!(slots.end <= c[0].len() && slots.end <= z.len());
         let col = [c[0].as_ptr(), c[1].as_ptr(), z.as_ptr()];
         let kind_bit = &cols.kind_bit[..];
-        let centre = [
-            _mm512_set1_pd(self.centre[0]),
-            _mm512_set1_pd(self.centre[1]),
-            _mm512_set1_pd(self.centre[2]),
-        ];
-        let seam = [
-            _mm512_set1_pd(self.seam[0]),
-            _mm512_set1_pd(self.seam[1]),
-            _mm512_set1_pd(self.seam[2]),
-        ];
+        let centre = splat8(self.centre);
+        let seam = splat8(self.seam);
         let support2 = _mm512_set1_pd(self.support2);
         let kinds = _mm_set1_epi8(kind_mask as i8);
         let iota = _mm256_setr_epi32(0, 1, 2, 3, 4, 5, 6, 7);

@@ -605,18 +605,23 @@ mod tests {
         check_stencils::<D3>([0.35, 0.35, 0.35], [true, true, true]);
     }
 
+    /// A deterministic sequence in [0, 1) from `seed` (a linear congruential generator).
+    fn uniform(seed: u64) -> impl FnMut() -> f64 {
+        let mut state = seed;
+        move || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
     /// The serial counting sort (a run of equal keys at a time) is the stable sort by cell, on
     /// scattered points (runs of one), on points sorted by cell (runs of a cell's points) and
     /// on those with every 50th point displaced.
     #[test]
     fn the_counting_sort_is_the_stable_sort_by_cell() {
-        let mut state = 99u64;
-        let mut next = || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = uniform(99);
         let scattered: Vec<_> = (0..5_000)
             .map(|_| <D2 as Dim>::V::new(next(), 0.5 * next()))
             .collect();
@@ -659,13 +664,7 @@ mod tests {
     #[test]
     fn parallel_sort_is_the_serial_sort() {
         // A deterministic scatter of 70,000 points (a linear congruential sequence).
-        let mut state = 12345u64;
-        let mut next = || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (state >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut next = uniform(12345);
         let pos: Vec<_> = (0..70_000)
             .map(|_| <D3 as Dim>::V::from_slice(&[next(), 0.5 * next(), 0.3 * next()]))
             .collect();
