@@ -90,23 +90,24 @@ pub(crate) fn runs_inline(n: usize) -> bool {
 /// [`PER_POINT_TASK`] items or, for fewer items (or in the serial mode), in one plain loop.
 pub fn fill_with<T: Send>(out: &mut Vec<T>, n: usize, f: impl Fn(usize) -> T + Sync + Send) {
     out.clear();
-    if runs_inline(n) {
-        out.extend((0..n).map(f));
-        return;
-    }
-    // Each task a plain loop over its run of the spare capacity: a rayon collect checks and
-    // counts every item it writes (about a dozen instructions each), this loop does not.
     out.reserve(n);
-    out.spare_capacity_mut()[..n]
-        .par_chunks_mut(PER_POINT_TASK)
-        .enumerate()
-        .for_each(|(run, slots)| {
-            let start = run * PER_POINT_TASK;
-            for (k, slot) in slots.iter_mut().enumerate() {
-                slot.write(f(start + k));
-            }
-        });
-    // SAFETY: the tasks wrote each of the first n entries (a panic in `f` leaves the length
+    // A plain loop over a run of the spare capacity. A rayon collect checks and counts every
+    // item it writes (about a dozen instructions each); `Vec::extend` over a map was left out
+    // of line in some compilations of the crate (a call of its fold, and of `f`, per step).
+    let write = |start: usize, slots: &mut [std::mem::MaybeUninit<T>]| {
+        for (k, slot) in slots.iter_mut().enumerate() {
+            slot.write(f(start + k));
+        }
+    };
+    if runs_inline(n) {
+        write(0, &mut out.spare_capacity_mut()[..n]);
+    } else {
+        out.spare_capacity_mut()[..n]
+            .par_chunks_mut(PER_POINT_TASK)
+            .enumerate()
+            .for_each(|(run, slots)| write(run * PER_POINT_TASK, slots));
+    }
+    // SAFETY: the loops wrote each of the first n entries (a panic in `f` leaves the length
     // at zero, so nothing unwritten is ever read).
     unsafe { out.set_len(n) };
 }
