@@ -3,14 +3,34 @@
 use crate::diagnostics::Diagnostics;
 use crate::dim::{D2, D3};
 use crate::error::Result;
+use crate::error::SimError;
 use crate::output;
 use crate::scene::SceneConfig;
 use crate::sim::{PhaseTimings, Simulation};
+use crate::snapshot::SnapshotState;
 use std::path::Path;
 
 pub enum AnySimulation {
     D2(Simulation<D2>),
     D3(Simulation<D3>),
+}
+
+/// A decoded snapshot ([`SnapshotState`]) of either dimension.
+#[derive(Clone, Debug)]
+pub enum AnySnapshotState {
+    D2(SnapshotState<D2>),
+    D3(SnapshotState<D3>),
+}
+
+impl AnySnapshotState {
+    /// Decodes snapshot `bytes` of a scene with the physics of `scene` (see
+    /// [`SnapshotState::decode`]).
+    pub fn decode(bytes: &[u8], scene: &SceneConfig) -> Result<Self> {
+        Ok(match scene.dimension {
+            2 => AnySnapshotState::D2(SnapshotState::decode(bytes, scene)?),
+            _ => AnySnapshotState::D3(SnapshotState::decode(bytes, scene)?),
+        })
+    }
 }
 
 /// Runs `$body` with `$s` bound to the simulation of whichever dimension `$self` holds.
@@ -39,6 +59,25 @@ impl AnySimulation {
             2 => AnySimulation::D2(Simulation::from_snapshot_bytes(config, bytes)?),
             _ => AnySimulation::D3(Simulation::from_snapshot_bytes(config, bytes)?),
         })
+    }
+
+    /// A simulation of `config` in `state` (as [`Self::from_snapshot_bytes`] of its bytes).
+    pub fn from_state(config: SceneConfig, state: &AnySnapshotState) -> Result<Self> {
+        let mut sim = Self::new(config)?;
+        sim.restart(state)?;
+        Ok(sim)
+    }
+
+    /// Puts the simulation in `state` ([`Simulation::restart`]).
+    pub fn restart(&mut self, state: &AnySnapshotState) -> Result<()> {
+        match (self, state) {
+            (AnySimulation::D2(s), AnySnapshotState::D2(t)) => s.restart(t),
+            (AnySimulation::D3(s), AnySnapshotState::D3(t)) => s.restart(t),
+            (s, _) => Err(SimError::Snapshot(format!(
+                "the snapshot is of the other dimension than the {}D scene",
+                s.config().dimension
+            ))),
+        }
     }
 
     pub fn snapshot_bytes(&self) -> Result<Vec<u8>> {

@@ -14,7 +14,7 @@ use crate::coupling::Board;
 use crate::dim::Dim;
 use crate::error::{Result, SimError};
 use crate::particles::Particles;
-use crate::scene::SceneConfig;
+use crate::scene::{ControlConfig, SceneConfig};
 use crate::sim::Simulation;
 use serde::{Deserialize, Serialize};
 use std::path::Path;
@@ -64,6 +64,75 @@ pub fn physics_digest(scene: &SceneConfig) -> u64 {
         })
 }
 
+/// A snapshot decoded and checked against a scene once: [`Simulation::restart`] puts a
+/// simulation of that scene in its state again and again without decoding it (an env's
+/// reset).
+#[derive(Clone, Debug)]
+pub struct SnapshotState<D: Dim> {
+    /// The physics of the scene it was taken from (`physics_of`).
+    physics: SceneConfig,
+    /// The `[control]` of that scene: the board's controller state holds under it only.
+    control: Option<ControlConfig>,
+    time: f64,
+    step: u64,
+    counters: BoundaryCounters,
+    started: bool,
+    dt_last: f64,
+    particles: Particles<D>,
+    board: Option<Board<D>>,
+}
+
+impl<D: Dim> SnapshotState<D> {
+    /// Decodes snapshot `bytes`, refused (with the reason) unless they are a snapshot of this
+    /// format and dimension whose scene has the physics of `scene`.
+    pub fn decode(bytes: &[u8], scene: &SceneConfig) -> Result<Self> {
+        if bytes.len() < MAGIC.len() || &bytes[..MAGIC.len()] != MAGIC {
+            return Err(SimError::Snapshot(
+                "not a surf_env snapshot (bad magic bytes)".into(),
+            ));
+        }
+        let version = postcard::take_from_bytes::<u32>(&bytes[MAGIC.len()..])
+            .map(|(v, _)| v)
+            .ok();
+        if version != Some(FORMAT_VERSION) {
+            return Err(SimError::Snapshot(format!(
+                "format version {version:?} is not the supported version {FORMAT_VERSION}; re-create the snapshot"
+            )));
+        }
+        let file: SnapshotFile<D> = postcard::from_bytes(&bytes[MAGIC.len()..]).map_err(|e| {
+            SimError::Snapshot(format!(
+                "the snapshot is damaged or of another dimension: {e}"
+            ))
+        })?;
+        if file.dimension as usize != D::N {
+            return Err(SimError::Snapshot(format!(
+                "the snapshot is {}D, the scene is {}",
+                file.dimension,
+                D::NAME
+            )));
+        }
+        let saved = SceneConfig::from_toml(&file.scene_toml)?;
+        let physics = physics_of(&saved);
+        if physics != physics_of(scene) {
+            return Err(SimError::Snapshot(format!(
+                "taken from scene `{}` whose physics differs from scene `{}` (only time.end, output and [control] may differ)",
+                file.scene_name, scene.name
+            )));
+        }
+        Ok(Self {
+            physics,
+            control: saved.control,
+            time: file.time,
+            step: file.step,
+            counters: file.counters,
+            started: file.started,
+            dt_last: file.dt_last,
+            particles: file.particles,
+            board: file.board,
+        })
+    }
+}
+
 impl<D: Dim> Simulation<D> {
     /// The state as snapshot bytes.
     pub fn snapshot_bytes(&self) -> Result<Vec<u8>> {
@@ -99,52 +168,32 @@ impl<D: Dim> Simulation<D> {
     /// the snapshot's, the controller state is restored too (an exact continuation); otherwise
     /// the new control starts fresh at the restored time.
     pub fn from_snapshot_bytes(config: SceneConfig, bytes: &[u8]) -> Result<Self> {
-        if bytes.len() < MAGIC.len() || &bytes[..MAGIC.len()] != MAGIC {
-            return Err(SimError::Snapshot(
-                "not a surf_env snapshot (bad magic bytes)".into(),
-            ));
-        }
-        let version = postcard::take_from_bytes::<u32>(&bytes[MAGIC.len()..])
-            .map(|(v, _)| v)
-            .ok();
-        if version != Some(FORMAT_VERSION) {
-            return Err(SimError::Snapshot(format!(
-                "format version {version:?} is not the supported version {FORMAT_VERSION}; re-create the snapshot"
-            )));
-        }
-        let file: SnapshotFile<D> = postcard::from_bytes(&bytes[MAGIC.len()..]).map_err(|e| {
-            SimError::Snapshot(format!(
-                "the snapshot is damaged or of another dimension: {e}"
-            ))
-        })?;
-        if file.dimension as usize != D::N {
-            return Err(SimError::Snapshot(format!(
-                "the snapshot is {}D, the scene is {}",
-                file.dimension,
-                D::NAME
-            )));
-        }
-        let saved = SceneConfig::from_toml(&file.scene_toml)?;
-        if physics_of(&saved) != physics_of(&config) {
+        let state = SnapshotState::decode(bytes, &config)?;
+        let mut sim = Simulation::<D>::new(config)?;
+        sim.restart(&state)?;
+        Ok(sim)
+    }
+
+    /// Puts this simulation in the state of `state`, as [`Self::from_snapshot_bytes`] of its
+    /// scene would: the same trajectory from here, bit for bit. What the step keeps between
+    /// steps (buffers, the list build's choices) stays, so a restart allocates little (an
+    /// env's reset). Refused if this scene's physics differs from the snapshot's.
+    pub fn restart(&mut self, state: &SnapshotState<D>) -> Result<()> {
+        if physics_of(&self.config) != state.physics {
             return Err(SimError::Snapshot(format!(
                 "taken from scene `{}` whose physics differs from scene `{}` (only time.end, output and [control] may differ)",
-                file.scene_name, config.name
+                state.physics.name, self.config.name
             )));
         }
-        let same_control = saved.control == config.control;
-        let mut sim = Simulation::<D>::new(config)?;
-        sim.time = file.time;
-        sim.step = file.step;
-        sim.counters = file.counters;
-        sim.started = file.started;
-        sim.dt_last = file.dt_last;
-        sim.particles = file.particles;
-        match (&mut sim.board, file.board) {
-            (Some(fresh), Some(saved_board)) => {
+        let same_control = state.control == self.config.control;
+        match (&mut self.board, &state.board) {
+            (Some(board), Some(saved)) => {
                 if same_control {
-                    *fresh = saved_board;
+                    board.clone_from(saved);
                 } else {
-                    fresh.adopt_body_state(saved_board);
+                    // The scene's control afresh, as a new board of this scene has it.
+                    board.reset_control(&self.config)?;
+                    board.adopt_body_state(saved);
                 }
             }
             (None, None) => {}
@@ -154,7 +203,14 @@ impl<D: Dim> Simulation<D> {
                 ))
             }
         }
-        Ok(sim)
+        self.time = state.time;
+        self.step = state.step;
+        self.counters = state.counters;
+        self.started = state.started;
+        self.dt_last = state.dt_last;
+        self.particles.clone_from(&state.particles);
+        self.timings = Default::default();
+        Ok(())
     }
 
     pub fn load_snapshot(config: SceneConfig, path: &Path) -> Result<Self> {

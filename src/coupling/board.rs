@@ -66,6 +66,46 @@ fn vec3_from(v: &[f64]) -> DVec3 {
     }
 }
 
+/// The foot forces' parameters, the T source and the foot direction of the scene's
+/// `[control]`, as a new board starts with them.
+fn control_of(config: &SceneConfig) -> Result<(FootForceParams, TSource, FootDirection)> {
+    Ok(match &config.control {
+        None => (
+            FootForceParams::new(0.0, 0.0, 0.0, DVec3::ZERO, DVec3::ZERO)?,
+            TSource::NoControl,
+            FootDirection::Gravity,
+        ),
+        Some(c) => {
+            let feet = FootForceParams::new(
+                c.surfer_weight,
+                c.sigma,
+                c.theta_max,
+                vec3_from(&c.contact_1),
+                vec3_from(&c.contact_2),
+            )?;
+            let source = match c.mode {
+                ControlMode::None => TSource::NoControl,
+                ControlMode::External => TSource::external(c.external_t)?,
+                ControlMode::Ode | ControlMode::OdeResidual => {
+                    let gains = OdeGains::from_poles([c.poles[0], c.poles[1], c.poles[2]], c.mu)?;
+                    // theta(0) is set to theta_hat at the release (see `step`).
+                    let controller = OdeController::new(gains, c.target_z, c.theta_tilde, 0.0)?
+                        .with_target_v(c.target_v)?;
+                    if c.mode == ControlMode::Ode {
+                        TSource::Ode(controller)
+                    } else {
+                        TSource::OdeResidual {
+                            controller,
+                            residual: 0.0,
+                        }
+                    }
+                }
+            };
+            (feet, source, c.foot_direction)
+        }
+    })
+}
+
 impl<D: Dim> Board<D> {
     /// Builds the board of a scene and appends its points to `particles` (none if the scene
     /// has no board).
@@ -96,42 +136,7 @@ impl<D: Dim> Board<D> {
         for (k, &p) in points.iter().enumerate() {
             particles.push(Kind::Rigid, p, D::V::ZERO, rho0, mass, k as u32);
         }
-        let (feet, source, foot_direction) = match &config.control {
-            None => (
-                FootForceParams::new(0.0, 0.0, 0.0, DVec3::ZERO, DVec3::ZERO)?,
-                TSource::NoControl,
-                FootDirection::Gravity,
-            ),
-            Some(c) => {
-                let feet = FootForceParams::new(
-                    c.surfer_weight,
-                    c.sigma,
-                    c.theta_max,
-                    vec3_from(&c.contact_1),
-                    vec3_from(&c.contact_2),
-                )?;
-                let source = match c.mode {
-                    ControlMode::None => TSource::NoControl,
-                    ControlMode::External => TSource::external(c.external_t)?,
-                    ControlMode::Ode | ControlMode::OdeResidual => {
-                        let gains =
-                            OdeGains::from_poles([c.poles[0], c.poles[1], c.poles[2]], c.mu)?;
-                        // theta(0) is set to theta_hat at the release (see `step`).
-                        let controller = OdeController::new(gains, c.target_z, c.theta_tilde, 0.0)?
-                            .with_target_v(c.target_v)?;
-                        if c.mode == ControlMode::Ode {
-                            TSource::Ode(controller)
-                        } else {
-                            TSource::OdeResidual {
-                                controller,
-                                residual: 0.0,
-                            }
-                        }
-                    }
-                };
-                (feet, source, c.foot_direction)
-            }
-        };
+        let (feet, source, foot_direction) = control_of(config)?;
         Ok(Some(Self {
             record: BoardRecord {
                 time: 0.0,
@@ -165,11 +170,20 @@ impl<D: Dim> Board<D> {
     /// Takes the body and its last record from `saved`, keeping this board's control (a
     /// snapshot restored under another `[control]`). The new controller is armed at the next
     /// released step.
-    pub fn adopt_body_state(&mut self, saved: Board<D>) {
-        self.body = saved.body;
-        self.r_hat = saved.r_hat;
-        self.record = saved.record;
+    pub fn adopt_body_state(&mut self, saved: &Board<D>) {
+        self.body.clone_from(&saved.body);
+        self.r_hat.clone_from(&saved.r_hat);
+        self.record.clone_from(&saved.record);
         self.controller_armed = false;
+    }
+
+    /// The control of `config` as a new board of that scene starts with it: its T source in
+    /// its initial state, no held T, the controller not armed.
+    pub fn reset_control(&mut self, config: &SceneConfig) -> Result<()> {
+        (self.feet, self.source, self.foot_direction) = control_of(config)?;
+        self.held_ratio = None;
+        self.controller_armed = false;
+        Ok(())
     }
 
     /// The height of the centre of mass (the y coordinate).

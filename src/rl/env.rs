@@ -5,7 +5,7 @@ use super::observation::{self, scaled, RawObs};
 use super::relaxed;
 use super::reward::{charged_error, early_end_penalty, interval_reward, worst_error};
 use super::spec::EnvSpec;
-use crate::any_sim::{dispatch, AnySimulation};
+use crate::any_sim::{dispatch, AnySimulation, AnySnapshotState};
 use crate::cancel::Cancel;
 use crate::dim::{flow_axis, Dim};
 use crate::episode::{board_stop, StopReason};
@@ -151,6 +151,8 @@ pub struct Env {
     pub spec: EnvSpec,
     config: SceneConfig,
     relaxed: Option<Arc<Vec<u8>>>,
+    /// The relaxed snapshot decoded, which every reset restarts the simulation from.
+    start: Option<Arc<AnySnapshotState>>,
     sim: Option<AnySimulation>,
     max_steps: u64,
     scale: RawObs,
@@ -167,6 +169,7 @@ impl Env {
             progress: Progress::before_reset(&config),
             config,
             relaxed: None,
+            start: None,
             sim: None,
             max_steps,
             scale,
@@ -229,6 +232,18 @@ impl Env {
     /// Shares a relaxed snapshot already made (every env of a batch uses one copy).
     pub fn share_relaxed(&mut self, bytes: Arc<Vec<u8>>) {
         self.relaxed = Some(bytes);
+        self.start = None;
+    }
+
+    /// The relaxed snapshot decoded (decoding it the first time).
+    fn start_state(&mut self, cancel: &Cancel) -> Result<Arc<AnySnapshotState>> {
+        if let Some(s) = &self.start {
+            return Ok(s.clone());
+        }
+        let bytes = self.ensure_relaxed(cancel)?;
+        let state = Arc::new(AnySnapshotState::decode(&bytes, &self.config)?);
+        self.start = Some(state.clone());
+        Ok(state)
     }
 
     /// Uses `bytes`, a relaxed snapshot made elsewhere (another process or machine, e.g. sent
@@ -237,6 +252,7 @@ impl Env {
     pub fn use_relaxed(&mut self, bytes: Arc<Vec<u8>>) -> Result<()> {
         self.restore_sim(&bytes, self.progress.target_z)?;
         self.relaxed = Some(bytes);
+        self.start = None;
         Ok(())
     }
 
@@ -267,9 +283,21 @@ impl Env {
                 ),
             ));
         }
-        let bytes = self.ensure_relaxed(cancel)?;
-        let mut sim = self.restore_sim(&bytes, target_z)?;
-        self.sim = None;
+        let start = self.start_state(cancel)?;
+        // The last episode's simulation restarts in place, keeping its buffers: the same
+        // trajectory as a new one restored from the snapshot, without building the scene.
+        let mut sim = match self.sim.take() {
+            Some(mut sim) => {
+                dispatch!(&mut sim, s => aim(&mut s.config, target_z));
+                sim.restart(&start)?;
+                sim
+            }
+            None => {
+                let mut config = self.config.clone();
+                aim(&mut config, target_z);
+                AnySimulation::from_state(config, &start)?
+            }
+        };
         self.progress.finished = true;
         self.progress.target_z = target_z;
         let (obs, w, start) = dispatch!(&mut sim, s => {
@@ -428,11 +456,7 @@ impl Env {
     /// A simulation restored from snapshot `bytes` of this env's scene, aiming at `target_z`.
     fn restore_sim(&self, bytes: &[u8], target_z: f64) -> Result<AnySimulation> {
         let mut config = self.config.clone();
-        config
-            .control
-            .as_mut()
-            .expect("checked by the spec")
-            .target_z = target_z;
+        aim(&mut config, target_z);
         AnySimulation::from_snapshot_bytes(config, bytes)
     }
 
@@ -443,6 +467,7 @@ impl Env {
             spec: self.spec.clone(),
             config: self.config.clone(),
             relaxed: self.relaxed.clone(),
+            start: self.start.clone(),
             sim: None,
             max_steps: self.max_steps,
             scale: self.scale,
@@ -456,6 +481,15 @@ impl Env {
         copy.restore(&self.state_bytes()?)?;
         Ok(copy)
     }
+}
+
+/// Sets the scene's target Z~ (its `[control]`, which the spec requires).
+fn aim(config: &mut SceneConfig, target_z: f64) {
+    config
+        .control
+        .as_mut()
+        .expect("checked by the spec")
+        .target_z = target_z;
 }
 
 fn board_mut<D: Dim>(s: &mut Simulation<D>) -> &mut crate::coupling::Board<D> {
