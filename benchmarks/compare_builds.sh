@@ -10,7 +10,8 @@
 # Prints a Markdown table: the paper's 3D scene on 1 and 2 threads (`surf-sim bench`, point-steps
 # per second; and `surf-sim run` with its steps back to back, ms per step, timed alike for both
 # builds), one 10 s 2D episode (`surf-sim baseline --targets -0.2`, wall seconds, relaxation
-# cached beforehand) and the native vector env at N = 32 (`benchmarks/bench_env.py`).
+# cached beforehand), the native vector env at N = 32 (`benchmarks/bench_env.py`), and a 2D
+# `SurfEnv`'s reset and actions in 4-action episodes (`benchmarks/bench_reset.py`).
 set -euo pipefail
 OLD=${1:?usage: compare_builds.sh OLD_SURF_SIM NEW_SURF_SIM [OLD_PYTHON NEW_PYTHON]}
 NEW=${2:?usage: compare_builds.sh OLD_SURF_SIM NEW_SURF_SIM [OLD_PYTHON NEW_PYTHON]}
@@ -59,6 +60,11 @@ for r in $(seq "$ROUNDS"); do
                 --seconds 3 --json "$T/env_$b.json" > /dev/null
             "$py" -c "import json,sys; d=json.load(open(sys.argv[1])); print(round(max(r['env_steps_per_s'] for r in d if r['env']=='SurfVectorEnv' and r['num_envs']==32), 1))" \
                 "$T/env_$b.json" >> "$T/env_$b"
+            # Short 2D episodes (4 actions of 5 SPH steps, 2 threads): the reset, and an action.
+            "$py" "$HERE/bench_reset.py" --scenes surf_board_2d --episodes 300 --threads 2 \
+                --cache "$T/reset_cache_$b" --json "$T/reset_$b.json" > /dev/null 2>&1
+            "$py" -c "import json,sys; r=json.load(open(sys.argv[1]))[0]; print(round(r['reset_ms'], 3), round(r['other_steps_ms'], 3))" \
+                "$T/reset_$b.json" >> "$T/reset_$b"
         fi
         echo "round $r $b done" >&2
     done
@@ -80,5 +86,9 @@ echo "| one 10 s 2D episode, wall s | $o | $n | $(ratio "$n" "$o") |"
 if [ -n "$OLD_PY" ]; then
     o=$(best_max < "$T/env_old"); n=$(best_max < "$T/env_new")
     echo "| native vector env, N = 32, 2 cores, env steps/s | $o | $n | $(ratio "$o" "$n") |"
+    o=$(cut -d' ' -f1 "$T/reset_old" | best_min); n=$(cut -d' ' -f1 "$T/reset_new" | best_min)
+    echo "| \`SurfEnv.reset\` after a 2D episode, ms | $o | $n | $(ratio "$n" "$o") |"
+    o=$(cut -d' ' -f2 "$T/reset_old" | best_min); n=$(cut -d' ' -f2 "$T/reset_new" | best_min)
+    echo "| an action of a 4-action 2D episode (5 SPH steps, 2 threads), ms | $o | $n | $(ratio "$n" "$o") |"
 fi
 echo "(best of $ROUNDS interleaved rounds; $(nproc) cores; load average $(cut -d' ' -f1-3 /proc/loadavg))"
