@@ -6,7 +6,8 @@
 //! on this machine the 2D board scene's step ran 1.3-1.5x faster split while the host was quiet
 //! and 1.4x slower under 20-30 % steal time, from one hour to the next. Split or inline, a
 //! step runs the same chunks and adds their sums in the same order, so the choice changes no
-//! result; it is remade every [`PERIOD`] steps from the step's own wall time.
+//! result; it is remade every [`PERIOD`] steps from the step's own wall time, and less often
+//! (up to every [`MAX_PERIOD`] steps) while the way it has keeps winning.
 
 /// Scenes of more than one and at most this many chunks choose; larger ones always split.
 pub const SMALL_CHUNKS: usize = 16;
@@ -14,6 +15,11 @@ pub const SMALL_CHUNKS: usize = 16;
 /// Steps per comparison: the current choice's last [`TRIAL`] steps against [`TRIAL`] steps
 /// of the other way, which costs a few percent of the period when the other way loses.
 pub const PERIOD: u32 = 256;
+/// The longest period. Each comparison the current way wins doubles the period up to this; a
+/// change of way sets it back to [`PERIOD`]. On a host where one way always wins, the trials
+/// of the other cost a sixteenth of what they would every [`PERIOD`] steps (the 2D board
+/// scene on 2 threads: the split trials made its step 2-4 % slower than on 1 thread).
+pub const MAX_PERIOD: u32 = 16 * PERIOD;
 /// Steps timed for each way per comparison.
 pub const TRIAL: u32 = 16;
 /// Steps after a change of way not timed (threads waking, caches refilling).
@@ -39,6 +45,8 @@ pub struct SplitChoice {
     split: bool,
     /// Steps into the period.
     step: u32,
+    /// The period's length, [`PERIOD`] to [`MAX_PERIOD`].
+    period: u32,
     /// Step times of the current way, then of the other one.
     times: [[f64; TRIAL as usize]; 2],
     timed: [usize; 2],
@@ -51,6 +59,7 @@ impl Default for SplitChoice {
             split: false,
             // The first comparison within the run's first 2 x TRIAL steps.
             step: PERIOD - 2 * TRIAL,
+            period: PERIOD,
             times: [[0.0; TRIAL as usize]; 2],
             timed: [0; 2],
         }
@@ -70,7 +79,7 @@ impl SplitChoice {
         match self.policy {
             SplitPolicy::Always => true,
             SplitPolicy::Never => false,
-            SplitPolicy::Measured => self.split != (self.step >= PERIOD - TRIAL),
+            SplitPolicy::Measured => self.split != (self.step >= self.period - TRIAL),
         }
     }
 
@@ -79,7 +88,7 @@ impl SplitChoice {
         if self.policy != SplitPolicy::Measured {
             return;
         }
-        let (k, other) = (self.step, PERIOD - TRIAL);
+        let (k, other) = (self.step, self.period - TRIAL);
         let way = usize::from(k >= other);
         let start = if way == 0 { other - TRIAL } else { other };
         if k >= start + SETTLE {
@@ -87,10 +96,13 @@ impl SplitChoice {
             self.timed[way] += 1;
         }
         self.step += 1;
-        if self.step == PERIOD {
+        if self.step == self.period {
             let [current, challenger] = [0, 1].map(|w| median(&mut self.times[w][..self.timed[w]]));
             if challenger < MARGIN * current {
                 self.split = !self.split;
+                self.period = PERIOD;
+            } else {
+                self.period = (2 * self.period).min(MAX_PERIOD);
             }
             self.step = 0;
             self.timed = [0; 2];
@@ -143,9 +155,33 @@ mod tests {
             "inline is retried once a period"
         );
         assert!(c.next());
-        // The machine changes: splitting becomes slower, and the next comparison goes back.
-        run(&mut c, PERIOD, 1.0, 1.4);
+        // The machine changes: splitting becomes slower, and the next comparison (after a
+        // period twice as long: split won the last one) goes back.
+        run(&mut c, 2 * PERIOD - TRIAL - 1, 1.0, 1.4);
+        assert!(c.next(), "the trial is at the end of the doubled period");
+        run(&mut c, TRIAL + 1, 1.0, 1.4);
         assert!(!c.next(), "inline was faster in the last comparison");
+    }
+
+    #[test]
+    fn the_period_grows_while_the_way_keeps_winning_and_resets_when_it_changes() {
+        let mut c = SplitChoice::default();
+        // Splitting always 40 % slower: the trials of it thin out.
+        let ways = run(&mut c, 64 * PERIOD, 1.0, 1.4);
+        let trials = ways.iter().filter(|&&w| w).count() as u32;
+        // Periods after the first comparison: 2, 4, 8, 16, 16, 16 x PERIOD (62 in all), one
+        // trial each; every PERIOD steps it would have been 63.
+        assert_eq!(trials, 7 * TRIAL, "{trials} split steps");
+        assert_eq!(c.period, MAX_PERIOD);
+        // Splitting becomes faster: the next comparison switches, and the period starts over.
+        let mut steps = 0;
+        while !c.split {
+            run(&mut c, 1, 1.0, 0.5);
+            steps += 1;
+            assert!(steps <= MAX_PERIOD, "no switch within a period");
+        }
+        assert_eq!((c.period, c.step), (PERIOD, 0));
+        assert!(c.next(), "split won");
     }
 
     #[test]
