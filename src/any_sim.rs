@@ -2,8 +2,7 @@
 
 use crate::diagnostics::Diagnostics;
 use crate::dim::{D2, D3};
-use crate::error::Result;
-use crate::error::SimError;
+use crate::error::{Result, SimError};
 use crate::output;
 use crate::scene::SceneConfig;
 use crate::sim::{PhaseTimings, Simulation};
@@ -73,8 +72,12 @@ impl AnySimulation {
         match (self, state) {
             (AnySimulation::D2(s), AnySnapshotState::D2(t)) => s.restart(t),
             (AnySimulation::D3(s), AnySnapshotState::D3(t)) => s.restart(t),
-            (s, _) => Err(SimError::Snapshot(format!(
-                "the snapshot is of the other dimension than the {}D scene",
+            (s, t) => Err(SimError::Snapshot(format!(
+                "the snapshot is {}D, the scene is {}D",
+                match t {
+                    AnySnapshotState::D2(_) => 2,
+                    AnySnapshotState::D3(_) => 3,
+                },
                 s.config().dimension
             ))),
         }

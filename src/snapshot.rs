@@ -64,6 +64,13 @@ pub fn physics_digest(scene: &SceneConfig) -> u64 {
         })
 }
 
+/// The refusal of a snapshot of scene `saved` for scene `scene` with other physics.
+fn physics_differ(saved: &str, scene: &str) -> SimError {
+    SimError::Snapshot(format!(
+        "taken from scene `{saved}` whose physics differs from scene `{scene}` (only time.end, output and [control] may differ)"
+    ))
+}
+
 /// A snapshot decoded and checked against a scene once: [`Simulation::restart`] puts a
 /// simulation of that scene in its state again and again without decoding it (an env's
 /// reset).
@@ -114,10 +121,7 @@ impl<D: Dim> SnapshotState<D> {
         let saved = SceneConfig::from_toml(&file.scene_toml)?;
         let physics = physics_of(&saved);
         if physics != physics_of(scene) {
-            return Err(SimError::Snapshot(format!(
-                "taken from scene `{}` whose physics differs from scene `{}` (only time.end, output and [control] may differ)",
-                file.scene_name, scene.name
-            )));
+            return Err(physics_differ(&file.scene_name, &scene.name));
         }
         Ok(Self {
             physics,
@@ -180,10 +184,7 @@ impl<D: Dim> Simulation<D> {
     /// env's reset). Refused if this scene's physics differs from the snapshot's.
     pub fn restart(&mut self, state: &SnapshotState<D>) -> Result<()> {
         if physics_of(&self.config) != state.physics {
-            return Err(SimError::Snapshot(format!(
-                "taken from scene `{}` whose physics differs from scene `{}` (only time.end, output and [control] may differ)",
-                state.physics.name, self.config.name
-            )));
+            return Err(physics_differ(&state.physics.name, &self.config.name));
         }
         let same_control = state.control == self.config.control;
         match (&mut self.board, &state.board) {
