@@ -9,11 +9,13 @@
 //! bound on the rate from memory.
 
 use crate::any_sim::AnySimulation;
+use crate::dim::{D2, D3};
 use crate::error::{Result, SimError};
 use crate::neighbours::{has_avx2, with_avx2};
 use crate::scene::SceneConfig;
 use crate::sim::PhaseTimings;
 use std::fmt::Write;
+use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 /// Warm-up steps before timing: the first steps start the leapfrog and fill the buffers.
@@ -118,12 +120,24 @@ impl MachineLimits {
     }
 }
 
-/// Times `steps` steps of `scene` (with `overrides`) at each thread count.
+/// Where the timed steps start.
+#[derive(Clone, Debug, Default)]
+pub enum Start {
+    /// The scene's initial state.
+    #[default]
+    Initial,
+    /// A board scene's relaxed flow at the release (relaxed once and cached in this folder, as
+    /// `surf-sim baseline` does): the state a controlled run starts from.
+    Relaxed(PathBuf),
+}
+
+/// Times `steps` steps of `scene` (with `overrides`) from `start` at each thread count.
 pub fn run(
     scene: &str,
     steps: u64,
     threads: &[usize],
     overrides: &[String],
+    start: &Start,
 ) -> Result<Vec<BenchRow>> {
     if steps == 0 {
         return Err(SimError::argument("--steps", "must be >= 1"));
@@ -137,20 +151,32 @@ pub fn run(
             ));
         }
         let config = SceneConfig::load_with(scene, overrides)?;
+        if matches!(start, Start::Relaxed(_)) && config.board.is_none() {
+            return Err(SimError::argument(
+                "--relaxed",
+                format!("scene `{scene}` has no [board], so no relaxation before a release"),
+            ));
+        }
         let pool = rayon::ThreadPoolBuilder::new()
             .num_threads(n)
             .build()
             .map_err(|e| SimError::argument("--threads", e.to_string()))?;
-        let row = pool.install(|| time_scene(config, steps, n))?;
+        let row = pool.install(|| time_scene(config, steps, n, start))?;
         rows.push(row);
     }
     Ok(rows)
 }
 
-fn time_scene(config: SceneConfig, steps: u64, threads: usize) -> Result<BenchRow> {
+fn time_scene(config: SceneConfig, steps: u64, threads: usize, start: &Start) -> Result<BenchRow> {
     let viscosity = config.numerics.artificial_viscosity > 0.0;
     let scene = config.name.clone();
-    let mut sim = AnySimulation::new(config)?;
+    let mut sim = match start {
+        Start::Initial => AnySimulation::new(config)?,
+        Start::Relaxed(dir) => match config.dimension {
+            2 => AnySimulation::D2(crate::relax::relaxed::<D2>(config, dir, |_, _| {})?.0),
+            _ => AnySimulation::D3(crate::relax::relaxed::<D3>(config, dir, |_, _| {})?.0),
+        },
+    };
     for _ in 0..WARM_UP {
         sim.step()?;
     }
@@ -250,7 +276,7 @@ fn list_build_isa() -> &'static str {
 
 #[cfg(test)]
 mod tests {
-    use super::{report, run, MachineLimits, PairCost};
+    use super::{report, run, MachineLimits, PairCost, Start};
 
     /// `cargo test --release --lib bench -- --ignored --nocapture` prints the report.
     #[test]
@@ -260,9 +286,36 @@ mod tests {
         let limits = MachineLimits::measure();
         let mut rows = Vec::new();
         for scene in scenes.split(',') {
-            rows.extend(run(scene, 20, &[1, 2], &[]).unwrap());
+            rows.extend(run(scene, 20, &[1, 2], &[], &Start::Initial).unwrap());
         }
         print!("{}", report(&rows, &limits));
+    }
+
+    #[test]
+    fn a_relaxed_start_times_the_flow_at_the_release() {
+        let cache = std::env::temp_dir().join(format!("surf_bench_relaxed_{}", std::process::id()));
+        let relaxed = Start::Relaxed(cache.clone());
+        let from_rest = run("surf_board_2d", 3, &[1], &[], &Start::Initial).unwrap();
+        let released = run("surf_board_2d", 3, &[1], &[], &relaxed).unwrap();
+        // The relaxed flow has filled the slope: more points than the scene starts with.
+        assert!(
+            released[0].points > 1.1 * from_rest[0].points,
+            "{} against {} points",
+            released[0].points,
+            from_rest[0].points
+        );
+        // The second run reads the cached relaxation.
+        assert!(std::fs::read_dir(&cache).unwrap().count() == 1);
+        let again = run("surf_board_2d", 3, &[1], &[], &relaxed).unwrap();
+        assert_eq!(again[0].points, released[0].points);
+        let err = run("dam_break_2d", 3, &[1], &[], &relaxed)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("--relaxed") && err.contains("[board]"),
+            "{err}"
+        );
+        let _ = std::fs::remove_dir_all(cache);
     }
 
     #[test]

@@ -25,6 +25,14 @@ pub struct BenchArgs {
     compare_reorder: bool,
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
+    /// Start from a board scene's relaxed flow at the release, the state a controlled run
+    /// starts from (relaxed once and cached in --cache, as `baseline` does), instead of the
+    /// scene's initial state.
+    #[arg(long)]
+    relaxed: bool,
+    /// Folder of the relaxed-flow snapshots (with --relaxed).
+    #[arg(long, default_value = "out/cache")]
+    cache: PathBuf,
     /// Also write the rows as CSV here.
     #[arg(long)]
     csv: Option<PathBuf>,
@@ -83,10 +91,21 @@ pub fn bench(args: BenchArgs) -> Result<(), SimError> {
         if !reorder {
             set.push("numerics.reorder=false".into());
         }
-        let mut r = bench::run(scene, args.steps, &[threads], &set)?;
+        let start = if args.relaxed {
+            bar.set_message(format!(
+                "{scene}, {threads} thread(s): relaxing (or reading the cache)"
+            ));
+            bench::Start::Relaxed(args.cache.clone())
+        } else {
+            bench::Start::Initial
+        };
+        let mut r = bench::run(scene, args.steps, &[threads], &set, &start)?;
         for row in &mut r {
             if !reorder {
                 row.scene += " (no reorder)";
+            }
+            if args.relaxed {
+                row.scene += " (relaxed)";
             }
         }
         rows.extend(r);
