@@ -81,6 +81,9 @@ pub struct Simulation<D: Dim> {
     permute: PermuteScratch<D>,
     /// Whether a small scene's step splits its loops (measured as the run goes).
     split: SplitChoice,
+    /// Whether a 3D AVX-512 list build stores every group of candidates (measured as the
+    /// run goes, on the neighbour phase's time; starts storing every group).
+    every_group: SplitChoice,
     acc: Vec<D::V>,
     drho: Vec<f64>,
     /// The per-chunk partial sums of (3.11) and (3.9).
@@ -198,6 +201,7 @@ impl<D: Dim> Simulation<D> {
             order: Vec::new(),
             permute: PermuteScratch::default(),
             split: SplitChoice::default(),
+            every_group: SplitChoice::starting_with(true),
             acc: Vec::new(),
             drho: Vec::new(),
             acc_windows: SumWindows::default(),
@@ -378,6 +382,10 @@ impl<D: Dim> Simulation<D> {
         let parallel = rayon::current_num_threads() > 1 && !crate::neighbours::serial_mode();
         let choosing = parallel && self.lists.is_small(n);
         self.lists.split_small = choosing && self.split.next();
+        // The same lists either way; which is faster depends on how the flow has mixed.
+        let choosing_scan = D::N == 3 && crate::neighbours::has_avx512();
+        self.lists.every_group = choosing_scan && self.every_group.next();
+        let neighbours_before = self.timings.neighbours;
         let splits = parallel && !self.lists.inline_below(n);
         let started = Instant::now();
         let done = if splits && rayon::current_thread_index().is_none() {
@@ -387,6 +395,10 @@ impl<D: Dim> Simulation<D> {
         };
         if choosing {
             self.split.record(started.elapsed().as_secs_f64());
+        }
+        if choosing_scan {
+            let neighbours = self.timings.neighbours - neighbours_before;
+            self.every_group.record(neighbours.as_secs_f64());
         }
         done
     }
@@ -772,14 +784,25 @@ mod tests {
         use crate::neighbours::with_widest_build;
         fn check<D: Dim>(scene: &str, steps: usize) {
             let mut sim = stepped::<D>(scene, &[], steps);
-            let mut entries = |widest: u8| {
+            let mut entries = |widest: u8, every_group: bool| {
+                sim.lists.every_group = every_group;
                 with_widest_build(widest, || sim.update_neighbours().unwrap());
                 sim.lists.half_entries()
             };
-            let portable = entries(0);
+            let portable = entries(0, false);
             assert!(portable.len() > 1000, "{scene}: {} entries", portable.len());
-            assert!(entries(1) == portable, "{scene}: the AVX2 build differs");
-            assert!(entries(2) == portable, "{scene}: the AVX-512 build differs");
+            assert!(
+                entries(1, false) == portable,
+                "{scene}: the AVX2 build differs"
+            );
+            assert!(
+                entries(2, false) == portable,
+                "{scene}: the AVX-512 build differs"
+            );
+            assert!(
+                entries(2, true) == portable,
+                "{scene}: the AVX-512 build storing every group differs"
+            );
         }
         check::<D2>("surf_board_2d", 20);
         check::<D2>("hydrostatic_2d", 20);

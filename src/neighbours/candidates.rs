@@ -278,7 +278,8 @@ pub fn has_avx512() -> bool {
         return allowed
             && has_avx2()
             && std::arch::is_x86_feature_detected!("avx512f")
-            && std::arch::is_x86_feature_detected!("avx512vl");
+            && std::arch::is_x86_feature_detected!("avx512vl")
+            && std::arch::is_x86_feature_detected!("popcnt");
         #[cfg(not(target_arch = "x86_64"))]
         false
     })
@@ -334,6 +335,9 @@ pub struct CandidateScan<'a, D: Dim> {
     pub avx2: bool,
     /// Whether to run the half build compiled for AVX-512 ([`has_avx512`]).
     pub avx512: bool,
+    /// Whether the AVX-512 half build of a 3D scene stores every group of candidates without
+    /// a branch on whether it kept any (the same lists either way).
+    pub every_group: bool,
 }
 
 impl<D: Dim> CandidateScan<'_, D> {
@@ -540,6 +544,9 @@ pub(super) struct Inside {
     centre: [f64; 3],
     seam: [f64; 3],
     support2: f64,
+    /// Whether the AVX-512 scan of a 3D build stores every group, without a branch on
+    /// whether it kept a candidate ([`CandidateScan::every_group`]).
+    every_group: bool,
 }
 
 /// Each of the three coordinates in every lane of a 256-bit vector. Written out rather than
@@ -582,6 +589,16 @@ impl Inside {
             centre,
             seam,
             support2,
+            every_group: false,
+        }
+    }
+
+    /// The same test, storing every group in a 3D AVX-512 scan if `every_group`.
+    #[inline(always)]
+    pub(super) fn storing_every_group(self, every_group: bool) -> Self {
+        Self {
+            every_group,
+            ..self
         }
     }
 
@@ -603,6 +620,7 @@ impl Inside {
             centre,
             seam,
             support2,
+            ..
         } = self;
         let mut bits = 0u64;
         // Whole groups of LANES, reading past `len` into the next cells (or the padding) so
@@ -895,9 +913,12 @@ impl Inside {
                 if FILTER {
                     m &= !(refused_kinds(kind_bit, k, kinds) as u8);
                 }
-                // In 3D about one candidate in eight is kept, so most groups keep nothing
-                // and skipping them pays; in 2D (about three in ten) the branch costs more.
-                if N == 2 || m != 0 {
+                // In 2D (about three candidates in ten kept) the branch on an empty group
+                // costs more than it saves. In 3D it pays where the empty groups come in a
+                // pattern the branch predictor learns (a lattice), and costs 1.4x in the list
+                // build where they do not (a flow that has moved): the simulation measures
+                // which (`every_group`).
+                if N == 2 || self.every_group || m != 0 {
                     _mm512_storeu_pd(dist2.add(w), _mm512_maskz_compress_pd(m, r2));
                     let packed = _mm256_maskz_compress_epi32(m, slot);
                     _mm256_storeu_si256(index.add(w).cast(), packed);
@@ -1032,11 +1053,7 @@ mod tests {
             let padded = len.div_ceil(LANES) * LANES;
             let block = [&cols[0][..padded], &cols[1][..padded], &cols[2][..padded]];
             for seam in [[0.0; 3], [0.0, -0.03, 0.0], [0.03, 0.0, -0.02]] {
-                let test = Inside {
-                    centre: [0.001, -0.002, 0.003],
-                    seam,
-                    support2,
-                };
+                let test = Inside::new([0.001, -0.002, 0.003], seam, support2);
                 let (mut d_scalar, mut d_lanes) = ([0.0; BLOCK], [0.0; BLOCK]);
                 let pairs = [
                     (test.scalar::<2, false>(block, len, &mut d_scalar), unsafe {
@@ -1090,7 +1107,7 @@ mod tests {
         ) -> usize {
             test.pack_sorted::<N, SEAM, FILTER>(cols, slots, out, 0, kinds)
         }
-        #[target_feature(enable = "avx2,avx512f,avx512vl")]
+        #[target_feature(enable = "avx2,avx512f,avx512vl,popcnt")]
         unsafe fn compressed<const N: usize, const SEAM: bool, const FILTER: bool>(
             test: Inside,
             cols: &SlotColumns,

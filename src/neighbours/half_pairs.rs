@@ -154,7 +154,7 @@ impl<D: Dim> CandidateScan<'_, D> {
     }
 
     #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2,avx512f,avx512vl")]
+    #[target_feature(enable = "avx2,avx512f,avx512vl,popcnt")]
     unsafe fn fill_half_chunk_avx512(&self, chunk: &mut HalfChunk<D::V>, slots: Range<usize>) {
         self.fill_half_chunk_sorted_or_not::<true, true>(chunk, slots);
     }
@@ -254,7 +254,8 @@ impl<D: Dim> CandidateScan<'_, D> {
                         (a, r.b)
                     };
                     candidates += b.saturating_sub(a);
-                    let test = Inside::new(centre, r.seam, self.support2);
+                    let test = Inside::new(centre, r.seam, self.support2)
+                        .storing_every_group(self.every_group);
                     // SAFETY: `span` entries are reserved past the lists' (equal) lengths, the
                     // runs' slots together no more, and `avx2` is set only where the processor
                     // has it.

@@ -158,6 +158,9 @@ pub struct NeighbourLists<D: Dim> {
     /// Whether a scene of more than [`INLINE_BELOW_CHUNKS`] and at most [`SMALL_CHUNKS`]
     /// chunks splits its loops into tasks (the same results either way).
     pub split_small: bool,
+    /// Whether a 3D AVX-512 build stores every group of candidates rather than branching on
+    /// an empty one (the same lists either way; the simulation measures which is faster).
+    pub every_group: bool,
     pub(super) half: Vec<HalfChunk<D::V>>,
     /// The minimum image of the last build's grid.
     pub(super) image: MinimumImage,
@@ -180,6 +183,7 @@ impl<D: Dim> Default for NeighbourLists<D> {
         Self {
             chunk_size: 512,
             split_small: false,
+            every_group: false,
             half: Vec::new(),
             image: MinimumImage::default(),
             pos: Vec::new(),
@@ -338,6 +342,7 @@ impl<D: Dim> NeighbourLists<D> {
             seen: seen_masks(),
             avx2: has_avx2() && widest_build() >= 1,
             avx512: has_avx512() && widest_build() >= 2,
+            every_group: self.every_group,
         }
     }
 

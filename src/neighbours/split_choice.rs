@@ -74,6 +74,15 @@ impl SplitChoice {
         }
     }
 
+    /// A measured choice between two ways of anything whose results do not depend on it,
+    /// starting with `way` (`next` gives the way of each step; the comparison is the same).
+    pub fn starting_with(way: bool) -> Self {
+        Self {
+            split: way,
+            ..Self::default()
+        }
+    }
+
     /// Whether the next step splits.
     pub fn next(&self) -> bool {
         match self.policy {
