@@ -64,6 +64,7 @@ impl AnySimulation {
     pub fn from_state(config: SceneConfig, state: &AnySnapshotState) -> Result<Self> {
         let mut sim = Self::new(config)?;
         sim.restart(state)?;
+        dispatch!(&mut sim, s => s.expect_moved_flow());
         Ok(sim)
     }
 

@@ -82,7 +82,8 @@ pub struct Simulation<D: Dim> {
     /// Whether a small scene's step splits its loops (measured as the run goes).
     split: SplitChoice,
     /// Whether a 3D AVX-512 list build stores every group of candidates (measured as the
-    /// run goes, on the neighbour phase's time; starts storing every group).
+    /// run goes, on the neighbour phase's time). A scene's lattice starts branching on empty
+    /// groups, a flow restored from a snapshot storing every group ([`Self::expect_moved_flow`]).
     every_group: SplitChoice,
     acc: Vec<D::V>,
     drho: Vec<f64>,
@@ -201,7 +202,7 @@ impl<D: Dim> Simulation<D> {
             order: Vec::new(),
             permute: PermuteScratch::default(),
             split: SplitChoice::default(),
-            every_group: SplitChoice::starting_with(true),
+            every_group: SplitChoice::starting_with(false),
             acc: Vec::new(),
             drho: Vec::new(),
             acc_windows: SumWindows::default(),
@@ -401,6 +402,12 @@ impl<D: Dim> Simulation<D> {
             self.every_group.record(neighbours.as_secs_f64());
         }
         done
+    }
+
+    /// Starts the list build's choice (`every_group`) on the way that pays for a flow
+    /// that has moved (a restored snapshot) rather than for a lattice.
+    pub(crate) fn expect_moved_flow(&mut self) {
+        self.every_group = SplitChoice::starting_with(true);
     }
 
     /// How a small scene chooses whether its step splits ([`SplitChoice`]); measured by default.

@@ -175,6 +175,7 @@ impl<D: Dim> Simulation<D> {
         let state = SnapshotState::decode(bytes, &config)?;
         let mut sim = Simulation::<D>::new(config)?;
         sim.restart(&state)?;
+        sim.expect_moved_flow();
         Ok(sim)
     }
 

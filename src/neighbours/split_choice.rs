@@ -75,10 +75,12 @@ impl SplitChoice {
     }
 
     /// A measured choice between two ways of anything whose results do not depend on it,
-    /// starting with `way` (`next` gives the way of each step; the comparison is the same).
+    /// starting with `way` for a whole period: the first comparison is after [`PERIOD`] steps,
+    /// not within the first 2 x [`TRIAL`], so that a short run keeps the way it starts with.
     pub fn starting_with(way: bool) -> Self {
         Self {
             split: way,
+            step: 0,
             ..Self::default()
         }
     }
@@ -191,6 +193,15 @@ mod tests {
         }
         assert_eq!((c.period, c.step), (PERIOD, 0));
         assert!(c.next(), "split won");
+    }
+
+    #[test]
+    fn a_choice_started_with_a_way_keeps_it_for_a_period() {
+        let mut c = SplitChoice::starting_with(true);
+        let ways = run(&mut c, PERIOD, 0.5, 1.0);
+        assert!(ways[..(PERIOD - TRIAL) as usize].iter().all(|&w| w));
+        assert!(ways[(PERIOD - TRIAL) as usize..].iter().all(|&w| !w));
+        assert!(!c.next(), "the other way was twice as fast");
     }
 
     #[test]
