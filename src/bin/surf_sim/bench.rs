@@ -93,7 +93,7 @@ pub fn bench(args: BenchArgs) -> Result<(), SimError> {
         }
         let start = if args.relaxed {
             bar.set_message(format!(
-                "{scene}, {threads} thread(s): relaxing (or reading the cache)"
+                "{scene}, {threads} thread(s), from the relaxed flow (relaxed first unless cached)"
             ));
             bench::Start::Relaxed(args.cache.clone())
         } else {
