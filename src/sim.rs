@@ -384,7 +384,7 @@ impl<D: Dim> Simulation<D> {
         let choosing = parallel && self.lists.is_small(n);
         self.lists.split_small = choosing && self.split.next();
         // The same lists either way; which is faster depends on how the flow has mixed.
-        let choosing_scan = D::N == 3 && crate::neighbours::has_avx512();
+        let choosing_scan = D::N == 3 && has_avx2();
         self.lists.every_group = choosing_scan && self.every_group.next();
         let neighbours_before = self.timings.neighbours;
         let splits = parallel && !self.lists.inline_below(n);
@@ -805,6 +805,10 @@ mod tests {
             assert!(
                 entries(2, false) == portable,
                 "{scene}: the AVX-512 build differs"
+            );
+            assert!(
+                entries(1, true) == portable,
+                "{scene}: the AVX2 build packing every group differs"
             );
             assert!(
                 entries(2, true) == portable,

@@ -317,10 +317,12 @@ impl<D: Dim> CandidateScan<'_, D> {
                         continue;
                     }
                     // In 2D about three candidates in ten are kept, and packing each group
-                    // beats a loop over the kept bits; in 3D, at one in eight, it does not
-                    // (docs/performance.md, round 13).
+                    // beats a loop over the kept bits. In 3D the loop over the bits pays on a
+                    // lattice, whose bits the branch predictor learns (docs/performance.md,
+                    // round 13), and packing pays on a flow that has moved (round 15): the
+                    // simulation measures which (`every_group`).
                     #[cfg(target_arch = "x86_64")]
-                    if AVX2 && SORTED && D::N == 2 {
+                    if AVX2 && SORTED && (D::N == 2 || self.every_group) {
                         len = packed!(pack_sorted);
                         continue;
                     }
