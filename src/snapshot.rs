@@ -30,6 +30,15 @@ struct SnapshotFile<D: Dim> {
     dimension: u32,
     scene_name: String,
     scene_toml: String,
+    /// Postcard writes a nested struct as its fields in order: the same bytes as when these
+    /// fields stood here one by one.
+    state: SavedState<D>,
+}
+
+/// What a snapshot holds of a simulation's state.
+#[derive(Clone, Debug, Serialize, Deserialize)]
+#[serde(bound = "")]
+struct SavedState<D: Dim> {
     time: f64,
     step: u64,
     counters: BoundaryCounters,
@@ -80,13 +89,7 @@ pub struct SnapshotState<D: Dim> {
     physics: SceneConfig,
     /// The `[control]` of that scene: the board's controller state holds under it only.
     control: Option<ControlConfig>,
-    time: f64,
-    step: u64,
-    counters: BoundaryCounters,
-    started: bool,
-    dt_last: f64,
-    particles: Particles<D>,
-    board: Option<Board<D>>,
+    state: SavedState<D>,
 }
 
 impl<D: Dim> SnapshotState<D> {
@@ -126,13 +129,7 @@ impl<D: Dim> SnapshotState<D> {
         Ok(Self {
             physics,
             control: saved.control,
-            time: file.time,
-            step: file.step,
-            counters: file.counters,
-            started: file.started,
-            dt_last: file.dt_last,
-            particles: file.particles,
-            board: file.board,
+            state: file.state,
         })
     }
 }
@@ -146,13 +143,15 @@ impl<D: Dim> Simulation<D> {
             dimension: D::N as u32,
             scene_name: self.config.name.clone(),
             scene_toml: self.config.to_toml(),
-            time: self.time,
-            step: self.step,
-            counters: self.counters,
-            started: self.started,
-            dt_last: self.dt_last,
-            particles: self.particles.clone(),
-            board: self.board.clone(),
+            state: SavedState {
+                time: self.time,
+                step: self.step,
+                counters: self.counters,
+                started: self.started,
+                dt_last: self.dt_last,
+                particles: self.particles.clone(),
+                board: self.board.clone(),
+            },
         };
         let mut out = MAGIC.to_vec();
         out.extend(
@@ -183,11 +182,12 @@ impl<D: Dim> Simulation<D> {
     /// scene would: the same trajectory from here, bit for bit. What the step keeps between
     /// steps (buffers, the list build's choices) stays, so a restart allocates little (an
     /// env's reset). Refused if this scene's physics differs from the snapshot's.
-    pub fn restart(&mut self, state: &SnapshotState<D>) -> Result<()> {
-        if physics_of(&self.config) != state.physics {
-            return Err(physics_differ(&state.physics.name, &self.config.name));
+    pub fn restart(&mut self, snapshot: &SnapshotState<D>) -> Result<()> {
+        if physics_of(&self.config) != snapshot.physics {
+            return Err(physics_differ(&snapshot.physics.name, &self.config.name));
         }
-        let same_control = state.control == self.config.control;
+        let same_control = snapshot.control == self.config.control;
+        let state = &snapshot.state;
         match (&mut self.board, &state.board) {
             (Some(board), Some(saved)) => {
                 if same_control {
