@@ -81,8 +81,8 @@ pub struct Simulation<D: Dim> {
     permute: PermuteScratch<D>,
     /// Whether a small scene's step splits its loops (measured as the run goes).
     split: SplitChoice,
-    /// Whether a 3D AVX-512 list build stores every group of candidates (measured as the
-    /// run goes, on the neighbour phase's time). A scene's lattice starts branching on empty
+    /// Whether a 3D AVX2 or AVX-512 list build stores every group of candidates (measured as
+    /// the run goes, on the neighbour phase's time). A scene's lattice starts branching on empty
     /// groups, a flow restored from a snapshot storing every group ([`Self::expect_moved_flow`]).
     every_group: SplitChoice,
     acc: Vec<D::V>,
@@ -798,22 +798,14 @@ mod tests {
             };
             let portable = entries(0, false);
             assert!(portable.len() > 1000, "{scene}: {} entries", portable.len());
-            assert!(
-                entries(1, false) == portable,
-                "{scene}: the AVX2 build differs"
-            );
-            assert!(
-                entries(2, false) == portable,
-                "{scene}: the AVX-512 build differs"
-            );
-            assert!(
-                entries(1, true) == portable,
-                "{scene}: the AVX2 build packing every group differs"
-            );
-            assert!(
-                entries(2, true) == portable,
-                "{scene}: the AVX-512 build storing every group differs"
-            );
+            for (widest, build) in [(1, "AVX2"), (2, "AVX-512")] {
+                for every_group in [false, true] {
+                    assert!(
+                        entries(widest, every_group) == portable,
+                        "{scene}: the {build} build (every group: {every_group}) differs"
+                    );
+                }
+            }
         }
         check::<D2>("surf_board_2d", 20);
         check::<D2>("hydrostatic_2d", 20);

@@ -335,8 +335,9 @@ pub struct CandidateScan<'a, D: Dim> {
     pub avx2: bool,
     /// Whether to run the half build compiled for AVX-512 ([`has_avx512`]).
     pub avx512: bool,
-    /// Whether the AVX-512 half build of a 3D scene stores every group of candidates without
-    /// a branch on whether it kept any (the same lists either way).
+    /// Whether the half build of a 3D scene stores every group of candidates without a branch
+    /// on what it kept: the AVX-512 build's compress of every group, the AVX2 build's pack
+    /// instead of its loop over the kept bits (the same lists either way).
     pub every_group: bool,
 }
 

@@ -158,8 +158,9 @@ pub struct NeighbourLists<D: Dim> {
     /// Whether a scene of more than [`INLINE_BELOW_CHUNKS`] and at most [`SMALL_CHUNKS`]
     /// chunks splits its loops into tasks (the same results either way).
     pub split_small: bool,
-    /// Whether a 3D AVX-512 build stores every group of candidates rather than branching on
-    /// an empty one (the same lists either way; the simulation measures which is faster).
+    /// Whether a 3D AVX2 or AVX-512 build stores every group of candidates rather than
+    /// branching on an empty group or a kept candidate (the same lists either way; the
+    /// simulation measures which is faster).
     pub every_group: bool,
     pub(super) half: Vec<HalfChunk<D::V>>,
     /// The minimum image of the last build's grid.
