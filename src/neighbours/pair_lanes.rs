@@ -216,15 +216,47 @@ pub unsafe fn gather_comp<D: Dim>(v: &[D::V], j: &[u32; 4], axis: usize) -> __m2
     )
 }
 
+/// The two f64 at `base + stride * j_l` and the one after, of four lanes: each point's two
+/// values are one 128-bit load, two points' put side by side and unpacked into the columns
+/// (four loads where gathering each column on its own takes eight).
+///
+/// # Safety
+/// AVX2, and both values of every `j_l` are readable.
+#[inline(always)]
+unsafe fn gather_two(base: *const f64, stride: usize, j: &[u32; 4]) -> [__m256d; 2] {
+    let at = |l: usize| _mm_loadu_pd(base.add(stride * j[l] as usize));
+    // [a0, b0, a2, b2] and [a1, b1, a3, b3].
+    let even = _mm256_insertf128_pd::<1>(_mm256_castpd128_pd256(at(0)), at(2));
+    let odd = _mm256_insertf128_pd::<1>(_mm256_castpd128_pd256(at(1)), at(3));
+    [_mm256_unpacklo_pd(even, odd), _mm256_unpackhi_pd(even, odd)]
+}
+
+/// `v[j_l]` by axis, of four lanes (zero past `D::N`): x and y by [`gather_two`], z on its own.
+///
+/// # Safety
+/// AVX2, and every `j_l` is within `v`.
+#[inline(always)]
+pub unsafe fn gather_vectors<D: Dim>(v: &[D::V], j: &[u32; 4]) -> [__m256d; 3] {
+    // glam's vectors are #[repr(C)] structs of D::N f64: x and y lie side by side.
+    const { assert!(std::mem::size_of::<D::V>() == 8 * D::N) };
+    let mut g = [_mm256_setzero_pd(); 3];
+    [g[0], g[1]] = gather_two(v.as_ptr().cast::<f64>(), D::N, j);
+    if D::N == 3 {
+        g[2] = gather_comp::<D>(v, j, 2);
+    }
+    g
+}
+
 /// `a - v[j_l]` by axis, of four lanes (zero past `D::N`): the scalar `a - v[j]`.
 ///
 /// # Safety
 /// AVX2, and every `j_l` is within `v`.
 #[inline(always)]
 pub unsafe fn difference<D: Dim>(a: D::V, v: &[D::V], j: &[u32; 4]) -> [__m256d; 3] {
+    let g = gather_vectors::<D>(v, j);
     let mut d = [_mm256_setzero_pd(); 3];
     for (axis, d) in d.iter_mut().enumerate().take(D::N) {
-        *d = _mm256_sub_pd(_mm256_set1_pd(a.comp(axis)), gather_comp::<D>(v, j, axis));
+        *d = _mm256_sub_pd(_mm256_set1_pd(a.comp(axis)), g[axis]);
     }
     d
 }
@@ -236,9 +268,10 @@ pub unsafe fn difference<D: Dim>(a: D::V, v: &[D::V], j: &[u32; 4]) -> [__m256d;
 /// AVX2, and every `j_l` is within `v`.
 #[inline(always)]
 pub unsafe fn negated_difference<D: Dim>(a: D::V, v: &[D::V], j: &[u32; 4]) -> [__m256d; 3] {
+    let g = gather_vectors::<D>(v, j);
     let mut d = [_mm256_setzero_pd(); 3];
     for (axis, d) in d.iter_mut().enumerate().take(D::N) {
-        *d = _mm256_sub_pd(gather_comp::<D>(v, j, axis), _mm256_set1_pd(a.comp(axis)));
+        *d = _mm256_sub_pd(g[axis], _mm256_set1_pd(a.comp(axis)));
     }
     d
 }
