@@ -56,12 +56,18 @@ def bench(binary: str, scene: str, spacing: float, base: dict[str, float], threa
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--bin", action="append", required=True, help="NAME=PATH of a surf-sim binary")
+    ap.add_argument("--bin", action="append", default=[], help="NAME=PATH of a surf-sim binary")
     ap.add_argument("--threads", default="1,2")
     ap.add_argument("--rounds", type=int, default=2)
     ap.add_argument("--steps", type=int, default=20)
     ap.add_argument("--out", type=Path, default=Path("out/scaling"))
+    ap.add_argument("--replot", action="store_true", help="only redraw <out>.png from <out>.csv")
     args = ap.parse_args()
+    if args.replot:
+        replot(args.out)
+        return
+    if not args.bin:
+        ap.error("--bin NAME=PATH is needed (at least one build), unless --replot")
     builds = dict(b.split("=", 1) for b in args.bin)
     threads = [int(t) for t in args.threads.split(",")]
     first = next(iter(builds.values()))
@@ -90,8 +96,31 @@ def main() -> None:
     print(f"wrote {args.out.with_suffix('.csv')}")
     for (name, dim, s, t), (pts, rate) in sorted(best.items()):
         print(f"{name:8s} {dim} spacing {s:<7} {t} thr {int(pts):>8d} points {rate:10.3e} point-steps/s")
+    plot(best, list(builds), threads, args.out)
+
+
+def replot(out: Path) -> None:
+    """`plot` of the rows of `<out>.csv`, in the builds' order there."""
+    best: dict[tuple, tuple[float, float]] = {}
+    builds: list[str] = []
+    threads: set[int] = set()
+    with open(out.with_suffix(".csv"), newline="") as f:
+        for row in csv.DictReader(f):
+            key = (row["build"], row["dimension"], float(row["spacing"]), int(row["threads"]))
+            best[key] = (float(row["points"]), float(row["point_steps_per_s"]))
+            if row["build"] not in builds:
+                builds.append(row["build"])
+            threads.add(int(row["threads"]))
+    # The legend as a run would order it: the old build first where both are named so.
+    builds.sort(key=lambda b: (b != "old", b))
+    plot(best, builds, sorted(threads), out)
+
+
+def plot(best: dict[tuple, tuple[float, float]], builds: list[str], threads: list[int], out: Path) -> None:
+    """point-steps/s against points, a panel per dimension: `<out>.png`."""
     try:
         import matplotlib
+        import matplotlib.ticker
 
         matplotlib.use("Agg")
         import matplotlib.pyplot as plt
@@ -107,14 +136,16 @@ def main() -> None:
                         label=f"{name}, {t} thread{'s' if t > 1 else ''}")  # fmt: skip
         ax.set_xscale("log")
         ax.set_yscale("log")
+        # Labels at the decades only: the minor ticks' labels overlap on the 3D panel.
+        ax.xaxis.set_minor_formatter(matplotlib.ticker.NullFormatter())
         ax.set_xlabel("points")
         ax.set_title(f"{dim} dam break")
         ax.grid(True, which="both", alpha=0.3)
     axes[0].set_ylabel("point-steps per second")
     axes[1].legend()
     fig.tight_layout()
-    fig.savefig(args.out.with_suffix(".png"), dpi=110)
-    print(f"wrote {args.out.with_suffix('.png')}")
+    fig.savefig(out.with_suffix(".png"), dpi=110)
+    print(f"wrote {out.with_suffix('.png')}")
 
 
 if __name__ == "__main__":
