@@ -40,6 +40,9 @@ pub struct HalfChunk<V> {
     /// Candidates tested.
     pub(super) candidates: usize,
     marks: Vec<bool>,
+    /// The slots of every run the chunk's cells scan (sorted builds): a superset of the
+    /// points its pairs touch, a few per cell rather than one per pair.
+    spans: Vec<(u32, u32)>,
     cells: Vec<(usize, usize, V)>,
     runs: Vec<SlotRun>,
 }
@@ -86,9 +89,15 @@ const RUN_BLOCK: usize = 64;
 /// cells ahead in the grid's order, so a chunk's window spans a plane of points (tens of
 /// thousands at 10^5 points) of which it touches a few rows: clearing and adding whole windows
 /// was most of the memory traffic of the sums there.
+///
+/// Where the build is sorted (a point's index is its slot), `spans` are the slot ranges its
+/// cells scanned, which hold every point of `first` and `second`: the blocks they overlap are
+/// marked instead, a few per cell rather than one per pair. The runs may then take in blocks
+/// that no pair touches; a window is zero there, and adding +0.0 to a sum, which starts at
+/// +0.0 and so is never -0.0, changes no bit.
 fn touched_runs(
-    first: &[u32],
-    second: &[u32],
+    (first, second): (&[u32], &[u32]),
+    spans: Option<&[(u32, u32)]>,
     window: Range<usize>,
     marks: &mut Vec<bool>,
     runs: &mut Vec<Range<usize>>,
@@ -104,12 +113,22 @@ fn touched_runs(
     marks.clear();
     marks.resize(len.div_ceil(RUN_BLOCK), false);
     let lo = window.start;
-    // Two loops: a loop over one slice compiles tighter than over a chain.
-    for &p in first {
-        marks[(p as usize - lo) / RUN_BLOCK] = true;
-    }
-    for &p in second {
-        marks[(p as usize - lo) / RUN_BLOCK] = true;
+    if let Some(spans) = spans {
+        for &(a, b) in spans {
+            // The span's part in the window (a cell's runs can reach past the pairs found).
+            let (a, b) = ((a as usize).max(lo), (b as usize).min(window.end));
+            if a < b {
+                marks[(a - lo) / RUN_BLOCK..=(b - 1 - lo) / RUN_BLOCK].fill(true);
+            }
+        }
+    } else {
+        // Two loops: a loop over one slice compiles tighter than over a chain.
+        for &p in first {
+            marks[(p as usize - lo) / RUN_BLOCK] = true;
+        }
+        for &p in second {
+            marks[(p as usize - lo) / RUN_BLOCK] = true;
+        }
     }
     let mut b = 0;
     while b < marks.len() {
@@ -202,6 +221,7 @@ impl<D: Dim> CandidateScan<'_, D> {
             std::mem::take(&mut chunk.cells),
             std::mem::take(&mut chunk.runs),
         );
+        let mut spans = take_cleared(&mut chunk.spans);
         let mut d2 = [0.0; BLOCK];
         chunk.start = slots.start;
         // Slots are in cell order: a cell's runs are laid out once for all its slots.
@@ -224,6 +244,11 @@ impl<D: Dim> CandidateScan<'_, D> {
             }));
             // Room for every candidate of a slot's runs.
             let span: usize = runs.iter().map(|r| r.b.saturating_sub(r.a)).sum();
+            // (A 2D window is dense, a run: no marks to save there.)
+            let by_spans = SORTED && D::N == 3;
+            if by_spans {
+                spans.extend(runs.iter().map(|r| (r.a as u32, r.b as u32)));
+            }
             for s in s..cell_end {
                 let i = cols.point_of::<SORTED>(s);
                 first.push(i as u32);
@@ -355,13 +380,13 @@ impl<D: Dim> CandidateScan<'_, D> {
             lo_f.min(lo_s) as usize..hi_f.max(hi_s) as usize + 1
         };
         touched_runs(
-            &first,
-            &second,
+            (&first, &second),
+            (SORTED && D::N == 3).then_some(&spans[..]),
             chunk.window.clone(),
             &mut chunk.marks,
             &mut chunk.touched,
         );
-        (chunk.cells, chunk.runs) = (cells, runs);
+        (chunk.cells, chunk.runs, chunk.spans) = (cells, runs, spans);
         chunk.candidates = candidates;
         self.kernel.grad_factors_in_place(&mut dist2);
         (chunk.first, chunk.offsets, chunk.second, chunk.factor) = (first, offsets, second, dist2);
