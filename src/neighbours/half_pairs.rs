@@ -221,6 +221,9 @@ impl<D: Dim> CandidateScan<'_, D> {
             std::mem::take(&mut chunk.cells),
             std::mem::take(&mut chunk.runs),
         );
+        // The touched blocks from the cells' runs (a 2D window is one dense run: no marks to
+        // save there).
+        let by_spans = SORTED && D::N == 3;
         let mut spans = take_cleared(&mut chunk.spans);
         let mut d2 = [0.0; BLOCK];
         chunk.start = slots.start;
@@ -244,8 +247,6 @@ impl<D: Dim> CandidateScan<'_, D> {
             }));
             // Room for every candidate of a slot's runs.
             let span: usize = runs.iter().map(|r| r.b.saturating_sub(r.a)).sum();
-            // (A 2D window is dense, a run: no marks to save there.)
-            let by_spans = SORTED && D::N == 3;
             if by_spans {
                 spans.extend(runs.iter().map(|r| (r.a as u32, r.b as u32)));
             }
@@ -381,7 +382,7 @@ impl<D: Dim> CandidateScan<'_, D> {
         };
         touched_runs(
             (&first, &second),
-            (SORTED && D::N == 3).then_some(&spans[..]),
+            by_spans.then_some(&spans[..]),
             chunk.window.clone(),
             &mut chunk.marks,
             &mut chunk.touched,

@@ -216,9 +216,9 @@ pub unsafe fn gather_comp<D: Dim>(v: &[D::V], j: &[u32; 4], axis: usize) -> __m2
     )
 }
 
-/// The two f64 at `base + stride * j_l` and the one after, of four lanes: each point's two
-/// values are one 128-bit load, two points' put side by side and unpacked into the columns
-/// (four loads where gathering each column on its own takes eight).
+/// The f64 at `base + stride * j_l` and the one after it, of four lanes: each point's two
+/// values are one 128-bit load, two points' loads are put side by side and unpacked into the
+/// two columns (four loads where gathering each column on its own takes eight).
 ///
 /// # Safety
 /// AVX2, and both values of every `j_l` are readable.
