@@ -90,8 +90,8 @@ const RUN_BLOCK: usize = 64;
 /// thousands at 10^5 points) of which it touches a few rows: clearing and adding whole windows
 /// was most of the memory traffic of the sums there.
 ///
-/// Where the build is sorted (a point's index is its slot), `spans` are the slot ranges its
-/// cells scanned, which hold every point of `first` and `second`: the blocks they overlap are
+/// Where the build is sorted (a point's index is its slot) and 3D, `spans` are the slot ranges
+/// its cells scanned, which hold every point of `first` and `second`: the blocks they overlap are
 /// marked instead, a few per cell rather than one per pair. The runs may then take in blocks
 /// that no pair touches; a window is zero there, and adding +0.0 to a sum, which starts at
 /// +0.0 and so is never -0.0, changes no bit.
@@ -221,8 +221,9 @@ impl<D: Dim> CandidateScan<'_, D> {
             std::mem::take(&mut chunk.cells),
             std::mem::take(&mut chunk.runs),
         );
-        // The touched blocks from the cells' runs (a 2D window is one dense run: no marks to
-        // save there).
+        // The touched blocks from the cells' runs in 3D. In 2D a chunk's window is mostly one
+        // dense run, and where it is not the marks per pair cost as little (a 148,352-point
+        // dam break measured level either way).
         let by_spans = SORTED && D::N == 3;
         let mut spans = take_cleared(&mut chunk.spans);
         let mut d2 = [0.0; BLOCK];
