@@ -78,14 +78,9 @@ class NudgePolicy(OdePolicy):
         return np.column_stack([x.theta_hat, np.full(len(x.theta_hat), self.law.theta_tilde)])
 
     def _step(self, x: BoardInputs, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        law, dt = self.law, self.dt
         lo, hi = self.theta_tilde_range
-        ratios = np.empty(len(state))
-        new = np.empty_like(state)
-        for i in range(len(state)):
-            th, tt = float(state[i, 0]), float(state[i, 1])
-            ratios[i] = law.ratio(float(x.theta_hat[i]), th)
-            error = float(x.z[i]) - float(x.target_z[i])
-            new[i, 0] = th + dt * law.theta_dot(float(x.z[i]), float(x.v[i]), th, float(x.target_z[i]), tt)
-            new[i, 1] = min(max(tt + dt * self.k_nudge * error, lo), hi)
-        return ratios, new
+        theta, tilde = np.ascontiguousarray(state[:, 0]), np.ascontiguousarray(state[:, 1])
+        # (2.7) with theta~(t), by the Rust law; then theta~ moves by the nudge.
+        ratios, theta = self.law.step(theta, x.z, x.target_z, x.v, x.theta_hat, self.dt, theta_tilde=tilde)
+        tilde = np.clip(tilde + self.dt * self.k_nudge * (x.z - x.target_z), lo, hi)
+        return ratios, np.column_stack([theta, tilde])

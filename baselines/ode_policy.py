@@ -1,104 +1,43 @@
 """The paper's controller as a policy: the ODE control (2.7) for the angle theta and the foot
-law (2.13) for T, integrated exactly as the Rust ``src/control`` does it.
+law (2.13) for T, stepped by the Rust controller (``surf_env._core.OdeLaw`` over
+``src/control``: the same ``TSource::Ode`` step the board takes), so that the law has one
+implementation.
 
-Per SPH step (``src/control/t_source.rs``): T(t) = 0.5 - sigma (theta_hat(t) - min(theta(t),
-theta_m)) is formed first, then theta moves by one forward-Euler step of (2.7),
-theta(t + dt) = theta(t) + dt (a (Z(t) - Z~) + b (V(t) - V~) + c (theta(t) - theta~)), with the
-gains of (2.9)-(2.10) from the poles. theta(0) is theta_hat at the start of the episode (the
-Rust controller is armed with theta_hat at the release). The arithmetic is written in the same
-order as the Rust, so fed the Rust's float64 Z, V, theta_hat it forms the Rust's T bitwise.
+Per SPH step: T(t) = 0.5 - sigma (theta_hat(t) - min(theta(t), theta_m)) is formed first, then
+theta moves by one forward-Euler step of (2.7), with the gains of (2.9)-(2.10) from the poles.
+theta(0) is theta_hat at the start of the episode (the Rust controller is armed with theta_hat
+at the release). Fed the env's float64 board state (``info["board"]``, whose ``exact`` is
+always True) it forms the built-in controller's T bitwise.
 
-Run through an env at ``control_interval=1`` with a warm-up of 0 steps, two things still
-separate it from the built-in ``controller="ode"``: the action map (T is applied to within one
-ulp of T - T_lo, see ``action_map``) and, with today's native module, V from the float32
-observation (``info["board"]["exact"]`` is False). The SPH flow amplifies any difference:
-measured on the inviscid 2D scene, T agrees to 3e-14 over the first 500 steps, 1e-11 at 1000
-and the runs part after ~2000 steps (0.36 s); baselines/README.md has the figures with an
-exact board state. With a longer interval the policy holds T for the interval and takes one
-Euler step of interval length (the paper's controller at a lower rate).
+Run through an env at ``control_interval=1`` with a warm-up of 0 steps, one thing still
+separates it from the built-in ``controller="ode"``: the action map (T is applied to within
+one ulp of T - T_lo, see ``action_map``). The SPH flow amplifies that residual, so long runs of
+the two part (baselines/README.md has the figures). With a longer interval the policy holds T
+for the interval and takes one Euler step of interval length (the paper's controller at a
+lower rate).
 """
 
 from __future__ import annotations
 
 import math
-import tomllib
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
+from surf_env._core import OdeLaw
+
 from .action_map import exact_actions
 
-#: The paper's closed-loop poles of (2.9).
-PAPER_POLES = (-3.0, -4.0, -5.0)
+#: The paper's closed-loop poles of (2.9), the Rust law's default.
+PAPER_POLES: tuple[float, float, float] = OdeLaw().poles
+
+__all__ = ["PAPER_POLES", "BoardInputs", "OdeLaw", "OdePolicy", "board_inputs"]
 
 
-def _finite(name: str, x: float) -> float:
-    x = float(x)
-    if not math.isfinite(x):
-        raise ValueError(f"{name} must be finite, got {x!r}")
-    return x
-
-
-@dataclass(frozen=True)
-class OdeLaw:
-    """(2.7) and (2.13) with their parameters; gains a, b, c from the poles as in
-    ``OdeGains::from_poles`` (Vieta: c = s1, b = s2 / mu, a = -s3 / mu)."""
-
-    mu: float = 5.0
-    theta_tilde: float = -0.07
-    poles: tuple[float, float, float] = PAPER_POLES
-    sigma: float = 10.0
-    theta_max: float = -0.05
-    target_v: float = 0.0
-
-    def __post_init__(self):
-        mu = _finite("mu", self.mu)
-        if mu == 0.0:
-            raise ValueError("mu must be != 0, got 0")
-        if len(self.poles) != 3:
-            raise ValueError(f"poles must be three numbers, got {self.poles!r}")
-        for p in self.poles:
-            if not (math.isfinite(p) and p < 0.0):
-                raise ValueError(f"each pole must be finite and < 0 (a stable closed loop), got {p!r}")
-        _finite("theta_tilde", self.theta_tilde)
-        if not (math.isfinite(self.sigma) and self.sigma >= 0.0):
-            raise ValueError(f"sigma must be finite and >= 0, got {self.sigma!r}")
-        _finite("theta_max", self.theta_max)
-        _finite("target_v", self.target_v)
-
-    @property
-    def gains(self) -> tuple[float, float, float]:
-        p1, p2, p3 = (float(p) for p in self.poles)
-        s1 = p1 + p2 + p3
-        s2 = p1 * p2 + p1 * p3 + p2 * p3
-        s3 = p1 * p2 * p3
-        return -s3 / self.mu, s2 / self.mu, s1
-
-    def ratio(self, theta_hat: float, theta: float) -> float:
-        """(2.13), not clipped."""
-        return 0.5 - self.sigma * (theta_hat - min(theta, self.theta_max))
-
-    def theta_dot(self, z: float, v: float, theta: float, target_z: float, theta_tilde: float) -> float:
-        """(2.7); theta~ is an argument so that the nudging policy can move it."""
-        a, b, c = self.gains
-        return a * (z - target_z) + b * (v - self.target_v) + c * (theta - theta_tilde)
-
-    @staticmethod
-    def from_scene_toml(text: str) -> OdeLaw:
-        """The law of a scene's ``[control]`` section."""
-        c = tomllib.loads(text).get("control")
-        if c is None:
-            raise ValueError("the scene has no [control] section")
-        return OdeLaw(
-            mu=float(c["mu"]),
-            theta_tilde=float(c["theta_tilde"]),
-            poles=tuple(float(p) for p in c.get("poles", PAPER_POLES)),
-            sigma=float(c["sigma"]),
-            theta_max=float(c["theta_max"]),
-            target_v=float(c.get("target_v", 0.0)),
-        )
+def _column(x: np.ndarray) -> np.ndarray:
+    return np.ascontiguousarray(x, dtype=np.float64)
 
 
 @dataclass
@@ -129,10 +68,10 @@ def board_inputs(
             theta_hat=np.array([i["board"]["theta_hat"] for i in infos], np.float64),
         )
     return BoardInputs(
-        z=obs[:, 0] * obs_scale[0],
+        z=_column(obs[:, 0] * obs_scale[0]),
         target_z=np.zeros(n),
-        v=obs[:, 1] * obs_scale[1],
-        theta_hat=obs[:, 2] * obs_scale[2],
+        v=_column(obs[:, 1] * obs_scale[1]),
+        theta_hat=_column(obs[:, 2] * obs_scale[2]),
     )
 
 
@@ -166,8 +105,7 @@ class OdePolicy:
     def for_env(cls, env: Any, **law_overrides: Any) -> OdePolicy:
         """The law of the env's scene (e.g. ``mu=10`` changes it) at the env's control interval."""
         u = getattr(env, "unwrapped", env)
-        law = OdeLaw.from_scene_toml(u.facts.info["scene_toml"])
-        law = replace(law, **law_overrides)
+        law = OdeLaw.from_scene_toml(u.facts.info["scene_toml"]).replace(**law_overrides)
         return cls(law, u.settings.control_interval * u.facts.dt, u.settings.t_range, u.obs_scale)
 
     def _inputs(self, obs: np.ndarray, infos: Any) -> BoardInputs:
@@ -177,16 +115,7 @@ class OdePolicy:
 
     def _step(self, x: BoardInputs, state: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """T(t) with theta(t), then theta(t + dt); state is theta (N,)."""
-        law, dt = self.law, self.dt
-        theta = state
-        ratios = np.empty(len(theta))
-        new = np.empty(len(theta))
-        for i in range(len(theta)):
-            th = float(theta[i])
-            ratios[i] = law.ratio(float(x.theta_hat[i]), th)
-            dot = law.theta_dot(float(x.z[i]), float(x.v[i]), th, float(x.target_z[i]), law.theta_tilde)
-            new[i] = th + dt * dot
-        return ratios, new
+        return self.law.step(_column(state), x.z, x.target_z, x.v, x.theta_hat, self.dt)
 
     def _initial_state(self, x: BoardInputs) -> np.ndarray:
         return x.theta_hat.copy()

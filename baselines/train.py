@@ -34,6 +34,14 @@ import numpy as np
 from .start_kick import add_kick_args, start_kick
 
 DEFAULT_SCENE = "surf_board_2d"
+#: The progress bar's resolution (per mille of the budget).
+BAR_UNITS = 1000
+
+
+def budget_fraction(steps: int, max_steps: int, elapsed: float, seconds: float) -> float:
+    """How much of the training budget is used: training stops at --steps or after --minutes,
+    whichever comes first, so the larger of the two fractions (at most 1)."""
+    return min(max(steps / max_steps, elapsed / seconds), 1.0)
 
 
 def _callbacks(
@@ -56,21 +64,36 @@ def _callbacks(
             return time.perf_counter() - self.start < self.seconds
 
     class TqdmBar(BaseCallback):
-        """A tqdm progress bar over environment steps (SB3's own needs `rich`)."""
+        """A tqdm progress bar over the budget that ends training first, --steps or --minutes
+        (``budget_fraction``), so that it reaches 100 % when training stops (SB3's own bar
+        needs `rich` and counts steps only)."""
 
-        def __init__(self, total: int):
+        def __init__(self, max_steps: int, seconds: float):
             super().__init__()
-            self.total = total
+            self.max_steps, self.seconds = max_steps, seconds
+            self.start = time.perf_counter()
+            self.steps = 0
             self.bar: Any = None
 
         def _on_training_start(self) -> None:
-            self.bar = tqdm(total=self.total, unit="step", desc=f"{args.algo} training", mininterval=2.0)
+            self.start = time.perf_counter()
+            self.bar = tqdm(
+                total=BAR_UNITS,
+                desc=f"{args.algo} training",
+                mininterval=2.0,
+                bar_format="{l_bar}{bar}| [{elapsed}<{remaining}{postfix}]",
+            )
 
         def _on_step(self) -> bool:
-            self.bar.update(self.training_env.num_envs)
+            self.steps += self.training_env.num_envs
+            f = budget_fraction(self.steps, self.max_steps, time.perf_counter() - self.start, self.seconds)
+            self.bar.update(round(f * BAR_UNITS) - self.bar.n)
+            self.bar.set_postfix_str(f"{self.steps} steps", refresh=False)
             return True
 
         def _on_training_end(self) -> None:
+            # Training ends when one budget does: the bar ends full.
+            self.bar.update(BAR_UNITS - self.bar.n)
             self.bar.close()
 
     class SaveNormalizerOnBest(BaseCallback):
@@ -85,7 +108,7 @@ def _callbacks(
     every = max(args.eval_every // num_envs, 1)
     return [
         WallClockBudget(args.minutes * 60.0),
-        TqdmBar(args.steps),
+        TqdmBar(args.steps, args.minutes * 60.0),
         CheckpointCallback(max(args.checkpoint_every // num_envs, 1), str(out / "checkpoints"), "model"),
         EvalCallback(
             eval_env,

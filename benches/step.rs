@@ -1,7 +1,7 @@
 //! Criterion benchmark of one SPH step of the paper's board scene (surf_board_3d, 45,550
 //! points), its flow without the board (surf_flow_3d) and the default 2D slice (surf_board_2d),
-//! at 1 and 2 threads, as point-steps per second. `surf-sim bench` (`surf_env::bench`) adds the
-//! per-phase split, pairs per point and bytes and flops per pair.
+//! at 1 and 2 threads, as point-steps per second. `surf-sim bench` (`surf_env::tools::bench`)
+//! adds the per-phase split, pairs per point and bytes and flops per pair.
 
 use criterion::{criterion_group, criterion_main, Criterion, Throughput};
 use surf_env::{AnySimulation, SceneConfig};

@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """How far a one-ulp change of one input moves the controlled board: the noise floor of every
-comparison between builds whose arithmetic differs in the last bit (a new pair order, f32,
-another compiler).
+comparison between builds whose arithmetic differs in the last bit (a new pair order, another
+summation, another compiler).
 
     python3 scripts/last_bit_ensemble.py                     # surf_board_2d, the five targets
     python3 scripts/last_bit_ensemble.py --targets -0.4 -0.2 --out out/last_bit

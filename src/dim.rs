@@ -49,9 +49,6 @@ pub trait Dim: Copy + Send + Sync + Debug + Default + 'static {
     /// alpha_n of the cubic kernel (3.3).
     const KERNEL_ALPHA: f64;
     const NAME: &'static str;
-    /// The rotation matrix of a rigid body in this dimension, with the rotational maths that
-    /// differ between 2D and 3D.
-    type Rotation: crate::rigid::Rotation<V = Self::V>;
 }
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -64,7 +61,6 @@ impl Dim for D2 {
     type V = glam::DVec2;
     const KERNEL_ALPHA: f64 = 15.0 / (7.0 * std::f64::consts::PI); // (3.3), n = 2
     const NAME: &'static str = "2D";
-    type Rotation = glam::DMat2;
 }
 
 impl Dim for D3 {
@@ -72,7 +68,6 @@ impl Dim for D3 {
     type V = glam::DVec3;
     const KERNEL_ALPHA: f64 = 3.0 / (2.0 * std::f64::consts::PI); // (3.3), n = 3
     const NAME: &'static str = "3D";
-    type Rotation = glam::DMat3;
 }
 
 impl Vector for glam::DVec2 {

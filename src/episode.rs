@@ -2,9 +2,9 @@
 //! recording Z at every SPH step for (4.1) and the board's per-step row.
 
 use crate::checks::Limit;
-use crate::dim::Dim;
 use crate::error::{Result, SimError};
 use crate::metrics::average_positional_error;
+use crate::rigid::BodyDim;
 use crate::scene::steps_for;
 use crate::sim::Simulation;
 use serde::Serialize;
@@ -43,7 +43,7 @@ impl StopReason {
 }
 
 /// Whether the board of `sim` has left the domain or capsized after the last step.
-pub fn board_stop<D: Dim>(sim: &Simulation<D>) -> Option<StopReason> {
+pub fn board_stop<D: BodyDim>(sim: &Simulation<D>) -> Option<StopReason> {
     let board = sim.board.as_ref()?;
     if sim.board_outside() {
         Some(StopReason::LeftDomain)
@@ -82,7 +82,7 @@ pub struct EpisodeResult {
 
 /// Runs `sim` (whose board is released at or before its current time) for `duration` seconds
 /// of control, calling `progress` after each step.
-pub fn run_controlled<D: Dim>(
+pub fn run_controlled<D: BodyDim>(
     sim: &mut Simulation<D>,
     duration: f64,
     mut progress: impl FnMut(&Simulation<D>),

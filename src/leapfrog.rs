@@ -8,25 +8,15 @@
 //! step and blows up without artificial dissipation (docs/paper-mapping.md has the analysis).
 
 use crate::dim::Dim;
-use crate::neighbours::{min_len, runs_inline};
+use crate::exec::{min_len, runs_inline};
 use crate::particles::{Kind, Particles};
 use rayon::prelude::*;
-use serde::{Deserialize, Serialize};
+
+/// The scene's choice of the velocity (3.9) sees, which the step reads.
+pub use crate::scene::DensityUpdate;
 
 /// Chunk length of the parallel loops: large enough to amortise scheduling.
 const CHUNK: usize = 4096;
-
-/// Which velocity the continuity equation (3.9) sees within a leapfrog step.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
-#[serde(rename_all = "snake_case")]
-pub enum DensityUpdate {
-    /// rho(t+tau) = rho(t) + tau drho/dt(r(t), u(t+tau/2)): stable for c tau / h below ~1.
-    #[default]
-    Staggered,
-    /// rho(t+tau) = rho(t) + tau drho/dt(r(t), u(t)) with u(t) from (3.15): unstable
-    /// without dissipation; kept to show it.
-    Explicit,
-}
 
 /// (3.16): u(-tau/2) = u(0) - du/dt(0) tau/2, done once before the first step.
 pub fn half_step_start<D: Dim>(p: &mut Particles<D>, acc: &[D::V], dt: f64) {

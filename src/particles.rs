@@ -122,7 +122,7 @@ impl<D: Dim> Particles<D> {
             assert_eq!(src.len(), order.len());
             // SAFETY: every entry of `order` is below `n`, the length of `src` and of `order`.
             let read = |k: usize| unsafe { *src.get_unchecked(*order.get_unchecked(k) as usize) };
-            crate::neighbours::fill_with(tmp, order.len(), read);
+            crate::exec::fill_with(tmp, order.len(), read);
             std::mem::swap(v, tmp);
         }
         apply(&mut self.pos, order, &mut scratch.vecs);

@@ -2,8 +2,8 @@
 //! kept as a snapshot; every controlled run restores it.
 
 use crate::cancel::Cancel;
-use crate::dim::Dim;
 use crate::error::Result;
+use crate::rigid::BodyDim;
 use crate::scene::{steps_for, SceneConfig};
 use crate::sim::Simulation;
 use std::path::{Path, PathBuf};
@@ -25,7 +25,7 @@ pub fn snapshot_path(dir: &Path, config: &SceneConfig) -> PathBuf {
 /// A simulation of `config` at its board's release time: restored from the cache in `dir` if a
 /// matching snapshot is there, otherwise relaxed (calling `progress(step, total)`) and cached.
 /// Returns the simulation and whether it came from the cache.
-pub fn relaxed<D: Dim>(
+pub fn relaxed<D: BodyDim>(
     config: SceneConfig,
     dir: &Path,
     progress: impl FnMut(u64, u64),
@@ -34,7 +34,7 @@ pub fn relaxed<D: Dim>(
 }
 
 /// [`relaxed`], polling `cancel` between steps (nothing is cached if it stops early).
-pub fn relaxed_cancellable<D: Dim>(
+pub fn relaxed_cancellable<D: BodyDim>(
     config: SceneConfig,
     dir: &Path,
     mut progress: impl FnMut(u64, u64),

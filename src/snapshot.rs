@@ -11,9 +11,9 @@
 
 use crate::boundary::BoundaryCounters;
 use crate::coupling::Board;
-use crate::dim::Dim;
 use crate::error::{Result, SimError};
 use crate::particles::Particles;
+use crate::rigid::BodyDim;
 use crate::scene::{ControlConfig, SceneConfig};
 use crate::sim::Simulation;
 use serde::{Deserialize, Serialize};
@@ -24,7 +24,7 @@ pub const FORMAT_VERSION: u32 = 2;
 
 #[derive(Serialize, Deserialize)]
 #[serde(bound = "")]
-struct SnapshotFile<D: Dim> {
+struct SnapshotFile<D: BodyDim> {
     format_version: u32,
     crate_version: String,
     dimension: u32,
@@ -38,7 +38,7 @@ struct SnapshotFile<D: Dim> {
 /// What a snapshot holds of a simulation's state.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(bound = "")]
-struct SavedState<D: Dim> {
+struct SavedState<D: BodyDim> {
     time: f64,
     step: u64,
     counters: BoundaryCounters,
@@ -84,7 +84,7 @@ fn physics_differ(saved: &str, scene: &str) -> SimError {
 /// simulation of that scene in its state again and again without decoding it (an env's
 /// reset).
 #[derive(Clone, Debug)]
-pub struct SnapshotState<D: Dim> {
+pub struct SnapshotState<D: BodyDim> {
     /// The physics of the scene it was taken from (`physics_of`).
     physics: SceneConfig,
     /// The `[control]` of that scene: the board's controller state holds under it only.
@@ -92,7 +92,7 @@ pub struct SnapshotState<D: Dim> {
     state: SavedState<D>,
 }
 
-impl<D: Dim> SnapshotState<D> {
+impl<D: BodyDim> SnapshotState<D> {
     /// Decodes snapshot `bytes`, refused (with the reason) unless they are a snapshot of this
     /// format and dimension whose scene has the physics of `scene`.
     pub fn decode(bytes: &[u8], scene: &SceneConfig) -> Result<Self> {
@@ -134,7 +134,7 @@ impl<D: Dim> SnapshotState<D> {
     }
 }
 
-impl<D: Dim> Simulation<D> {
+impl<D: BodyDim> Simulation<D> {
     /// The state as snapshot bytes.
     pub fn snapshot_bytes(&self) -> Result<Vec<u8>> {
         let file = SnapshotFile::<D> {

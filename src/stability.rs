@@ -2,7 +2,7 @@
 
 use crate::boundary::{Bounds, FreeBoundary};
 use crate::dim::{Dim, Vector};
-use crate::neighbours::{runs_inline, PER_POINT_TASK};
+use crate::exec::{runs_inline, PER_POINT_TASK};
 use crate::particles::{Kind, Particles};
 use rayon::prelude::*;
 
@@ -170,7 +170,6 @@ mod tests {
             max: DVec2::ONE,
             open: [[false, false], [false, true], [false, false]],
             periodic: [false; 3],
-            h: 0.01,
             removal_distance: 0.01,
         }
     }

@@ -25,8 +25,9 @@ BOARD_KEYS: tuple[str, ...] = tuple(_core.BOARD_KEYS)
 #: Upper bounds of the integer arguments (Rust's, so that no call can overflow or hang).
 LIMITS: dict[str, int] = dict(_core.LIMITS)
 #: The default range of what the action sets: T itself ("external"), or the residual added to
-#: the ODE controller's T ("ode_residual"; a = 0 is the paper's controller unchanged).
-DEFAULT_T_RANGE = {"external": (-1.0, 2.0), "ode_residual": (-0.5, 0.5)}
+#: the ODE controller's T ("ode_residual"; a = 0 is the paper's controller unchanged). Defined
+#: in Rust with the action map (``src/control/action_map.rs``).
+DEFAULT_T_RANGE: dict[str, tuple[float, float]] = {k: tuple(v) for k, v in _core.DEFAULT_T_RANGE.items()}
 
 #: The start perturbation's parts, in the order they are drawn: the velocity kicks first (the
 #: stream of earlier builds), then the pose (Z offset, theta_hat offset).
@@ -70,23 +71,34 @@ def check_int(name: str, value: Any, low: int, high: int) -> int:
     return int(value)
 
 
-def check_float(name: str, value: Any) -> float:
-    """A finite real number (not complex, not a bool), else a ValueError naming it."""
+def _real(name: str, value: Any) -> float:
+    """A real number (not complex, not a bool) as a float, else a ValueError naming it; its
+    range is the Rust side's to check."""
     if isinstance(value, (bool, complex, np.complexfloating)) or not isinstance(
         value, (int, float, np.integer, np.floating)
     ):
-        raise ValueError(f"{name} must be a finite real number, got {value!r}")
-    x = float(value)
+        raise ValueError(f"{name} must be a real number, got {value!r}")
+    return float(value)
+
+
+def check_float(name: str, value: Any) -> float:
+    """A finite real number (not complex, not a bool), else a ValueError naming it."""
+    x = _real(name, value)
     if not math.isfinite(x):
         raise ValueError(f"{name} must be finite, got {value!r}")
     return x
 
 
-def _pair(name: str, value: Any) -> tuple[float, float]:
+def _numbers(name: str, value: Any) -> tuple[float, float]:
     try:
         lo, hi = (float(v) for v in value)
     except (TypeError, ValueError):
         raise ValueError(f"{name} must be a pair (low, high) of numbers, got {value!r}") from None
+    return lo, hi
+
+
+def _pair(name: str, value: Any) -> tuple[float, float]:
+    lo, hi = _numbers(name, value)
     if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi):
         raise ValueError(f"{name} must be finite with low <= high, got {value!r}")
     return lo, hi
@@ -138,32 +150,32 @@ class Settings:
     ) -> Settings:
         if not isinstance(scene, str) or not scene:
             raise ValueError(f"scene must be a scene name or a .toml path, got {scene!r}")
-        if controller not in CONTROLLERS:
-            raise ValueError(f"controller must be one of {sorted(CONTROLLERS)}, got {controller!r}")
-        control_interval = check_int("control_interval", control_interval, 1, LIMITS["control_interval"])
-        if episode_time is not None:
-            episode_time = check_float("episode_time", episode_time)
-            if not episode_time > 0:
-                raise ValueError(f"episode_time must be a positive number of seconds, got {episode_time!r}")
-        if t_range is None:
-            t_range = DEFAULT_T_RANGE.get(controller, DEFAULT_T_RANGE["external"])
-        lo, hi = _pair("t_range", t_range)
-        if not hi > lo:
-            raise ValueError(f"t_range must have low < high, got {t_range!r}")
+        if isinstance(overrides, str):
+            overrides = (overrides,)
+        overrides = tuple(str(o) for o in overrides)
+        cache = Path(cache_dir) if cache_dir is not None else default_cache_dir()
+        # What reaches Rust is checked there, each value refused with its name and limit: the
+        # controller, the interval, the episode time, the threads, the discount and t_range
+        # (``_core.Spec``). Python checks only that the reals are real numbers (pyo3 would
+        # take a bool for one) and reads the checked values back.
+        spec = _core.Spec(
+            scene,
+            str(cache),
+            overrides=list(overrides),
+            controller=controller,
+            control_interval=control_interval,
+            episode_time=None if episode_time is None else _real("episode_time", episode_time),
+            record_trace=bool(record_trace),
+            num_threads=num_threads,
+            discount=_real("discount", discount),
+            t_range=None if t_range is None else _numbers("t_range", t_range),
+        )
         if target_z is not None:
             target_z = check_float("target_z", target_z)
         tzr = None if target_z_range is None else _pair("target_z_range", target_z_range)
         start_jitter_steps = check_int("start_jitter_steps", start_jitter_steps, 0, LIMITS["warmup_steps"])
-        if isinstance(overrides, str):
-            overrides = (overrides,)
-        overrides = tuple(str(o) for o in overrides)
-        if num_threads is not None:
-            num_threads = check_int("num_threads", num_threads, 1, LIMITS["num_threads"])
         if blowup not in ("terminate", "raise"):
             raise ValueError(f"blowup must be 'terminate' or 'raise', got {blowup!r}")
-        discount = check_float("discount", discount)
-        if not 0.0 <= discount <= 1.0:
-            raise ValueError(f"discount must be in [0, 1] (the agent's gamma), got {discount!r}")
         kicks = {}
         given = (start_velocity, start_pitch_rate, start_offset, start_pitch)
         for name, value in zip(KICK_NAMES, given, strict=True):
@@ -174,19 +186,19 @@ class Settings:
             kicks[name] = x
         return Settings(
             scene=scene,
-            controller=controller,
-            control_interval=control_interval,
-            episode_time=episode_time,
-            t_range=(lo, hi),
+            controller=spec.controller,
+            control_interval=spec.control_interval,
+            episode_time=spec.episode_time,
+            t_range=spec.t_range,
             target_z=target_z,
             target_z_range=tzr,
             start_jitter_steps=start_jitter_steps,
             overrides=overrides,
-            cache_dir=Path(cache_dir) if cache_dir is not None else default_cache_dir(),
-            num_threads=num_threads,
+            cache_dir=cache,
+            num_threads=spec.num_threads,
             record_trace=bool(record_trace),
             blowup=blowup,
-            discount=discount,
+            discount=spec.discount,
             **kicks,
         )
 
@@ -202,6 +214,7 @@ class Settings:
             record_trace=self.record_trace,
             num_threads=self.num_threads,
             discount=self.discount,
+            t_range=self.t_range,
         )
 
 
@@ -248,9 +261,10 @@ def observation_space() -> spaces.Box:
     return spaces.Box(low=-np.inf, high=np.inf, shape=(_core.OBS_DIM,), dtype=np.float32)
 
 
-def action_to_ratio(action: Any, t_range: tuple[float, float], batch: int | None = None) -> np.ndarray:
-    """Checks an action (shape (1,) or (N, 1)) and maps a in [-1, 1] linearly to
-    T = T_lo + (a + 1) / 2 (T_hi - T_lo); values outside [-1, 1] are clipped first."""
+def check_action(action: Any, batch: int | None = None) -> np.ndarray:
+    """An action (shape (1,) or (N, 1); (N,) for a batch) as a flat float64 array, checked for
+    what numpy must see before the call: a numeric dtype and the shape. Its values (finite)
+    are checked once, in Rust, where it is mapped onto T (``ActionMap``)."""
     expect = (1,) if batch is None else (batch, 1)
     raw = np.asarray(action) if action is not None else None
     if raw is None or raw.dtype.kind not in "biuf":
@@ -264,18 +278,20 @@ def action_to_ratio(action: Any, t_range: tuple[float, float], batch: int | None
         a = a.reshape(1)
     if a.shape != expect:
         raise ValueError(f"action must have shape {expect}, got shape {a.shape}")
-    if not np.all(np.isfinite(a)):
-        raise ValueError(f"action must be finite, got {a.tolist()}")
-    a = np.clip(a, -1.0, 1.0)
-    lo, hi = t_range
-    t = lo + (a + 1.0) * 0.5 * (hi - lo)
-    return t.reshape(-1)
+    return np.ascontiguousarray(a.reshape(-1))
+
+
+def action_to_ratio(action: Any, t_range: tuple[float, float], batch: int | None = None) -> np.ndarray:
+    """The T an env applies for ``action`` (see ``check_action``): a in [-1, 1] maps linearly
+    to T = T_lo + (a + 1) / 2 (T_hi - T_lo), values outside [-1, 1] clipped first (Rust's
+    ``ActionMap``, the one the envs use)."""
+    return _core.ActionMap(*t_range).ratios(check_action(action, batch))
 
 
 def ratio_to_action(t: float | np.ndarray, t_range: tuple[float, float]) -> np.ndarray:
-    """The inverse map T -> a (not clipped)."""
-    lo, hi = t_range
-    return 2.0 * (np.asarray(t, dtype=np.float64) - lo) / (hi - lo) - 1.0
+    """The inverse map T -> a (not clipped), Rust's ``ActionMap.actions``."""
+    t = np.asarray(t, dtype=np.float64)
+    return _core.ActionMap(*t_range).actions(np.ascontiguousarray(t.reshape(-1))).reshape(t.shape)
 
 
 def draw_reset(

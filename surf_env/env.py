@@ -14,7 +14,7 @@ from ._common import (
     SceneFacts,
     Settings,
     action_space,
-    action_to_ratio,
+    check_action,
     draw_reset,
     kick_info,
     observation_space,
@@ -178,8 +178,8 @@ class SurfEnv(gym.Env):
         self._check_open()
         if self._needs_reset:
             raise gym.error.ResetNeeded("call reset() before step(): the episode has ended or not started")
-        ratio = float(action_to_ratio(action, self.settings.t_range)[0])
-        obs, reward, terminated, truncated, info, trace = self._core.step(ratio)
+        a = float(check_action(action)[0])
+        obs, reward, terminated, truncated, info, trace = self._core.step(a)
         if trace is not None:
             info["Z_trace"] = trace
         if not info["reason"]:

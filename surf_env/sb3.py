@@ -20,7 +20,7 @@ from ._common import (
     ResetDraw,
     Settings,
     action_space,
-    action_to_ratio,
+    check_action,
     kick_info,
     observation_space,
 )
@@ -113,9 +113,9 @@ class SurfSB3VecEnv(VecEnv):
         b = self._require()
         if self._actions is None:
             raise RuntimeError("step_wait() without step_async()")
-        ratios = action_to_ratio(self._actions, b.settings.t_range, batch=self.num_envs)
+        actions = check_action(self._actions, batch=self.num_envs)
         self._actions = None
-        obs, rew, term, trunc, info = b.call(ratios, [None] * self.num_envs)
+        obs, rew, term, trunc, info = b.call(actions, [None] * self.num_envs)
         dones = term | trunc
         infos: list[dict[str, Any]] = []
         for i in range(self.num_envs):

@@ -21,7 +21,7 @@ from ._common import (
     SceneFacts,
     Settings,
     action_space,
-    action_to_ratio,
+    check_action,
     check_int,
     draw_reset,
     observation_space,
@@ -58,14 +58,15 @@ class _Batch:
 
     def call(
         self,
-        ratios: np.ndarray,
+        actions: np.ndarray,
         resets: list[ResetDraw | None],
         active: Sequence[bool] | None = None,
     ):
-        """Steps env i with T = ratios[i], or resets it if resets[i] is given; with ``active``,
-        envs whose flag is False and that are not reset are left untouched."""
+        """Steps env i with the action a = actions[i] (mapped onto T by Rust), or resets it if
+        resets[i] is given; with ``active``, envs whose flag is False and that are not reset
+        are left untouched."""
         r = self.core.step(
-            np.ascontiguousarray(ratios, dtype=np.float64),
+            np.ascontiguousarray(actions, dtype=np.float64),
             resets,
             None if active is None else [bool(a) for a in active],
         )
@@ -155,11 +156,11 @@ class SurfVectorEnv(VectorEnv):
         self._check_open()
         if not self._started:
             raise gym.error.ResetNeeded("call reset() before step()")
-        ratios = action_to_ratio(actions, self.settings.t_range, batch=self.num_envs)
+        actions = check_action(actions, batch=self.num_envs)
         resets: list[ResetDraw | None] = [
             self._batch.draw(i, None) if self._autoreset[i] else None for i in range(self.num_envs)
         ]
-        obs, rew, term, trunc, info = self._batch.call(ratios, resets)
+        obs, rew, term, trunc, info = self._batch.call(actions, resets)
         stepped = ~self._autoreset
         self._elapsed = np.where(stepped, self._elapsed + 1, 0)
         if self.max_episode_steps is not None:

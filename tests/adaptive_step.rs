@@ -5,10 +5,10 @@
 mod common;
 
 use common::{scene, with_threads};
-use surf_env::adaptive_step::adapted_dt;
 use surf_env::scene::AdaptiveStep;
-use surf_env::validation::dam_break::{run, Column};
-use surf_env::validation::resolution::{at_spacing, rms_relative};
+use surf_env::sph::adapted_dt;
+use surf_env::tools::validation::dam_break::{run, Column};
+use surf_env::tools::validation::resolution::{at_spacing, rms_relative};
 use surf_env::{SimError, Simulation, D2};
 
 /// The dam break at twice the scene's spacing (a/12.5), with `sets`.
@@ -31,7 +31,7 @@ fn every_step_meets_the_criteria_and_the_run_lands_on_its_end() {
         let dt = sim.dt();
         // the step just taken meets the CFL criterion on the velocities it started from
         let fastest = (0..before.len())
-            .filter(|&i| before.kind[i] == surf_env::particles::Kind::Fluid)
+            .filter(|&i| before.kind[i] == surf_env::Kind::Fluid)
             .map(|i| before.vel[i].length())
             .fold(0.0, f64::max);
         let cfl_bound = criteria.cfl * h / (c + fastest);

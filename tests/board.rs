@@ -3,11 +3,11 @@
 mod common;
 
 use common::{scene, with_threads};
-use surf_env::dim::Vector;
-use surf_env::episode::{run_controlled, Outcome};
-use surf_env::validation::floating_box;
-use surf_env::validation::resolution::at_spacing;
-use surf_env::{Dim, Kind, SimError, Simulation, D2, D3};
+use surf_env::board::{run_controlled, Outcome};
+use surf_env::tools::validation::floating_box;
+use surf_env::tools::validation::resolution::at_spacing;
+use surf_env::Vector;
+use surf_env::{BodyDim, Kind, SimError, Simulation, D2, D3};
 
 /// The 2D board scene released early, so that tests reach the controlled part quickly.
 fn quick_board(extra: &[&str]) -> surf_env::SceneConfig {
@@ -16,7 +16,7 @@ fn quick_board(extra: &[&str]) -> surf_env::SceneConfig {
     scene("surf_board_2d", &o)
 }
 
-fn fingerprint<D: Dim>(sim: &Simulation<D>) -> Vec<u64> {
+fn fingerprint<D: BodyDim>(sim: &Simulation<D>) -> Vec<u64> {
     let p = &sim.particles;
     let mut out = vec![sim.time.to_bits(), sim.step];
     for i in 0..p.len() {
@@ -35,7 +35,7 @@ fn fingerprint<D: Dim>(sim: &Simulation<D>) -> Vec<u64> {
     out
 }
 
-fn steps<D: Dim>(sim: &mut Simulation<D>, n: usize) {
+fn steps<D: BodyDim>(sim: &mut Simulation<D>, n: usize) {
     for _ in 0..n {
         sim.step().unwrap();
     }
@@ -158,7 +158,7 @@ fn a_controlled_episode_records_z_every_step_for_the_positional_error() {
     let e = result.positional_error.unwrap();
     let direct = result.z.iter().map(|z| (z + 0.2).abs()).sum::<f64>() / 201.0;
     assert_eq!(e, direct);
-    let header = surf_env::coupling::Board::<D2>::csv_header();
+    let header = surf_env::board::Board::<D2>::csv_header();
     assert_eq!(result.rows[0].split(',').count(), header.split(',').count());
 }
 
@@ -212,11 +212,11 @@ fn relaxation_reaches_the_release_when_dt_does_not_divide_it() {
     // 0.05 / 1.8e-4 = 277.8 steps: the relaxed state must be the first step past the release.
     let dir = std::env::temp_dir().join(format!("surf_env_relax_test_{}", std::process::id()));
     let cfg = quick_board(&["time.dt=1.8e-4"]);
-    let (sim, cached) = surf_env::relax::relaxed::<D2>(cfg.clone(), &dir, |_, _| {}).unwrap();
+    let (sim, cached) = surf_env::io::relaxed::<D2>(cfg.clone(), &dir, |_, _| {}).unwrap();
     assert!(!cached);
     assert_eq!(sim.step, 278);
     assert!(sim.board.as_ref().unwrap().is_released(sim.time));
-    let (again, cached) = surf_env::relax::relaxed::<D2>(cfg, &dir, |_, _| {}).unwrap();
+    let (again, cached) = surf_env::io::relaxed::<D2>(cfg, &dir, |_, _| {}).unwrap();
     assert!(cached && again.step == 278);
     std::fs::remove_dir_all(&dir).ok();
 }

@@ -6,7 +6,7 @@ mod common;
 
 use common::scene;
 use std::time::Instant;
-use surf_env::validation::elliptical_drop::{run, DropResult};
+use surf_env::tools::validation::elliptical_drop::{run, DropResult};
 use surf_env::{Simulation, D2};
 
 /// The built-in drop at spacing R / `per_radius` (h = 2 spacings, dt 0.6 of the CFL limit, as

@@ -2,9 +2,9 @@
 //! episode after it must be the episode of a new env's first reset, bit for bit, whichever
 //! targets the two episodes aim at and whatever the last episode did to the board's control.
 
-use surf_env::cancel::Cancel;
 use surf_env::rl::{Env, EnvSpec, EpisodeEnd, Kick};
 use surf_env::scene::ControlMode;
+use surf_env::sph::Cancel;
 
 fn spec(cache: &std::path::Path, controller: ControlMode) -> EnvSpec {
     EnvSpec {

@@ -6,11 +6,11 @@ mod common;
 
 use common::scene;
 use glam::DVec2;
-use surf_env::kernel::KernelChoice;
-use surf_env::particles::Kind;
 use surf_env::scene::{builtin_names, BoundaryDensity, Profile};
-use surf_env::validation::elliptical_drop::run as run_drop;
-use surf_env::validation::hydrostatic::layer_profile;
+use surf_env::sph::KernelChoice;
+use surf_env::tools::validation::elliptical_drop::run as run_drop;
+use surf_env::tools::validation::hydrostatic::layer_profile;
+use surf_env::Kind;
 use surf_env::{SceneConfig, Simulation, D2};
 
 #[test]

@@ -31,6 +31,14 @@ fn every_built_in_scene_is_valid() {
 }
 
 #[test]
+fn a_precision_other_than_f64_is_refused() {
+    let msg = error_of("dam_break_2d", &["numerics.precision=\"f32\""]);
+    assert_names(&msg, "numerics.precision", "only \"f64\" is supported");
+    // The one precision is still accepted by name.
+    SceneConfig::load_with("dam_break_2d", &["numerics.precision=\"f64\"".to_string()]).unwrap();
+}
+
+#[test]
 fn non_positive_h_is_refused() {
     assert_names(
         &error_of("dam_break_2d", &["fluid.h=0.0"]),

@@ -4,9 +4,9 @@ mod common;
 
 use common::{scene, with_threads, Lcg};
 use glam::{DVec2, DVec3};
-use surf_env::dim::Vector;
-use surf_env::neighbours::SplitPolicy;
-use surf_env::{Dim, Kind, SimError, Simulation, D2, D3};
+use surf_env::sph::SplitPolicy;
+use surf_env::Vector;
+use surf_env::{BodyDim, Kind, SimError, Simulation, D2, D3};
 
 const PERIODIC_2D: &str = r#"
 name = "periodic_box_2d"
@@ -50,7 +50,7 @@ min = [0.0, 0.0, 0.0]
 max = [0.1, 0.1, 0.1]
 "#;
 
-fn perturbed<D: Dim>(toml: &str, amplitude: f64) -> Simulation<D> {
+fn perturbed<D: BodyDim>(toml: &str, amplitude: f64) -> Simulation<D> {
     let mut sim = Simulation::<D>::new(surf_env::SceneConfig::from_toml(toml).unwrap()).unwrap();
     let mut rng = Lcg(7);
     for v in sim.particles.vel.iter_mut() {
@@ -63,7 +63,7 @@ fn perturbed<D: Dim>(toml: &str, amplitude: f64) -> Simulation<D> {
     sim
 }
 
-fn momentum<D: Dim>(sim: &Simulation<D>) -> (D::V, f64) {
+fn momentum<D: BodyDim>(sim: &Simulation<D>) -> (D::V, f64) {
     let p = &sim.particles;
     let mut total = D::V::ZERO;
     let mut scale = 0.0;
@@ -74,7 +74,7 @@ fn momentum<D: Dim>(sim: &Simulation<D>) -> (D::V, f64) {
     (total, scale)
 }
 
-fn check_momentum<D: Dim>(toml: &str) {
+fn check_momentum<D: BodyDim>(toml: &str) {
     let mut sim = perturbed::<D>(toml, 0.2);
     sim.step().unwrap(); // the half-step start (3.16) defines u(t - tau/2)
     let (p0, scale) = momentum(&sim);
@@ -104,7 +104,7 @@ fn linear_momentum_is_conserved_in_a_periodic_box_3d() {
     check_momentum::<D3>(PERIODIC_3D);
 }
 
-fn kinetic_energy<D: Dim>(sim: &Simulation<D>) -> f64 {
+fn kinetic_energy<D: BodyDim>(sim: &Simulation<D>) -> f64 {
     let p = &sim.particles;
     (0..p.len())
         .map(|i| 0.5 * p.mass[i] * p.vel_half[i].length_squared())
@@ -113,7 +113,7 @@ fn kinetic_energy<D: Dim>(sim: &Simulation<D>) -> f64 {
 
 /// Monaghan's viscosity (not the paper's, optional) acts between pairs: momentum is kept to
 /// round-off, and the stirred box loses kinetic energy faster than the inviscid one.
-fn check_viscosity<D: Dim>(toml: &str) {
+fn check_viscosity<D: BodyDim>(toml: &str) {
     let viscous = format!("{toml}\n[numerics]\nartificial_viscosity = 0.1\n");
     check_momentum::<D>(&viscous);
     let energy_after = |text: &str| {
@@ -183,7 +183,7 @@ fn total_mass_is_conserved_exactly_in_a_closed_tank() {
     assert!(after.kinetic_energy > 0.1, "the column must be collapsing");
 }
 
-fn fingerprint<D: Dim>(sim: &Simulation<D>) -> Vec<u64> {
+fn fingerprint<D: BodyDim>(sim: &Simulation<D>) -> Vec<u64> {
     let p = &sim.particles;
     let mut out = Vec::new();
     for i in 0..p.len() {
@@ -197,7 +197,7 @@ fn fingerprint<D: Dim>(sim: &Simulation<D>) -> Vec<u64> {
     out
 }
 
-fn run_steps<D: Dim>(cfg: surf_env::SceneConfig, steps: usize) -> Vec<u64> {
+fn run_steps<D: BodyDim>(cfg: surf_env::SceneConfig, steps: usize) -> Vec<u64> {
     let mut sim = Simulation::<D>::new(cfg).unwrap();
     for _ in 0..steps {
         sim.step().unwrap();
@@ -262,25 +262,6 @@ fn pair_sums_split_across_tasks_are_bitwise_identical_on_one_two_and_three_threa
         one == three,
         "coarse 3D board differs between 1 and 3 threads"
     );
-}
-
-#[test]
-fn single_precision_sums_are_bitwise_identical_on_one_and_two_threads() {
-    if !surf_env::neighbours::has_avx2() {
-        return; // the f32 mode needs AVX2 (the scene is refused without it)
-    }
-    let f32_mode = ["numerics.precision=\"f32\""];
-    let cfg = scene("surf_board_3d_coarse", &f32_mode);
-    let one = with_threads(1, || run_steps::<D3>(cfg.clone(), 40));
-    let two = with_threads(2, || run_steps::<D3>(cfg.clone(), 40));
-    assert!(
-        one == two,
-        "f32 coarse 3D board differs between 1 and 2 threads"
-    );
-    let f64_run = with_threads(2, || {
-        run_steps::<D3>(scene("surf_board_3d_coarse", &[]), 40)
-    });
-    assert!(one != f64_run, "the f32 mode ran the f64 sums");
 }
 
 #[test]

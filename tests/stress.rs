@@ -6,9 +6,9 @@
 mod common;
 
 use common::{scene, Lcg};
-use surf_env::cancel::Cancel;
 use surf_env::rl::{Env, EnvSpec, EpisodeEnd, Kick};
 use surf_env::scene::ControlMode;
+use surf_env::sph::Cancel;
 use surf_env::{AnySimulation, SimError};
 
 /// Runs `steps` steps; Ok(steps run) or the blow-up's cause. Diagnostics after every good step
@@ -64,8 +64,8 @@ fn beyond_the_stable_time_step_the_run_stops_with_a_named_cause() {
 #[test]
 fn open_boundary_bookkeeping_is_exact_over_a_long_run() {
     // The paper's flow without the board, 2 s (4,000 steps), checked every 500 steps: inflow
-    // in = present + outflowing + removed (the identities of `surf_env::stress::bookkeeping`).
-    let b = surf_env::stress::bookkeeping("surf_flow_2d", &[], 2.0, 500, |_, _| {}).unwrap();
+    // in = present + outflowing + removed (the identities of `tools::stress::bookkeeping`).
+    let b = surf_env::tools::stress::bookkeeping("surf_flow_2d", &[], 2.0, 500, |_, _| {}).unwrap();
     assert_eq!(b.steps, 4000, "{:?}", b.blow_up);
     assert!(b.mismatches.is_empty(), "{:?}", b.mismatches);
     let c = b.counters;

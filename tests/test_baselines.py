@@ -23,6 +23,7 @@ from baselines.action_map import exact_action
 from baselines.agents import VECNORMALIZE_FILE
 from baselines.evaluate import evaluate, write_outputs
 from baselines.nudge_policy import augmented_matrix
+from baselines.ode_policy import board_inputs
 from baselines.policies import policy_spec
 from surf_env import SurfEnv, action_to_ratio, ratio_to_action
 
@@ -98,6 +99,23 @@ def test_exact_action_is_nearest_reachable_t():
         and exact_action(-7.0, t_range) == -1.0
         and exact_action(9, t_range) == 1.0
     )
+
+
+def test_the_action_map_is_rusts_and_keeps_the_bits_of_the_numpy_map():
+    # The map the envs applied when it was written in numpy, evaluated in the same order: the
+    # Rust map must give the same bits (rollouts stay bitwise the same).
+    rng = np.random.default_rng(0)
+    a = np.concatenate([rng.uniform(-1.5, 1.5, 20_000), [-1.0, 1.0, 0.0, -0.0, 1e-300, -7.0]])
+    for lo, hi in [(-1.0, 2.0), (-0.5, 0.5), (-1.5, 1.5), (0.1, 0.3)]:
+        want = lo + (np.clip(a, -1.0, 1.0) + 1.0) * 0.5 * (hi - lo)
+        got = action_to_ratio(a, (lo, hi), batch=len(a))
+        assert got.tobytes() == want.tobytes(), (lo, hi)
+        back = 2.0 * (want - lo) / (hi - lo) - 1.0
+        assert ratio_to_action(want, (lo, hi)).tobytes() == back.tobytes()
+    with pytest.raises(ValueError, match="env 2: control: action must be finite"):
+        action_to_ratio(np.array([0.0, 0.5, np.nan]), (-1.0, 2.0), batch=3)
+    with pytest.raises(ValueError, match="t_range must be finite with low < high"):
+        action_to_ratio(np.zeros(1), (1.0, 1.0))
 
 
 def test_ode_law_gains_and_hand_values():
@@ -231,10 +249,31 @@ def test_ode_policy_is_the_builtin_controller_with_exact_state(cache):
     assert exact and dt_max < 1e-14 and dz_max < 1e-15
 
 
+def test_the_policy_is_the_builtin_law_bitwise_over_an_episode(cache):
+    """Fed the built-in controller's own board state, the policy forms the built-in T to the
+    bit at every SPH step of an episode: both are the one Rust law (``_core.OdeLaw`` steps the
+    board's ``TSource::Ode``). A law re-implemented in Python would have to match every
+    operation's rounding; this test holds it to that."""
+    assert OdeLaw is surf_env._core.OdeLaw
+    kw = dict(scene="surf_board_2d_stable", cache_dir=cache, control_interval=1, start_jitter_steps=0)
+    builtin = SurfEnv(controller="ode", episode_time=0.05, **kw)
+    for policy in (OdePolicy.for_env(builtin), NudgePolicy.for_env(builtin, k_nudge=0.0)):
+        obs, info = builtin.reset(seed=0, options={"target_z": -0.4})
+        state, steps, done = None, 0, False
+        while not done:
+            x = board_inputs(obs, info, policy.obs_scale)
+            state = policy._initial_state(x) if state is None else state
+            ratios, state = policy._step(x, state)
+            obs, _, term, trunc, info = builtin.step(np.zeros(1))
+            assert ratios[0] == info["T"] and not term, (steps, ratios[0], info["T"])
+            steps, done = steps + 1, trunc
+        assert steps == round(0.05 / builtin.facts.dt)
+
+
 def test_ode_policy_reproduces_the_builtin_controller(cache):
     """At the paper's rate from the release, the policy's T matches the Rust controller's to
-    round-off over 500 SPH steps (0.09 s). The residual comes from the action map and, with
-    today's native module, the float32 V; the SPH flow amplifies it (1e-11 after 1000 steps)."""
+    round-off over 500 SPH steps (0.09 s) of its own env. The residual comes from the action
+    map (one ulp of T - T_lo per step); the SPH flow amplifies it (1e-11 after 1000 steps)."""
     dt_max, dz_max, _ = _paired_run(cache, OdePolicy.for_env, 500)
     assert dt_max < 1e-12 and dz_max < 1e-14, (dt_max, dz_max)
     # the same comparison sees a law that is not the scene's: sigma 9 instead of 10
@@ -243,6 +282,17 @@ def test_ode_policy_reproduces_the_builtin_controller(cache):
 
 
 # -- evaluation, sweep, training -------------------------------------------------------------
+
+
+def test_the_training_bar_follows_the_budget_that_ends_first():
+    from baselines.train import budget_fraction
+
+    # --minutes 1 with the default --steps 1,000,000: the time budget ends first
+    assert budget_fraction(10_000, 1_000_000, 30.0, 60.0) == 0.5
+    assert budget_fraction(20_000, 1_000_000, 60.0, 60.0) == 1.0
+    # a step budget that ends first
+    assert budget_fraction(900, 1_000, 1.0, 60.0) == 0.9
+    assert budget_fraction(5_000, 1_000, 120.0, 60.0) == 1.0
 
 
 def test_evaluate_matches_the_env_reward(cache, tmp_path):

@@ -3,6 +3,7 @@
 import csv
 import os
 import subprocess
+import sys
 from pathlib import Path
 
 import pytest
@@ -125,8 +126,9 @@ def test_front_case_measures_the_drop_and_refuses_bad_factors():
 
 
 def test_the_front_sweep_resumes_and_reports(tmp_path):
+    # the running interpreter, so that a venv need not be activated for its packages (matplotlib)
     cmd = [
-        "python3",
+        sys.executable,
         str(ROOT / "benchmarks" / "front.py"),
         "--out",
         str(tmp_path),

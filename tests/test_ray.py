@@ -86,6 +86,7 @@ def test_an_evaluation_on_ray_is_bitwise_the_local_one(cluster, tmp_path, policy
     assert s_local["eps_bar_held"] == s_ray["eps_bar_held"]
 
 
+@pytest.mark.slow  # a minute or more on 2 cores, most of it Ray starting actors
 def test_the_ray_vec_env_is_bitwise_the_native_batch(cluster, tmp_path):
     pytest.importorskip("stable_baselines3")
     import numpy as np

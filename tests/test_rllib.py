@@ -13,6 +13,7 @@ pytest.importorskip("ray.rllib")
 from baselines import rllib_example  # noqa: E402
 
 
+@pytest.mark.slow  # a minute or more on 2 cores, most of it Ray starting actors
 def test_rllib_ppo_trains_on_a_remote_env_runner(tmp_path):
     args = rllib_example.parser().parse_args(
         [

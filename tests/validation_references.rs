@@ -6,8 +6,8 @@
 mod common;
 
 use common::scene;
-use surf_env::validation::resolution::at_spacing;
-use surf_env::validation::{dam_break, floating_box, hydrostatic};
+use surf_env::tools::validation::resolution::at_spacing;
+use surf_env::tools::validation::{dam_break, floating_box, hydrostatic, limits};
 use surf_env::{Simulation, D2, D3};
 
 /// Fluid layers (counted from the wall) lying wholly more than one kernel support (2h) below the
@@ -32,14 +32,17 @@ fn check_profile(name: &str, bins: &[hydrostatic::PressureBin], surface: f64, dx
         if interior {
             checked += 1;
             assert!(
-                b.relative_error() < 0.05,
+                b.relative_error() < limits::HYDROSTATIC_INTERIOR_ERROR,
                 "{name}: depth {:.4}: {:.2}% off",
                 b.depth,
                 100.0 * b.relative_error()
             );
         }
     }
-    assert!(checked >= 5, "{name}: only {checked} interior bins");
+    assert!(
+        checked >= limits::HYDROSTATIC_MIN_INTERIOR_LAYERS,
+        "{name}: only {checked} interior bins"
+    );
 }
 
 /// The averaged layers of a hydrostatic scene (the tank's bed at y = 0).
@@ -110,7 +113,7 @@ fn check_front(name: &str, samples: &[dam_break::Sample], max_rms: f64) {
             100.0 * rel
         );
         assert!(
-            rel.abs() < 0.2,
+            rel.abs() < limits::FRONT_SAMPLE_ERROR,
             "{name}: at T = {} the front is {:.1}% off",
             s.t_nondim,
             100.0 * rel
@@ -120,13 +123,16 @@ fn check_front(name: &str, samples: &[dam_break::Sample], max_rms: f64) {
     println!("  RMS {:.2}%", 100.0 * rms);
     assert!(rms < max_rms, "{name}: RMS error {rms}");
     let last = samples.last().unwrap();
-    assert!(last.sph > 3.5, "{name}: the front must travel: {last:?}");
+    assert!(
+        last.sph > limits::FRONT_FINAL_Z,
+        "{name}: the front must travel: {last:?}"
+    );
 }
 
 /// The residual column at the back wall (Table 6, tau = t sqrt(g/a) <= 2.45 in the 0.25 s run):
 /// 2.25 % RMS in 2D (a/25) and 5.6 % in 3D (a/10) measured.
 fn check_height(name: &str, samples: &[dam_break::Sample], max_rms: f64) {
-    let rms = surf_env::validation::resolution::rms_relative(
+    let rms = surf_env::tools::validation::resolution::rms_relative(
         samples.iter().map(|s| (s.sph, s.experiment)),
     );
     println!(
@@ -135,7 +141,7 @@ fn check_height(name: &str, samples: &[dam_break::Sample], max_rms: f64) {
         samples.len()
     );
     assert!(
-        samples.len() >= 10,
+        samples.len() >= limits::COLUMN_MIN_SAMPLES,
         "{name}: {} height samples",
         samples.len()
     );
@@ -147,8 +153,8 @@ fn dam_break_2d_front_follows_martin_moyce() {
     let cfg = scene("dam_break_2d", &[]);
     let column = dam_break::Column::of_scene(&cfg);
     let r = dam_break::run(&mut Simulation::<D2>::new(cfg).unwrap(), column).unwrap();
-    check_front("dam_break_2d", &r.front, 0.15);
-    check_height("dam_break_2d", &r.height, 0.035);
+    check_front("dam_break_2d", &r.front, limits::FRONT_RMS_ERROR);
+    check_height("dam_break_2d", &r.height, limits::COLUMN_RMS_ERROR_2D);
 }
 
 #[test]
@@ -156,8 +162,8 @@ fn dam_break_3d_front_follows_martin_moyce() {
     let cfg = scene("dam_break_3d", &[]);
     let column = dam_break::Column::of_scene(&cfg);
     let r = dam_break::run(&mut Simulation::<D3>::new(cfg).unwrap(), column).unwrap();
-    check_front("dam_break_3d", &r.front, 0.15);
-    check_height("dam_break_3d", &r.height, 0.07);
+    check_front("dam_break_3d", &r.front, limits::FRONT_RMS_ERROR);
+    check_height("dam_break_3d", &r.height, limits::COLUMN_RMS_ERROR_3D);
 }
 
 /// The paper's zero-pressure walls overload the first fluid layers; dynamic boundaries (not in
@@ -209,15 +215,20 @@ fn a_floating_box_settles_at_its_draft_and_stays_upright() {
         println!("dx {dx}: {r:?} against {linear:?}");
         errors.push((r.draft / linear.draft - 1.0).abs());
         assert!(
-            r.heave_period > linear.heave_period && r.heave_period < 2.5 * linear.heave_period,
+            r.heave_period > linear.heave_period
+                && r.heave_period < limits::BOX_HEAVE_PERIOD_RATIO * linear.heave_period,
             "dx {dx}: heave period {} against {} without added mass",
             r.heave_period,
             linear.heave_period
         );
-        assert!(r.max_roll < 0.1, "dx {dx}: roll {}", r.max_roll);
+        assert!(
+            r.max_roll < limits::BOX_MAX_ROLL,
+            "dx {dx}: roll {}",
+            r.max_roll
+        );
     }
     assert!(
-        errors.iter().all(|&e| e < 0.03),
+        errors.iter().all(|&e| e < limits::BOX_DRAFT_ERROR),
         "draft errors {errors:?} at dx 0.02 and 0.01: more than 3 %"
     );
 }

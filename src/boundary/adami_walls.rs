@@ -12,10 +12,12 @@
 //! A point with no fluid in its support keeps rho0.
 
 use crate::dim::{Dim, Vector};
+use crate::fluid::pair_sums::{LanePairs, PairTerm, Sum, SumWindows};
 use crate::fluid::Tait;
 use crate::kernel::Kernel;
-use crate::neighbours::{NeighbourLists, PairTerm, SumWindows};
+use crate::neighbours::NeighbourLists;
 use crate::particles::Kind;
+use crate::simd::{and_axes, dot, negated, scaled, vector_lane, Axes, Lanes};
 use std::ops::AddAssign;
 
 /// What a wall point sums over its fluid neighbours: sum W, sum p_f W, sum rho_f r_wf W.
@@ -32,6 +34,47 @@ impl<V: Vector> AddAssign for Extrapolation<V> {
         self.weight += o.weight;
         self.pressure += o.pressure;
         self.moment += o.moment;
+    }
+}
+
+/// [`Extrapolation`] of a group of pairs, lane by lane.
+#[derive(Clone, Copy)]
+struct ExtrapolationLanes<L> {
+    weight: L,
+    pressure: L,
+    moment: Axes<L>,
+}
+
+impl<V: Vector> Sum for Extrapolation<V> {
+    type Lanes<L: Lanes> = ExtrapolationLanes<L>;
+
+    #[inline(always)]
+    fn masked<L: Lanes>(x: &ExtrapolationLanes<L>, used: L::Mask) -> ExtrapolationLanes<L> {
+        ExtrapolationLanes {
+            weight: x.weight.and(used),
+            pressure: x.pressure.and(used),
+            moment: and_axes(&x.moment, used),
+        }
+    }
+
+    #[inline(always)]
+    unsafe fn add_lanes<L: Lanes>(
+        own: &mut Self,
+        window: &mut [Self],
+        lo: usize,
+        j: &L::Index,
+        to_i: &ExtrapolationLanes<L>,
+        to_j: &ExtrapolationLanes<L>,
+    ) {
+        let at = |x: &ExtrapolationLanes<L>, l: usize| Extrapolation {
+            weight: x.weight.lane(l),
+            pressure: x.pressure.lane(l),
+            moment: vector_lane::<V, L>(&x.moment, l),
+        };
+        for l in 0..L::WIDTH {
+            *own += at(to_i, l);
+            *window.get_unchecked_mut(L::index(j, l) - lo) += at(to_j, l);
+        }
     }
 }
 
@@ -58,41 +101,81 @@ struct WallTerm<'a, D: Dim> {
     kernel: &'a Kernel<D>,
 }
 
-impl<D: Dim> PairTerm<D::V> for WallTerm<'_, D> {
+impl<D: Dim> PairTerm<D> for WallTerm<'_, D> {
     type Sum = Extrapolation<D::V>;
     /// Kind, p and rho of the first point.
     type Point = (Kind, f64, f64);
 
-    #[inline(always)]
-    fn point(&self, i: usize) -> (Kind, f64, f64) {
-        (self.kind[i], self.pressure[i], self.rho[i])
+    fn points(&self) -> usize {
+        self.kind.len().min(self.rho.len()).min(self.pressure.len())
     }
 
     #[inline(always)]
-    fn pair(
+    unsafe fn point(&self, i: usize) -> (Kind, f64, f64) {
+        (
+            *self.kind.get_unchecked(i),
+            *self.pressure.get_unchecked(i),
+            *self.rho.get_unchecked(i),
+        )
+    }
+
+    #[inline(always)]
+    unsafe fn pairs<L: Lanes>(
         &self,
         &(kind_i, p_i, rho_i): &(Kind, f64, f64),
-        j: usize,
-        r: D::V,
-        _grad: D::V,
-    ) -> (Self::Sum, Self::Sum) {
-        let kind_j = self.kind[j];
-        // fluid point f seen from wall point w, r_wf = r_w - r_f
-        let from = |p_f: f64, rho_f: f64, r_wf: D::V| {
-            let w = self.kernel.value(r_wf.length());
-            Extrapolation {
+        pairs: &LanePairs<L>,
+    ) -> (ExtrapolationLanes<L>, ExtrapolationLanes<L>) {
+        let zero = L::splat(0.0);
+        let none = ExtrapolationLanes {
+            weight: zero,
+            pressure: zero,
+            moment: [zero; 3],
+        };
+        let kind = self.kind;
+        // Which pairs give a wall point: (wall, fluid) ones give the first point, (fluid,
+        // wall) ones the second; a group without any gives nothing.
+        let to_first = extrapolated(kind_i);
+        let wall_pair = if to_first {
+            L::mask_of(&pairs.j, |j| *kind.get_unchecked(j) == Kind::Fluid)
+        } else if kind_i == Kind::Fluid {
+            L::mask_of(&pairs.j, |j| extrapolated(*kind.get_unchecked(j)))
+        } else {
+            return (none, none);
+        };
+        if !L::any(wall_pair) {
+            return (none, none);
+        }
+        // fluid point f seen from wall point w, r_wf = r_w - r_f: |r_wf| = |r_ji| bit for bit
+        let w = dot::<D, L>(&pairs.r_ji, &pairs.r_ji)
+            .sqrt()
+            .map(|d| self.kernel.value(d));
+        if to_first {
+            let (p_f, rho_f) = (
+                L::gather(self.pressure, &pairs.j),
+                L::gather(self.rho, &pairs.j),
+            );
+            // r_wf = r_ij: r_ij (rho_f W) = -(r_ji (rho_f W)), an exact negation.
+            let moment = negated::<D, L>(&scaled::<D, L>(&pairs.r_ji, rho_f * w));
+            let from = ExtrapolationLanes {
                 weight: w,
                 pressure: p_f * w,
-                moment: r_wf * (rho_f * w),
-            }
-        };
-        let none = Extrapolation::default();
-        if extrapolated(kind_i) && kind_j == Kind::Fluid {
-            (from(self.pressure[j], self.rho[j], r), none)
-        } else if extrapolated(kind_j) && kind_i == Kind::Fluid {
-            (none, from(p_i, rho_i, -r))
+                moment,
+            };
+            (
+                <Extrapolation<D::V> as Sum>::masked::<L>(&from, wall_pair),
+                none,
+            )
         } else {
-            (none, none)
+            // r_wf = r_ji.
+            let from = ExtrapolationLanes {
+                weight: w,
+                pressure: L::splat(p_i) * w,
+                moment: scaled::<D, L>(&pairs.r_ji, L::splat(rho_i) * w),
+            };
+            (
+                none,
+                <Extrapolation<D::V> as Sum>::masked::<L>(&from, wall_pair),
+            )
         }
     }
 }

@@ -4,7 +4,7 @@
 
 use super::BoundaryCounters;
 use crate::dim::{Dim, Vector};
-use crate::neighbours::{runs_inline, PER_POINT_TASK};
+use crate::exec::{runs_inline, PER_POINT_TASK};
 use crate::particles::{Kind, Particles};
 use rayon::prelude::*;
 
@@ -15,8 +15,6 @@ pub struct FreeBoundary<D: Dim> {
     /// open[axis][0] for the min face, open[axis][1] for the max face.
     pub open: [[bool; 2]; 3],
     pub periodic: [bool; 3],
-    /// Kernel parameter h: a point more than h beyond a closed face is a leak.
-    pub h: f64,
     /// A ghost farther than this outside is removed (the paper: h).
     pub removal_distance: f64,
 }
@@ -255,7 +253,6 @@ mod tests {
             max: DVec2::ONE,
             open: [[false, false], [false, true], [false, false]],
             periodic: [false; 3],
-            h: 0.02,
             removal_distance: 0.02,
         };
         for n in [1000, 3 * PER_POINT_TASK + 17] {

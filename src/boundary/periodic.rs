@@ -1,7 +1,7 @@
 //! Periodic axes: positions wrap into [min, min + L); the neighbour grid uses minimum images.
 
 use crate::dim::{Dim, Vector};
-use crate::neighbours::{min_len, runs_inline, PER_POINT_TASK};
+use crate::exec::{min_len, runs_inline, PER_POINT_TASK};
 use crate::particles::Kind;
 use rayon::prelude::*;
 

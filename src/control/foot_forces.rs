@@ -6,7 +6,7 @@ use serde::{Deserialize, Serialize};
 
 use super::error::{finite, invalid, non_negative, ControlError};
 use crate::dim::{Dim, Vector};
-use crate::rigid::{AngVector, Angular, Matrix};
+use crate::rigid::{AngVector, Angular, BodyDim, Matrix};
 
 /// Parameters of the foot forces.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -26,7 +26,7 @@ pub struct FootForceParams {
 /// Foot forces F_c1, F_c2 (world frame) and their torque about X (3.24): the x-component in
 /// the 2D y-z slice.
 #[derive(Debug, Clone, Copy, Default)]
-pub struct FootLoads<D: Dim> {
+pub struct FootLoads<D: BodyDim> {
     pub f1: D::V,
     pub f2: D::V,
     pub torque: AngVector<D>,
@@ -103,7 +103,7 @@ impl FootForceParams {
     /// Forces along the unit vector of `direction` (world frame, e.g. gravity's direction or
     /// minus the board normal: the scene chooses) at the contacts rotated by `rotation`
     /// (body to world), and their torque sum (R r_c) x F about the centre of mass (3.24).
-    pub fn loads<D: Dim>(
+    pub fn loads<D: BodyDim>(
         &self,
         t: f64,
         direction: D::V,

@@ -3,18 +3,23 @@
 //! move the body (3.23)-(3.24), which then places its points (3.25)-(3.26).
 
 use crate::control::{FootForceParams, FootLoads, OdeController, OdeGains, TSource};
-use crate::dim::{Dim, Vector};
+use crate::dim::Vector;
 use crate::error::{Result, SimError};
 use crate::particles::{Kind, Particles};
-use crate::rigid::{AngVector, Angular, RigidBody, StepInfo, StepParams};
+use crate::rigid::{AngVector, Angular, BodyDim, RigidBody, StepInfo, StepParams};
 use crate::scene::{lattice_points, BoardHold, ControlMode, FootDirection, SceneConfig};
 use glam::DVec3;
 use serde::{Deserialize, Serialize};
 
+/// How far (1e-12 s) before `release_time` the board counts as released: a fixed step's time
+/// is `step * dt`, which can land a rounding below a release time that is a whole number of
+/// steps.
+pub const RELEASE_TOLERANCE: f64 = 1e-12;
+
 /// What the board did in the last step: the per-step output row.
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(bound = "")]
-pub struct BoardRecord<D: Dim> {
+pub struct BoardRecord<D: BodyDim> {
     /// Time at the start of the step the forces were taken at.
     pub time: f64,
     pub position: D::V,
@@ -39,7 +44,7 @@ pub struct BoardRecord<D: Dim> {
 
 #[derive(Clone, Debug, Serialize, Deserialize)]
 #[serde(bound = "")]
-pub struct Board<D: Dim> {
+pub struct Board<D: BodyDim> {
     pub body: RigidBody<D>,
     /// Body-frame offset of each board point; a rigid point's `tag` indexes it.
     pub r_hat: Vec<D::V>,
@@ -48,6 +53,9 @@ pub struct Board<D: Dim> {
     pub foot_direction: FootDirection,
     pub release_time: f64,
     pub hold: BoardHold,
+    /// Omelyan's iteration (3.18): until the max-norm change of omega_hat is below this
+    /// (rad/s), at most `max_iterations` times (the scene's `[board]`; a step takes them as
+    /// its `StepParams`, built once).
     pub tolerance: f64,
     pub max_iterations: u32,
     pub record: BoardRecord<D>,
@@ -106,7 +114,7 @@ fn control_of(config: &SceneConfig) -> Result<(FootForceParams, TSource, FootDir
     })
 }
 
-impl<D: Dim> Board<D> {
+impl<D: BodyDim> Board<D> {
     /// Builds the board of a scene and appends its points to `particles` (none if the scene
     /// has no board).
     pub fn from_scene(config: &SceneConfig, particles: &mut Particles<D>) -> Result<Option<Self>> {
@@ -201,8 +209,9 @@ impl<D: Dim> Board<D> {
         self.body.velocity().comp(D::FLOW)
     }
 
+    /// Whether the board is free at `time`: at or after its release, less `RELEASE_TOLERANCE`.
     pub fn is_released(&self, time: f64) -> bool {
-        time >= self.release_time - 1e-12
+        time >= self.release_time - RELEASE_TOLERANCE
     }
 
     /// Holds T at `t` instead of the source's until called with None (the start perturbation of
@@ -223,15 +232,18 @@ impl<D: Dim> Board<D> {
 
     /// One step of the board at time `time`: fluid forces from `acc` of the rigid points
     /// (3.22), control, body step (3.23)-(3.24), then new point positions and velocities
-    /// (3.25)-(3.26). `gravity` is b(t).
+    /// (3.25)-(3.26). `gravity` is b(t); `params` the body step's tau and iteration (3.18),
+    /// built once from [`Self::tolerance`] and [`Self::max_iterations`] (the simulation's
+    /// `StepSettings::body`).
     pub fn step(
         &mut self,
         particles: &mut Particles<D>,
         acc: &[D::V],
         gravity: D::V,
         time: f64,
-        dt: f64,
+        params: &StepParams,
     ) -> Result<()> {
+        let dt = params.dt();
         // (3.22): f_i = m_i c_V (-sum_j m_j p_j / rho_j^2 grad psi_ij), c_V = h^n / V(E_i) = 1
         // since V(E_i) = m_i / rho0 = h^n. Summed in point order: the same on any thread count.
         let mut force = D::V::ZERO;
@@ -244,7 +256,6 @@ impl<D: Dim> Board<D> {
                 torque = torque + self.body.torque_of(r_hat, f);
             }
         }
-        let params = StepParams::new(dt, self.tolerance, self.max_iterations)?;
         let released = self.is_released(time);
         self.record.time = time;
         self.record.fluid_force = force;
@@ -252,7 +263,7 @@ impl<D: Dim> Board<D> {
         self.record.released = released;
         if !released {
             if self.hold == BoardHold::Heave {
-                self.heave(particles, force, gravity, time, &params)?;
+                self.heave(particles, force, gravity, time, params)?;
             }
             self.record.position = self.body.position();
             self.record.velocity = self.body.velocity();
@@ -283,7 +294,7 @@ impl<D: Dim> Board<D> {
             torque: foot_torque,
         } = self.foot_loads(ratio, direction)?;
         let total = force + gravity * self.body.mass() + f1 + f2; // (3.23), gravity at X
-        let info = self.body.step(total, torque + foot_torque, &params)?; // (3.24)
+        let info = self.body.step(total, torque + foot_torque, params)?; // (3.24)
         self.place_points(particles);
         self.record.position = self.body.position();
         self.record.velocity = self.body.velocity();

@@ -10,8 +10,11 @@
 //! The sum is taken in the same pass over the pairs as (3.11) (`momentum::accelerations`), which
 //! reads the lists once; this module owns the pair term.
 
-use crate::dim::Vector;
+use crate::dim::{Dim, Vector};
+use crate::fluid::pair_sums::LanePairs;
+#[cfg(test)]
 use crate::neighbours::Pair;
+use crate::simd::{dot, minus, Lanes};
 
 /// The term's constants, derived once when the simulation is built.
 #[derive(Clone, Debug)]
@@ -48,12 +51,6 @@ impl ArtificialViscosity {
 }
 
 impl<V: Vector> ViscousState<'_, V> {
-    /// u(t) and rho of every point, and the constants alpha c h and 0.01 h^2: what the
-    /// single-precision form of the term reads.
-    pub fn parts(&self) -> (&[V], &[f64], f64, f64) {
-        (self.vel, self.rho, self.params.alpha_c_h, self.params.eps)
-    }
-
     /// The arrays and constants by value, for the pair term ([`ViscousTerm`]).
     pub fn term(&self) -> ViscousTerm<'_, V> {
         ViscousTerm {
@@ -69,7 +66,7 @@ impl<V: Vector> ViscousState<'_, V> {
     /// every pair and then selected: in 2D, where about half the pairs approach in no
     /// predictable pattern, a branch costs more than the division (the selected value is the
     /// same).
-    #[inline(always)]
+    #[cfg(test)]
     pub fn pair_term(&self, i: usize, pair: &Pair<V>, mass_j: f64) -> V {
         let (j, r) = (pair.j, pair.r);
         let ur = (self.vel[i] - self.vel[j]).dot(r);
@@ -105,21 +102,7 @@ impl<V: Vector> ViscousTerm<'_, V> {
         self.vel.len().min(self.rho.len())
     }
 
-    /// Pi_ij of the pair (i, j) with r = r_i - r_j, zero for separating pairs: the same from
-    /// both sides, so one evaluation serves both points of a pair. The value is computed for
-    /// every pair and then masked.
-    #[inline(always)]
-    pub fn pair_pi(&self, i: usize, j: usize, r: V) -> f64 {
-        let ur = (self.vel[i] - self.vel[j]).dot(r);
-        let pi = -self.alpha_c_h * ur
-            / ((r.length_squared() + self.eps) * 0.5 * (self.rho[i] + self.rho[j]));
-        // A mask rather than a branch (which the compiler would put around the division):
-        // about half the pairs approach, in no pattern a predictor learns.
-        let approaching = u64::from(ur < 0.0).wrapping_neg();
-        f64::from_bits(pi.to_bits() & approaching)
-    }
-
-    /// u_i and rho_i, what [`Self::four_pi`] reads of the first point.
+    /// u_i and rho_i, what [`Self::pi`] reads of the first point.
     ///
     /// # Safety
     /// `i` indexes the arrays ([`Self::points`]).
@@ -128,39 +111,29 @@ impl<V: Vector> ViscousTerm<'_, V> {
         (*self.vel.get_unchecked(i), *self.rho.get_unchecked(i))
     }
 
-    /// [`Self::pair_pi`] for four pairs (i, j_l), with `vel_i` and `rho_i` u_i and
-    /// rho_i: lane by lane the same operations.
+    /// Pi_ij of a group of pairs (i, j_l), with `vel_i` and `rho_i` u_i and rho_i, zero for
+    /// separating pairs: the same from both sides, so one evaluation serves both points of a
+    /// pair. (u_j - u_i) . (r_j - r_i) = u_ij . r_ij and |r_ji|^2 = |r_ij|^2 bit for bit: each
+    /// product's factors negated or squared.
     ///
     /// # Safety
-    /// AVX2, and every j_l indexes the arrays.
-    #[cfg(target_arch = "x86_64")]
+    /// Every j_l indexes the arrays, and the processor has `L`'s instructions.
     #[inline(always)]
-    pub unsafe fn four_pi<D: crate::dim::Dim<V = V>>(
+    pub unsafe fn pi<D: Dim<V = V>, L: Lanes>(
         &self,
         vel_i: V,
         rho_i: f64,
-        pairs: &crate::neighbours::FourPairs,
-    ) -> std::arch::x86_64::__m256d {
-        use crate::neighbours::{dot, gather, negated_difference};
-        use std::arch::x86_64::*;
-        // (u_j - u_i) . (r_j - r_i) = u_ij . r_ij and |r_ji|^2 = |r_ij|^2: each product's
-        // factors negated or squared.
-        let du_ji = negated_difference::<D>(vel_i, self.vel, &pairs.j);
-        let ur = dot::<D>(&du_ji, &pairs.r_ji);
-        let r2 = dot::<D>(&pairs.r_ji, &pairs.r_ji);
-        let rho_sum = _mm256_add_pd(_mm256_set1_pd(rho_i), gather(self.rho, &pairs.j));
-        let denominator = _mm256_mul_pd(
-            _mm256_mul_pd(
-                _mm256_add_pd(r2, _mm256_set1_pd(self.eps)),
-                _mm256_set1_pd(0.5),
-            ),
-            rho_sum,
-        );
-        let pi = _mm256_div_pd(
-            _mm256_mul_pd(_mm256_set1_pd(-self.alpha_c_h), ur),
-            denominator,
-        );
-        let approaching = _mm256_cmp_pd::<_CMP_LT_OQ>(ur, _mm256_setzero_pd());
-        _mm256_and_pd(pi, approaching)
+        pairs: &LanePairs<L>,
+    ) -> L {
+        let du_ji = minus::<D, L>(&L::gather_vectors(self.vel, &pairs.j), vel_i);
+        let ur = dot::<D, L>(&du_ji, &pairs.r_ji);
+        let r2 = dot::<D, L>(&pairs.r_ji, &pairs.r_ji);
+        let rho_sum = L::splat(rho_i) + L::gather(self.rho, &pairs.j);
+        let denominator = (r2 + L::splat(self.eps)) * L::splat(0.5) * rho_sum;
+        let pi = L::splat(-self.alpha_c_h) * ur / denominator;
+        // Computed for every pair and then masked rather than branched on (which the compiler
+        // would put around the division): about half the pairs approach, in no pattern a
+        // predictor learns.
+        pi.and(ur.lt(L::splat(0.0)))
     }
 }

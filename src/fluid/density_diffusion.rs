@@ -21,9 +21,11 @@
 //! (1 - 1/gamma) / 2 x gamma |b| |z_ij| / c0^2 relative (0.3 % at the paper's c0 = 20, 2h =
 //! 0.04).
 
-use crate::dim::{Dim, Vector};
-use crate::neighbours::{NeighbourLists, PairTerm, SumWindows};
+use crate::dim::Dim;
+use crate::fluid::pair_sums::{LanePairs, PairTerm, SumWindows};
+use crate::neighbours::NeighbourLists;
 use crate::particles::Kind;
+use crate::simd::{dot, splat_vector, Lanes};
 
 /// The term's constants, derived once when the simulation is built, and its scratch.
 #[derive(Debug)]
@@ -50,31 +52,47 @@ struct Diffusion<'a, V> {
     eta2: f64,
 }
 
-impl<V: Vector> PairTerm<V> for Diffusion<'_, V> {
+impl<D: Dim> PairTerm<D> for Diffusion<'_, D::V> {
     type Sum = f64;
     type Point = (bool, f64, f64);
 
-    #[inline(always)]
-    fn point(&self, i: usize) -> (bool, f64, f64) {
-        let rho = self.rho[i];
-        (self.kind[i] == Kind::Fluid, rho, self.mass[i] / rho)
+    fn points(&self) -> usize {
+        self.kind.len().min(self.rho.len()).min(self.mass.len())
     }
 
     #[inline(always)]
-    fn pair(
+    unsafe fn point(&self, i: usize) -> (bool, f64, f64) {
+        let rho = *self.rho.get_unchecked(i);
+        (
+            *self.kind.get_unchecked(i) == Kind::Fluid,
+            rho,
+            *self.mass.get_unchecked(i) / rho,
+        )
+    }
+
+    #[inline(always)]
+    unsafe fn pairs<L: Lanes>(
         &self,
         &(fluid_i, rho_i, v_i): &(bool, f64, f64),
-        j: usize,
-        r: V,
-        grad: V,
-    ) -> (f64, f64) {
-        if !fluid_i || self.kind[j] != Kind::Fluid {
-            return (0.0, 0.0);
+        pairs: &LanePairs<L>,
+    ) -> (L, L) {
+        let zero = L::splat(0.0);
+        if !fluid_i {
+            return (zero, zero);
         }
-        let rho_j = self.rho[j];
-        let dynamic = (rho_j - rho_i) + self.hydrostatic_b.dot(r);
-        let weight = dynamic * -r.dot(grad) / (r.length_squared() + self.eta2);
-        (weight * (self.mass[j] / rho_j), -weight * v_i)
+        let kind = self.kind;
+        let fluid_j = L::mask_of(&pairs.j, |j| *kind.get_unchecked(j) == Kind::Fluid);
+        let rho_j = L::gather(self.rho, &pairs.j);
+        // b . r_ij = -(b . r_ji) bit for bit (each product's factor negated), so adding the
+        // one is subtracting the other.
+        let b = splat_vector::<D, L>(self.hydrostatic_b);
+        let dynamic = (rho_j - L::splat(rho_i)) - dot::<D, L>(&b, &pairs.r_ji);
+        // r_ij . grad psi_ij = r_ji . grad psi_ji and |r_ij|^2 = |r_ji|^2 bit for bit.
+        let r2 = dot::<D, L>(&pairs.r_ji, &pairs.r_ji);
+        let weight =
+            dynamic * -dot::<D, L>(&pairs.r_ji, &pairs.grad_ji) / (r2 + L::splat(self.eta2));
+        let to_i = weight * (L::gather(self.mass, &pairs.j) / rho_j);
+        (to_i.and(fluid_j), (-weight * L::splat(v_i)).and(fluid_j))
     }
 }
 

@@ -1,9 +1,10 @@
 //! Uniform cell grid with counting sort; cells are at least the kernel support (2h) wide so that
-//! every neighbour of a point lies in its own or an adjacent cell.
+//! every neighbour of a point lies in its own or an adjacent cell. The cells a point scans are
+//! `super::stencils`.
 
-use super::{runs_inline, SharedSlots, PER_POINT_TASK};
 use crate::dim::{Dim, Vector};
 use crate::error::SimError;
+use crate::exec::{fill_with, runs_inline, serial_mode, SharedSlots, PER_POINT_TASK, SORT_TASK};
 use rayon::prelude::*;
 use std::ops::Range;
 
@@ -69,13 +70,10 @@ fn extent_of<D: Dim>(run: &[D::V]) -> Bounds3 {
     })
 }
 
-/// Points per run of the parallel counting sort; fewer sort in one plain loop.
-const SORT_TASK: usize = 16384;
-
 /// Runs of the counting sort: one per thread for a large, dense grid (a sparse one, more cells
 /// than points, would count more cells than it sorts points), else one.
 fn sort_tasks(points: usize, ncells: usize) -> usize {
-    if points < 2 * SORT_TASK || ncells > points || super::serial_mode() {
+    if points < 2 * SORT_TASK || ncells > points || serial_mode() {
         1
     } else {
         rayon::current_num_threads().min(points / SORT_TASK)
@@ -115,7 +113,7 @@ pub struct CellGrid {
     /// every grid edge, relative to its linear index: the same for every such cell, so they
     /// are laid out once per layout rather than once per scanned cell. Empty when the grid has
     /// no such cell (an axis under 3 cells).
-    interior_runs: [Vec<(isize, isize)>; 2],
+    pub(super) interior_runs: [Vec<(isize, isize)>; 2],
     keys: Vec<u32>,
     counts: Vec<u32>,
     /// Per-run cell counts of the parallel sort.
@@ -150,7 +148,7 @@ impl CellGrid {
         let ncells = self.dims.iter().product::<usize>();
         let mut keys = std::mem::take(&mut self.keys);
         let grid = &*self;
-        super::fill_with(&mut keys, pos.len(), |i| grid.cell_of::<D>(pos[i]) as u32);
+        fill_with(&mut keys, pos.len(), |i| grid.cell_of::<D>(pos[i]) as u32);
         self.keys = keys;
         let tasks = sort_tasks(pos.len(), ncells);
         if tasks > 1 {
@@ -322,36 +320,6 @@ impl CellGrid {
         }
     }
 
-    /// Fills [`Self::interior_runs`] from the general stencil of one interior cell: away from
-    /// the edges no neighbour is cut off or shifted across a seam, so every interior cell's
-    /// runs are that cell's, moved by the difference of linear indices.
-    fn lay_out_interior_runs<D: Dim>(&mut self) {
-        let interior = (0..D::N).all(|axis| self.dims[axis] >= 3);
-        let mut runs = Vec::new();
-        for forward in [false, true] {
-            let out = usize::from(forward);
-            let mut relative = std::mem::take(&mut self.interior_runs[out]);
-            relative.clear();
-            if interior {
-                let mut c = [0usize; 3];
-                c[..D::N].fill(1);
-                let lin = self.linear(c) as isize;
-                self.general_stencil::<D>(c, forward, &mut runs);
-                relative.extend(
-                    runs.iter()
-                        .map(|&(a, b, _)| (a as isize - lin, b as isize - lin)),
-                );
-            }
-            self.interior_runs[out] = relative;
-        }
-    }
-
-    /// Whether `c` is at least one cell from every edge of the grid.
-    #[inline(always)]
-    fn is_interior<D: Dim>(&self, c: [usize; 3]) -> bool {
-        (0..D::N).all(|axis| c[axis] >= 1 && c[axis] + 1 < self.dims[axis])
-    }
-
     /// The cell of `p`, clamped to the grid. `f.max(0.0)` maps anything below zero (and NaN)
     /// to 0, `.min(last)` anything past the last cell to it, and truncating the result (in
     /// 0..=last) is its floor: the same cell as `floor` then clamp, without the libm call
@@ -376,107 +344,6 @@ impl CellGrid {
     pub fn cell_of<D: Dim>(&self, p: D::V) -> usize {
         self.linear(self.cell_coords::<D>(p))
     }
-
-    /// The cells adjacent to `c` (including `c`), each with the shift to add to `x_i - x_j`
-    /// for a point `j` in it: across a periodic seam the shift is -L or +L, elsewhere zero. Adding
-    /// it to the difference (rather than to a position) keeps r_ij = -r_ji exact.
-    /// Consecutive cells with the same shift are merged into one run `(first, end, shift)`
-    /// (cells `first..end`): along the fastest axis the three neighbours are adjacent in
-    /// memory, so a point scans 9 (3D) or 3 (2D) contiguous ranges, in the same order as cell
-    /// by cell.
-    pub fn adjacent_cells<D: Dim>(&self, c: [usize; 3], out: &mut Vec<(usize, usize, D::V)>) {
-        self.stencil::<D>(c, false, out);
-    }
-
-    /// The forward half of [`Self::adjacent_cells`]: `c` itself and the adjacent cells whose
-    /// offset (dz, dy, dx) is lexicographically positive. Of two adjacent cells exactly one
-    /// is forward of the other (a periodic axis has at least 3 cells), so a scan of the points
-    /// after `i` in its own cell and of every point in the forward cells meets each unordered
-    /// pair once. The first run always starts at `c`.
-    pub fn forward_cells<D: Dim>(&self, c: [usize; 3], out: &mut Vec<(usize, usize, D::V)>) {
-        self.stencil::<D>(c, true, out);
-    }
-
-    fn stencil<D: Dim>(&self, c: [usize; 3], forward: bool, out: &mut Vec<(usize, usize, D::V)>) {
-        let runs = &self.interior_runs[usize::from(forward)];
-        if !runs.is_empty() && self.is_interior::<D>(c) {
-            out.clear();
-            let lin = self.linear(c) as isize;
-            out.extend(
-                runs.iter()
-                    .map(|&(a, b)| ((lin + a) as usize, (lin + b) as usize, D::V::ZERO)),
-            );
-            return;
-        }
-        self.general_stencil::<D>(c, forward, out);
-    }
-
-    /// The stencil of any cell, edges and seams included: the neighbours along each axis
-    /// first (at most three, each with its seam shift), then their products in (dz, dy, dx)
-    /// order.
-    fn general_stencil<D: Dim>(
-        &self,
-        c: [usize; 3],
-        forward: bool,
-        out: &mut Vec<(usize, usize, D::V)>,
-    ) {
-        out.clear();
-        // (offset, coordinate, seam shift) of each neighbour along each axis.
-        let mut along = [[(0i64, 0usize, 0.0f64); 3]; 3];
-        let mut count = [0usize; 3];
-        for axis in 0..3 {
-            let reach = i64::from(axis < D::N);
-            let n = self.dims[axis] as i64;
-            for offset in -reach..=reach {
-                let v = c[axis] as i64 + offset;
-                let neighbour = match self.periodic_len[axis] {
-                    // j across the upper seam sits near min: x_i - x_j ~ +L.
-                    Some(len) if v >= n => (offset, v.rem_euclid(n) as usize, -len),
-                    Some(len) if v < 0 => (offset, v.rem_euclid(n) as usize, len),
-                    Some(_) => (offset, v as usize, 0.0),
-                    None if v < 0 || v >= n => continue,
-                    None => (offset, v as usize, 0.0),
-                };
-                along[axis][count[axis]] = neighbour;
-                count[axis] += 1;
-            }
-        }
-        for &(dz, z, sz) in &along[2][..count[2]] {
-            for &(dy, y, sy) in &along[1][..count[1]] {
-                for &(dx, x, sx) in &along[0][..count[0]] {
-                    if forward && (dz, dy, dx) < (0, 0, 0) {
-                        continue;
-                    }
-                    let mut shift = D::V::ZERO;
-                    for (axis, s) in [sx, sy, sz].into_iter().enumerate().take(D::N) {
-                        shift.set_comp(axis, s);
-                    }
-                    let lin = self.linear([x, y, z]);
-                    match out.last_mut() {
-                        Some((_, end, s)) if *end == lin && *s == shift => *end = lin + 1,
-                        _ => out.push((lin, lin + 1, shift)),
-                    }
-                }
-            }
-        }
-    }
-
-    /// `a - b` with the minimum-image convention on periodic axes.
-    #[inline(always)]
-    pub fn separation<D: Dim>(&self, a: D::V, b: D::V) -> D::V {
-        let mut d = a - b;
-        for axis in 0..D::N {
-            if let Some(len) = self.periodic_len[axis] {
-                let v = d.comp(axis);
-                if v > 0.5 * len {
-                    d.set_comp(axis, v - len);
-                } else if v < -0.5 * len {
-                    d.set_comp(axis, v + len);
-                }
-            }
-        }
-        d
-    }
 }
 
 /// `x as usize` for `x` in `0..=MAX_CELLS` (integral or not): the truncation, without the
@@ -499,112 +366,7 @@ fn truncate(x: f64) -> usize {
 #[cfg(test)]
 mod tests {
     use super::{CellGrid, GridAxis};
-    use crate::dim::{Dim, Vector, D2, D3};
-
-    /// The general stencil as first written, offset by offset: the reference.
-    fn reference_stencil<D: Dim>(
-        grid: &CellGrid,
-        c: [usize; 3],
-        forward: bool,
-        out: &mut Vec<(usize, usize, D::V)>,
-    ) {
-        out.clear();
-        let reach = |axis: usize| -> i64 { i64::from(axis < D::N) };
-        let (r0, r1, r2) = (reach(0), reach(1), reach(2));
-        for dz in -r2..=r2 {
-            for dy in -r1..=r1 {
-                for dx in -r0..=r0 {
-                    if forward && (dz, dy, dx) < (0, 0, 0) {
-                        continue;
-                    }
-                    let offs = [dx, dy, dz];
-                    let mut cc = [0usize; 3];
-                    let mut shift = D::V::ZERO;
-                    let mut inside = true;
-                    for axis in 0..3 {
-                        let n = grid.dims[axis] as i64;
-                        let v = c[axis] as i64 + offs[axis];
-                        match grid.periodic_len[axis] {
-                            Some(len) => {
-                                // j across the upper seam sits near min: x_i - x_j ~ +L.
-                                if v >= n {
-                                    shift.set_comp(axis, -len);
-                                } else if v < 0 {
-                                    shift.set_comp(axis, len);
-                                }
-                                cc[axis] = v.rem_euclid(n) as usize;
-                            }
-                            None if v < 0 || v >= n => {
-                                inside = false;
-                                break;
-                            }
-                            None => cc[axis] = v as usize,
-                        }
-                    }
-                    if inside {
-                        let lin = grid.linear(cc);
-                        match out.last_mut() {
-                            Some((_, end, s)) if *end == lin && *s == shift => *end = lin + 1,
-                            _ => out.push((lin, lin + 1, shift)),
-                        }
-                    }
-                }
-            }
-        }
-    }
-
-    /// The laid-out interior runs give every cell exactly the general stencil, and the general
-    /// stencil is the reference's, on open and periodic grids, in 2D and 3D, including grids too
-    /// small to have an interior cell.
-    fn check_stencils<D: Dim>(extent: [f64; 3], periodic: [bool; 3]) {
-        let support = 0.1;
-        let axes: Vec<GridAxis> = (0..D::N)
-            .map(|a| match periodic[a] {
-                true => GridAxis::Periodic {
-                    min: 0.0,
-                    length: extent[a],
-                },
-                false => GridAxis::Open,
-            })
-            .collect();
-        let pos = vec![D::V::ZERO, D::V::from_slice(&extent[..D::N]) * 0.999];
-        let mut grid = CellGrid::default();
-        grid.sort::<D>(&pos, &axes, support, &mut Vec::new())
-            .unwrap();
-        let (mut fast, mut general, mut reference) = (Vec::new(), Vec::new(), Vec::new());
-        let d = grid.dims;
-        for z in 0..d[2] {
-            for y in 0..d[1] {
-                for x in 0..d[0] {
-                    for forward in [false, true] {
-                        grid.stencil::<D>([x, y, z], forward, &mut fast);
-                        grid.general_stencil::<D>([x, y, z], forward, &mut general);
-                        reference_stencil::<D>(&grid, [x, y, z], forward, &mut reference);
-                        assert_eq!(
-                            general, reference,
-                            "cell {x},{y},{z} of {d:?}, forward {forward}"
-                        );
-                        assert_eq!(
-                            fast, general,
-                            "cell {x},{y},{z} of {d:?}, forward {forward}"
-                        );
-                    }
-                }
-            }
-        }
-    }
-
-    #[test]
-    fn interior_stencils_are_the_general_stencil() {
-        check_stencils::<D2>([0.75, 0.5, 0.0], [false, false, false]);
-        check_stencils::<D2>([0.75, 0.5, 0.0], [true, false, false]);
-        check_stencils::<D2>([0.35, 0.5, 0.0], [true, true, false]);
-        check_stencils::<D2>([0.15, 0.5, 0.0], [false, false, false]);
-        check_stencils::<D3>([0.6, 0.45, 0.3], [false, false, false]);
-        check_stencils::<D3>([0.6, 0.45, 0.3], [false, true, false]);
-        check_stencils::<D3>([0.35, 0.35, 0.35], [true, true, true]);
-    }
-
+    use crate::dim::{Dim, D2, D3};
     /// A deterministic sequence in [0, 1) from `seed` (a linear congruential generator).
     fn uniform(seed: u64) -> impl FnMut() -> f64 {
         let mut state = seed;

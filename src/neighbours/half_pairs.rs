@@ -11,11 +11,9 @@ use super::candidates::{
     components, crosses_seam, scan_slots, CandidateScan, Inside, BLOCK, WIDE_LANES,
 };
 use crate::dim::Dim;
+use crate::exec::HALF_CHUNK;
 use crate::particles::Kind;
 use std::ops::Range;
-
-/// Slots per chunk of the half lists: each chunk is one task of the build and of a pair sum.
-pub const HALF_CHUNK: usize = 512;
 
 /// The pairs found from the slots `start .. start + first.len()`, in CSR form by first point.
 #[derive(Clone, Debug, Default)]
@@ -25,18 +23,18 @@ pub struct HalfChunk<V> {
     pub(super) first: Vec<u32>,
     pub(super) offsets: Vec<u32>,
     /// The second point of each pair.
-    pub(super) second: Vec<u32>,
+    pub(crate) second: Vec<u32>,
     /// f_ij with grad psi_h(r_i - r_j) = (r_i - r_j) f_ij. The scan writes |r_i - r_j|^2 here,
     /// which is then replaced by the factor in place: one array of a float per pair rather
     /// than two, which in a large scene are written back to memory every step.
-    pub(super) factor: Vec<f64>,
+    pub(crate) factor: Vec<f64>,
     /// The points the chunk's pairs touch lie in `window`: a pair sum accumulates the chunk's
     /// terms over it.
-    pub(super) window: Range<usize>,
+    pub(crate) window: Range<usize>,
     /// The parts of `window` the chunk's pairs touch, as runs `a..b` of offsets from its
     /// start, in increasing order ([`touched_runs`]); a sum leaves the rest of a window
     /// zero, so neither clears nor adds it.
-    pub(super) touched: Vec<Range<usize>>,
+    pub(crate) touched: Vec<Range<usize>>,
     /// Candidates tested.
     pub(super) candidates: usize,
     marks: Vec<bool>,
@@ -61,7 +59,7 @@ impl<V> HalfChunk<V> {
     /// Each first point with pairs and the range of its pairs in `second` and `factor`, in
     /// pair order.
     #[inline(always)]
-    pub(super) fn first_points(&self) -> impl Iterator<Item = (usize, Range<usize>)> + '_ {
+    pub(crate) fn first_points(&self) -> impl Iterator<Item = (usize, Range<usize>)> + '_ {
         self.first.iter().enumerate().filter_map(|(k, &i)| {
             let (a, b) = (self.offsets[k] as usize, self.offsets[k + 1] as usize);
             (a < b).then_some((i as usize, a..b))
@@ -71,7 +69,7 @@ impl<V> HalfChunk<V> {
     /// `window` as long as the chunk's window and zeroed over its touched runs, ready to
     /// accumulate into. What lies outside the runs is never written or read.
     #[inline(always)]
-    pub(super) fn clear_window<S: Copy + Default>(&self, window: &mut Vec<S>) {
+    pub(crate) fn clear_window<S: Copy + Default>(&self, window: &mut Vec<S>) {
         window.resize(self.window.len(), S::default());
         for run in &self.touched {
             window[run.clone()].fill(S::default());
@@ -345,9 +343,9 @@ impl<D: Dim> CandidateScan<'_, D> {
                     }
                     // In 2D about three candidates in ten are kept, and packing each group
                     // beats a loop over the kept bits. In 3D the loop over the bits pays on a
-                    // lattice, whose bits the branch predictor learns (docs/performance.md,
-                    // round 13), and packing pays on a flow that has moved (round 15): the
-                    // simulation measures which (`every_group`).
+                    // lattice, whose bits the branch predictor learns, and packing pays on a
+                    // flow that has moved, whose bits it cannot: the simulation measures which
+                    // (`every_group`).
                     #[cfg(target_arch = "x86_64")]
                     if AVX2 && SORTED && (D::N == 2 || self.every_group) {
                         len = packed!(pack_sorted);

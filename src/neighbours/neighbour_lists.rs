@@ -4,58 +4,16 @@
 //! f_ij (grad psi_h(r_ij) = r_ij f_ij, [`Kernel::grad_factor`]); r_ij is taken again from
 //! the positions when a sum reads the pair: 12 bytes a pair instead of 4 + 8n.
 
-use super::candidates::{
-    has_avx2, has_avx512, listed_masks, seen_masks, CandidateScan, SlotColumns,
-};
+use super::candidates::{listed_masks, seen_masks, CandidateScan, NeighbourChunk, SlotColumns};
 use super::cell_grid::CellGrid;
-use super::half_pairs::{HalfChunk, HALF_CHUNK};
-use super::split_choice::SMALL_CHUNKS;
+use super::half_pairs::HalfChunk;
 use crate::dim::{Dim, Vector};
+use crate::exec::{fill_with, min_len, HALF_CHUNK, INLINE_BELOW_CHUNKS, LIST_CHUNK, SMALL_CHUNKS};
 use crate::kernel::Kernel;
 use crate::particles::Kind;
+use crate::simd::{has_avx2, has_avx512};
 use rayon::prelude::*;
 use std::sync::{Mutex, OnceLock};
-
-/// Up to this many chunks a loop runs on the calling thread: a scene of one chunk (a few
-/// hundred points) gains less from splitting than a rayon call costs. Above it, and up to
-/// [`SMALL_CHUNKS`], as the simulation's [`super::SplitChoice`] measures pays
-/// ([`NeighbourLists::split_small`]); above that every chunk is a task of its own, so that the
-/// last one to finish keeps the other threads waiting for no more than one chunk (a few tenths
-/// of a millisecond in 3D).
-pub const INLINE_BELOW_CHUNKS: usize = 1;
-
-/// Neighbours of the points `start .. start + offsets.len() - 1`, in CSR form.
-#[derive(Clone, Debug, Default)]
-pub struct NeighbourChunk<V> {
-    pub start: usize,
-    pub offsets: Vec<u32>,
-    pub index: Vec<u32>,
-    /// f_ij with grad psi_h(r_i - r_j) = (r_i - r_j) f_ij, of each listed pair.
-    pub grad_factor: Vec<f64>,
-    /// Scratch of the build: |r_ij|^2 of the kept pairs of the chunk.
-    pub(super) dist2: Vec<f64>,
-    /// Candidates the build tested for the chunk's points.
-    pub(super) candidates: usize,
-    /// Scratch of the build: the adjacent cell runs of the current cell.
-    pub(super) cells: Vec<(usize, usize, V)>,
-}
-
-impl<V> NeighbourChunk<V> {
-    pub fn len(&self) -> usize {
-        self.offsets.len().saturating_sub(1)
-    }
-
-    pub fn is_empty(&self) -> bool {
-        self.len() == 0
-    }
-
-    /// Neighbour indices and gradient factors of local point `k` (global `start + k`).
-    #[inline(always)]
-    pub fn of(&self, k: usize) -> (&[u32], &[f64]) {
-        let (a, b) = (self.offsets[k] as usize, self.offsets[k + 1] as usize);
-        (&self.index[a..b], &self.grad_factor[a..b])
-    }
-}
 
 /// One listed pair as a sum reads it: the neighbour, r_ij = r_i - r_j (minimum image) and
 /// grad psi_h(r_ij).
@@ -162,12 +120,12 @@ pub struct NeighbourLists<D: Dim> {
     /// branching on an empty group or a kept candidate (the same lists either way; the
     /// simulation measures which is faster).
     pub every_group: bool,
-    pub(super) half: Vec<HalfChunk<D::V>>,
+    pub(crate) half: Vec<HalfChunk<D::V>>,
     /// The minimum image of the last build's grid.
-    pub(super) image: MinimumImage,
+    pub(crate) image: MinimumImage,
     /// The positions the lists were built from: the board moves its points between the
     /// momentum and the continuity sums, which both see r_ij at time t.
-    pub(super) pos: Vec<D::V>,
+    pub(crate) pos: Vec<D::V>,
     columns: SlotColumns,
     /// What a directed build reads: the grid's layout, the kinds, the kernel, dynamic walls.
     grid: CellGrid,
@@ -182,7 +140,7 @@ pub struct NeighbourLists<D: Dim> {
 impl<D: Dim> Default for NeighbourLists<D> {
     fn default() -> Self {
         Self {
-            chunk_size: 512,
+            chunk_size: LIST_CHUNK,
             split_small: false,
             every_group: false,
             half: Vec::new(),
@@ -239,7 +197,7 @@ impl<D: Dim> NeighbourLists<D> {
         n <= self.chunk_size * INLINE_BELOW_CHUNKS || (!self.split_small && self.is_small(n))
     }
 
-    /// Whether a scene of `n` points chooses whether to split ([`super::SplitChoice`]).
+    /// Whether a scene of `n` points chooses whether to split ([`crate::exec::SplitChoice`]).
     #[inline]
     pub(crate) fn is_small(&self, n: usize) -> bool {
         n > self.chunk_size * INLINE_BELOW_CHUNKS && n <= self.chunk_size * SMALL_CHUNKS
@@ -290,7 +248,7 @@ impl<D: Dim> NeighbourLists<D> {
         } else {
             out.par_chunks_mut(self.chunk_size)
                 .zip(chunks.par_iter())
-                .with_min_len(super::min_len(1))
+                .with_min_len(min_len(1))
                 .for_each(per_chunk);
         }
     }
@@ -309,7 +267,7 @@ impl<D: Dim> NeighbourLists<D> {
     ) {
         let n = pos.len();
         self.image = MinimumImage::of_grid(grid);
-        super::fill_with(&mut self.pos, n, |i| pos[i]);
+        fill_with(&mut self.pos, n, |i| pos[i]);
         self.kind.clear();
         self.kind.extend_from_slice(kind);
         self.grid.copy_layout_from(grid);
@@ -423,7 +381,7 @@ fn for_each_chunk<C: Send>(
     } else {
         chunks
             .par_iter_mut()
-            .with_min_len(super::min_len(1))
+            .with_min_len(min_len(1))
             .enumerate()
             .for_each(f);
     }

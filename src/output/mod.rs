@@ -5,4 +5,4 @@ pub mod probes;
 mod vtk;
 
 pub use probes::Probes;
-pub use vtk::{embed_3d, write_pvd, write_vtu};
+pub use vtk::{write_pvd, write_vtu};

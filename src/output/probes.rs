@@ -13,6 +13,7 @@
 
 use crate::dim::{Dim, Vector};
 use crate::particles::Kind;
+use crate::rigid::BodyDim;
 use crate::scene::SceneConfig;
 use crate::sim::Simulation;
 
@@ -25,7 +26,7 @@ pub struct Probes<D: Dim> {
     periods: Vec<f64>,
 }
 
-impl<D: Dim> Probes<D> {
+impl<D: BodyDim> Probes<D> {
     /// The scene's `[[probes]]` (validated with the scene: unique names, positions inside).
     pub fn from_scene(config: &SceneConfig) -> Self {
         let mut probes = Self::at(config, &[]);

@@ -1,7 +1,9 @@
 //! `Env`: one env (`surf_env.SurfEnv` wraps it).
 
+use super::control::ratios;
 use super::errors::guarded;
 use super::spec::{int_arg, pool, PySpec};
+use crate::control::ActionMap;
 use crate::rl::spec::limits;
 use crate::rl::{self, Kick, StepResult};
 use numpy::{PyArray1, PyArray2, PyArrayMethods};
@@ -87,6 +89,7 @@ fn step_info<'py>(py: Python<'py>, o: &StepResult, target_z: f64) -> PyResult<Bo
 pub struct PyEnv {
     pub(crate) env: rl::Env,
     pool: Option<Arc<rayon::ThreadPool>>,
+    map: ActionMap,
 }
 
 impl PyEnv {
@@ -97,6 +100,7 @@ impl PyEnv {
         Ok(Self {
             env,
             pool: pool(threads)?,
+            map: spec.map,
         })
     }
 }
@@ -178,11 +182,12 @@ impl PyEnv {
         obs_vector(py, &obs)
     }
 
-    /// One action (T, or dT in ode_residual mode): (obs, reward, terminated, truncated, info,
-    /// Z after every SPH step or None).
+    /// One action a (mapped onto T, or dT in ode_residual mode, by the spec's `t_range`):
+    /// (obs, reward, terminated, truncated, info, Z after every SPH step or None).
     fn step<'py>(&mut self, py: Python<'py>, action: f64) -> PyResult<Bound<'py, PyTuple>> {
+        let ratio = ratios(&self.map, &[action])?[0];
         let env = &mut self.env;
-        let o = guarded(py, self.pool.as_deref(), |c| env.step(action, c))?;
+        let o = guarded(py, self.pool.as_deref(), |c| env.step(ratio, c))?;
         let trace = self
             .env
             .spec
@@ -239,6 +244,7 @@ impl PyEnv {
         let this = slf.borrow();
         let spec = PySpec {
             inner: this.env.spec.clone(),
+            map: this.map,
         };
         let state = this.state(py)?;
         let restore = py.import("surf_env._core")?.getattr("_restore_env")?;
@@ -250,6 +256,7 @@ impl PyEnv {
         Ok(Self {
             env,
             pool: pool(self.env.spec.num_threads)?,
+            map: self.map,
         })
     }
 

@@ -1,8 +1,10 @@
 //! `surf_env._core`: the pyo3 module behind the Python package `surf_env` (built by maturin
-//! with `--features python`). A thin layer over [`crate::rl`]: it converts arguments and
+//! with `--features python`). A thin layer over [`crate::rl`] and, for the action map and
+//! the paper's law outside a board, [`crate::control`]: it converts arguments and
 //! results (numpy arrays), runs every call without the GIL under [`errors::guarded`] (no panic
 //! crosses into Python; Ctrl-C stops a long call), and maps errors once (`From<SimError>`).
 
+mod control;
 mod env;
 mod errors;
 mod spec;
@@ -86,6 +88,8 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_class::<env::PyEnv>()?;
     m.add_class::<vec_env::PyVecEnv>()?;
     m.add_class::<vec_env::PyBatchStep>()?;
+    m.add_class::<control::PyOdeLaw>()?;
+    m.add_class::<control::PyActionMap>()?;
     m.add_function(wrap_pyfunction!(env::_restore_env, m)?)?;
     m.add_function(wrap_pyfunction!(builtin_scenes, m)?)?;
     m.add_function(wrap_pyfunction!(snapshot_path, m)?)?;
@@ -102,6 +106,10 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
         controllers.set_item(name, what)?;
     }
     m.add("CONTROLLERS", controllers)?;
+    let t_ranges = PyDict::new(py);
+    t_ranges.set_item("external", crate::control::ActionMap::EXTERNAL)?;
+    t_ranges.set_item("ode_residual", crate::control::ActionMap::RESIDUAL)?;
+    m.add("DEFAULT_T_RANGE", t_ranges)?;
     let limits = PyDict::new(py);
     limits.set_item("control_interval", rl::spec::limits::MAX_CONTROL_INTERVAL)?;
     limits.set_item("warmup_steps", rl::spec::limits::MAX_WARMUP_STEPS)?;

@@ -1,6 +1,8 @@
 //! `Spec`: the one argument env constructors take, checked once on the Rust side.
 
+use super::control::PyActionMap;
 use super::errors::argument;
+use crate::control::ActionMap;
 use crate::rl::{spec::controller_name, EnvSpec};
 use pyo3::prelude::*;
 use pyo3::types::PyTuple;
@@ -41,17 +43,19 @@ pub(crate) fn pool(threads: Option<usize>) -> PyResult<Option<Arc<rayon::ThreadP
         .transpose()
 }
 
-/// What an env is built from (`surf_env.SurfEnv`'s arguments that reach Rust).
+/// What an env is built from (`surf_env.SurfEnv`'s arguments that reach Rust), with the map
+/// of its actions to T.
 #[pyclass(module = "surf_env._core", frozen, name = "Spec")]
 #[derive(Clone)]
 pub struct PySpec {
     pub(crate) inner: EnvSpec,
+    pub(crate) map: ActionMap,
 }
 
 #[pymethods]
 impl PySpec {
     #[new]
-    #[pyo3(signature = (scene, cache_dir, overrides=Vec::new(), controller="external", control_interval=None, episode_time=None, record_trace=false, num_threads=None, discount=0.99))]
+    #[pyo3(signature = (scene, cache_dir, overrides=Vec::new(), controller="external", control_interval=None, episode_time=None, record_trace=false, num_threads=None, discount=0.99, t_range=None))]
     #[allow(clippy::too_many_arguments)]
     fn new(
         scene: String,
@@ -63,6 +67,7 @@ impl PySpec {
         record_trace: bool,
         num_threads: Option<&Bound<'_, PyAny>>,
         discount: f64,
+        t_range: Option<(f64, f64)>,
     ) -> PyResult<Self> {
         use crate::rl::spec::{limits, max_threads};
         let control_interval = match control_interval {
@@ -77,10 +82,12 @@ impl PySpec {
         let num_threads = num_threads
             .map(|v| int_arg(v, "num_threads", 1, max_threads() as u64).map(|n| n as usize))
             .transpose()?;
+        let controller = crate::rl::parse_controller(controller)?;
+        let map = PyActionMap::of(t_range, controller)?;
         let inner = EnvSpec {
             scene,
             overrides,
-            controller: crate::rl::parse_controller(controller)?,
+            controller,
             control_interval,
             episode_time,
             cache_dir,
@@ -89,7 +96,7 @@ impl PySpec {
             discount,
         };
         inner.check()?;
-        Ok(Self { inner })
+        Ok(Self { inner, map })
     }
 
     #[getter]
@@ -105,6 +112,17 @@ impl PySpec {
     #[getter]
     fn control_interval(&self) -> u32 {
         self.inner.control_interval
+    }
+
+    #[getter]
+    fn episode_time(&self) -> Option<f64> {
+        self.inner.episode_time
+    }
+
+    /// The range of T the actions a in [-1, 1] map onto.
+    #[getter]
+    fn t_range(&self) -> (f64, f64) {
+        (self.map.lo, self.map.hi)
     }
 
     #[getter]
@@ -132,6 +150,7 @@ impl PySpec {
             s.record_trace,
             s.num_threads,
             s.discount,
+            slf.get().t_range(),
         )
             .into_pyobject(slf.py())?;
         Ok((slf.get_type().into_any(), args))
@@ -140,13 +159,14 @@ impl PySpec {
     fn __repr__(&self) -> String {
         let s = &self.inner;
         format!(
-            "Spec(scene={:?}, controller={:?}, control_interval={}, episode_time={:?}, overrides={:?}, num_threads={:?})",
+            "Spec(scene={:?}, controller={:?}, control_interval={}, episode_time={:?}, overrides={:?}, num_threads={:?}, t_range={:?})",
             s.scene,
             controller_name(s.controller),
             s.control_interval,
             s.episode_time,
             s.overrides,
-            s.num_threads
+            s.num_threads,
+            self.t_range()
         )
     }
 }

@@ -3,9 +3,11 @@
 //! one-thread pool per group of envs, one pool was as fast or faster (1.4x at N = 2, 1 SPH
 //! step per action).
 
+use super::control::ratios;
 use super::env::{obs_array, side_view, SideView};
 use super::errors::{argument, guarded, guarded_on};
 use super::spec::{int_arg, pool, PySpec};
+use crate::control::ActionMap;
 use crate::rl::spec::limits;
 use crate::rl::{self, Batch, BatchResult, Command, Kick};
 use numpy::{PyArray1, PyArray2, PyArrayMethods, PyReadonlyArray1};
@@ -63,6 +65,7 @@ fn batch_step(py: Python<'_>, r: BatchResult, record: bool) -> PyResult<PyBatchS
 pub struct PyVecEnv {
     batch: Batch,
     pool: Option<Arc<rayon::ThreadPool>>,
+    map: ActionMap,
 }
 
 impl PyVecEnv {
@@ -88,6 +91,7 @@ impl PyVecEnv {
         Ok(Self {
             batch,
             pool: pool(threads)?,
+            map: spec.map,
         })
     }
 
@@ -127,7 +131,8 @@ impl PyVecEnv {
         })
     }
 
-    /// One batched call. `actions[i]` is env i's action; `resets[i]` = (target_z,
+    /// One batched call. `actions[i]` is env i's action a (mapped onto T by the spec's
+    /// `t_range`; all are checked before any env steps); `resets[i]` = (target_z,
     /// warmup_steps, start_velocity, start_pitch_rate, start_offset, start_pitch) resets env i instead of stepping it; `active[i]` = False (default all
     /// True) leaves an env that is not reset untouched (a partial reset).
     #[pyo3(signature = (actions, resets, active=None))]
@@ -153,6 +158,7 @@ impl PyVecEnv {
             ));
         }
         let mut commands = Vec::with_capacity(n);
+        let t = ratios(&self.map, actions)?;
         for i in 0..n {
             commands.push(match &resets[i] {
                 Some((target_z, w, velocity, pitch_rate, offset, pitch)) => Command::Reset {
@@ -165,7 +171,7 @@ impl PyVecEnv {
                         pitch: *pitch,
                     },
                 },
-                None if active[i] => Command::Step(actions[i]),
+                None if active[i] => Command::Step(t[i]),
                 None => Command::Idle,
             });
         }

@@ -5,31 +5,17 @@
 use serde::{Deserialize, Serialize};
 
 use super::error::{finite, invalid, positive, RigidError};
-use super::rotation::{check_rotation, Angular, AngularState, Matrix, Rotation};
+use super::rotation::{
+    check_rotation, Angular, AngularState, BodyDim, MassProperties, Matrix, Rotation,
+};
 use super::step::{StepInfo, StepParams};
-use crate::dim::{Dim, Vector, D2, D3};
+use crate::dim::{Vector, D2, D3};
 
 /// An angular quantity of dimension `D` (f64 in 2D, `DVec3` in 3D).
-pub type AngVector<D> = <<D as Dim>::Rotation as Rotation>::AngVector;
+pub type AngVector<D> = <<D as BodyDim>::Rotation as Rotation>::AngVector;
 /// The body in the y-z slice (mass and J per unit width), rotating about +x.
 pub type RigidBody2 = RigidBody<D2>;
 pub type RigidBody3 = RigidBody<D3>;
-
-/// Mass, principal moments and principal frame of a body, where it is, and its long axis: all
-/// that [`RigidBody::new`] takes besides the velocities.
-#[derive(Debug, Clone, PartialEq)]
-pub struct MassProperties<R: Rotation> {
-    /// M (per unit width in 2D).
-    pub mass: f64,
-    /// Principal moments (J_1, J_2, J_3); J about x in 2D.
-    pub inertia: R::AngVector,
-    /// The centre of mass X.
-    pub centre: R::V,
-    /// R, principal frame to world (det +1, orthonormal to 1e-9).
-    pub rotation: R,
-    /// The body-frame long axis for [`RigidBody::inclination_angle`] (normalised by `new`).
-    pub long_axis: R::V,
-}
 
 /// A rigid body.
 ///
@@ -41,7 +27,7 @@ pub struct MassProperties<R: Rotation> {
 /// that made it necessary); tests `rotation_stays_orthonormal_over_a_million_steps` (3D, 2D).
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(bound = "")]
-pub struct RigidBody<D: Dim> {
+pub struct RigidBody<D: BodyDim> {
     mass: f64,
     inertia: AngVector<D>,
     position: D::V,
@@ -53,7 +39,7 @@ pub struct RigidBody<D: Dim> {
     last_iterations: u32,
 }
 
-impl<D: Dim> RigidBody<D> {
+impl<D: BodyDim> RigidBody<D> {
     /// A body of `props` with linear velocity `velocity` and space-frame angular velocity
     /// `omega` at t = 0.
     pub fn new(

@@ -5,8 +5,8 @@ use glam::{DMat2, DMat3, DVec2, DVec3};
 use nalgebra::{Matrix3, SymmetricEigen};
 use serde::{Deserialize, Serialize};
 
-use super::body::MassProperties;
 use super::error::{invalid, positive, RigidError};
+use super::rotation::MassProperties;
 use crate::dim::Vector;
 
 /// Inertia of a 3D lattice body.

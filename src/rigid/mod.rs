@@ -10,8 +10,7 @@ mod rotation2;
 mod rotation3;
 mod step;
 
-pub use body::{AngVector, MassProperties, RigidBody, RigidBody2, RigidBody3};
+pub use body::{AngVector, RigidBody};
 pub use error::RigidError;
-pub use inertia::{lattice_inertia2, lattice_inertia3, LatticeInertia2, LatticeInertia3};
-pub use rotation::{Angular, AngularState, LatticeBody, Matrix, Rotation, State};
+pub use rotation::{Angular, BodyDim, Matrix};
 pub use step::{StepInfo, StepParams};

@@ -7,10 +7,9 @@ use serde::{de::DeserializeOwned, Deserialize, Serialize};
 use std::fmt::{Debug, Display};
 use std::ops::{Add, Mul, Sub};
 
-use super::body::MassProperties;
 use super::error::{invalid, RigidError};
 use super::step::{StepInfo, StepParams};
-use crate::dim::Vector;
+use crate::dim::{Dim, Vector};
 
 /// What a field of a body's state must be: copied, printed in errors, compared, serialised.
 pub trait State:
@@ -143,6 +142,22 @@ pub struct AngularState<R: Rotation> {
     pub(super) omega: R::AngVector,
 }
 
+/// Mass, principal moments and principal frame of a body, where it is, and its long axis: all
+/// that [`super::RigidBody::new`] takes besides the velocities.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MassProperties<R: Rotation> {
+    /// M (per unit width in 2D).
+    pub mass: f64,
+    /// Principal moments (J_1, J_2, J_3); J about x in 2D.
+    pub inertia: R::AngVector,
+    /// The centre of mass X.
+    pub centre: R::V,
+    /// R, principal frame to world (det +1, orthonormal to 1e-9).
+    pub rotation: R,
+    /// The body-frame long axis for [`super::RigidBody::inclination_angle`] (normalised by `new`).
+    pub long_axis: R::V,
+}
+
 /// A body's mass properties from its lattice points and the body-frame offset of each point.
 pub type LatticeBody<R> = (MassProperties<R>, Vec<<R as Matrix>::V>);
 
@@ -169,6 +184,15 @@ pub trait Rotation: Matrix {
         params: &StepParams,
         start: bool,
     ) -> StepInfo;
+}
+
+/// A dimension that can carry a rigid body: its [`Rotation`] (`DMat2` for `D2` in
+/// `rotation2.rs`, `DMat3` for `D3` in `rotation3.rs`). Kept here, not in [`Dim`], so that the
+/// dimension knows nothing of the rigid body; code that holds a board bounds `D: BodyDim`.
+pub trait BodyDim: Dim {
+    /// The rotation matrix of a rigid body in this dimension, with the rotational maths that
+    /// differ between 2D and 3D.
+    type Rotation: Rotation<V = Self::V>;
 }
 
 /// One Newton-Schulz step toward the polar factor, R (3I - R^T R) / 2: it squares the

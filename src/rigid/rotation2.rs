@@ -7,8 +7,9 @@ use glam::{DMat2, DVec2};
 use super::body::RigidBody2;
 use super::error::RigidError;
 use super::inertia::lattice_inertia2;
-use super::rotation::{reorthonormalize, AngularState, LatticeBody, Rotation};
+use super::rotation::{reorthonormalize, AngularState, BodyDim, LatticeBody, Rotation};
 use super::step::{StepInfo, StepParams};
+use crate::dim::D2;
 
 /// The 2D Cayley form of (3.19): with omega = (w, 0, 0), the y-z block of Theta is
 /// [(1 - dt^2 w^2/4) I + dt W] / (1 + dt^2 w^2/4), W = [[0, -w], [w, 0]] (the w (x) w term has
@@ -19,6 +20,10 @@ pub(crate) fn cayley2(w: f64, dt: f64) -> DMat2 {
     let c = (1.0 - q * q) / d;
     let s = 2.0 * q / d;
     DMat2::from_cols(DVec2::new(c, s), DVec2::new(-s, c))
+}
+
+impl BodyDim for D2 {
+    type Rotation = DMat2;
 }
 
 impl Rotation for DMat2 {
@@ -86,7 +91,7 @@ mod tests {
     use super::*;
     use crate::rigid::inertia::tests::slice_board;
     use crate::rigid::rotation::orthonormality_error;
-    use crate::rigid::MassProperties;
+    use crate::rigid::rotation::MassProperties;
 
     const DT: f64 = 5e-4;
 

@@ -6,8 +6,9 @@ use glam::{DMat3, DVec3};
 use super::body::RigidBody3;
 use super::error::RigidError;
 use super::inertia::lattice_inertia3;
-use super::rotation::{reorthonormalize, AngularState, LatticeBody, Rotation};
+use super::rotation::{reorthonormalize, AngularState, BodyDim, LatticeBody, Rotation};
 use super::step::{StepInfo, StepParams};
+use crate::dim::D3;
 
 /// (2.5): W with W v = omega x v.
 fn skew(w: DVec3) -> DMat3 {
@@ -39,6 +40,10 @@ fn euler_rhs(j: DVec3, w: DVec3, k_hat: DVec3) -> DVec3 {
         w.x * w.y * (j.x - j.y),
     );
     (k_hat + gyro) / j
+}
+
+impl BodyDim for D3 {
+    type Rotation = DMat3;
 }
 
 impl Rotation for DMat3 {
@@ -137,7 +142,7 @@ mod tests {
     use super::*;
     use crate::rigid::inertia::{long_axis_of, tests::box3};
     use crate::rigid::rotation::orthonormality_error;
-    use crate::rigid::MassProperties;
+    use crate::rigid::rotation::MassProperties;
 
     const DT: f64 = 5e-4;
     const TOL: f64 = 1e-14;

@@ -31,6 +31,12 @@ impl StepParams {
         })
     }
 
+    /// The same iteration with the time step `dt` (finite and > 0): an adaptive step's.
+    pub fn with_dt(self, dt: f64) -> Result<Self, RigidError> {
+        positive("time step dt", dt)?;
+        Ok(Self { dt, ..self })
+    }
+
     pub fn dt(&self) -> f64 {
         self.dt
     }

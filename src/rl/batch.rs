@@ -187,7 +187,7 @@ impl Batch {
                     Command::Idle => Ok(None),
                 };
                 if serial {
-                    crate::neighbours::serially(run)
+                    crate::exec::serially(run)
                 } else {
                     run()
                 }

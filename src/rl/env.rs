@@ -7,9 +7,10 @@ use super::reward::{charged_error, early_end_penalty, interval_reward, worst_err
 use super::spec::EnvSpec;
 use crate::any_sim::{dispatch, AnySimulation, AnySnapshotState};
 use crate::cancel::Cancel;
-use crate::dim::{flow_axis, Dim};
+use crate::dim::flow_axis;
 use crate::episode::{board_stop, StopReason};
 use crate::error::{Result, SimError};
+use crate::rigid::BodyDim;
 use crate::scene::SceneConfig;
 use crate::sim::Simulation;
 use serde::{Deserialize, Serialize};
@@ -492,14 +493,14 @@ fn aim(config: &mut SceneConfig, target_z: f64) {
         .target_z = target_z;
 }
 
-fn board_mut<D: Dim>(s: &mut Simulation<D>) -> &mut crate::coupling::Board<D> {
+fn board_mut<D: BodyDim>(s: &mut Simulation<D>) -> &mut crate::coupling::Board<D> {
     s.board.as_mut().expect("board scenes only")
 }
 
 /// Advances up to `n` SPH steps, stopping when the board leaves the domain, capsizes or the
 /// flow blows up. `last_obs` is updated after every good step, so it never holds the state
 /// of a step that blew up.
-fn advance<D: Dim>(
+fn advance<D: BodyDim>(
     sim: &mut Simulation<D>,
     n: u32,
     target_z: f64,

@@ -1,7 +1,8 @@
 //! What the agent sees: five board quantities a surfer senses, each divided by a scale read
 //! from the scene, and the board's exact float64 state beside it.
 
-use crate::dim::{flow_axis, up_axis, Dim, Vector};
+use crate::dim::{flow_axis, up_axis, Vector};
+use crate::rigid::BodyDim;
 use crate::scene::SceneConfig;
 use crate::sim::Simulation;
 
@@ -65,7 +66,7 @@ pub fn scaled(raw: &RawObs, scale: &RawObs) -> RawObs {
 }
 
 /// The raw observation of a board scene's simulation.
-pub fn observe<D: Dim>(sim: &Simulation<D>, target_z: f64, y_rest: f64) -> RawObs {
+pub fn observe<D: BodyDim>(sim: &Simulation<D>, target_z: f64, y_rest: f64) -> RawObs {
     let b = sim.board.as_ref().expect("board scenes only");
     [
         b.z() - target_z,
@@ -77,7 +78,7 @@ pub fn observe<D: Dim>(sim: &Simulation<D>, target_z: f64, y_rest: f64) -> RawOb
 }
 
 /// (t, Z, V, theta^, omega, Y): the board's float64 state now (what the ODE reads next).
-pub fn board_state<D: Dim>(sim: &Simulation<D>) -> Option<[f64; 6]> {
+pub fn board_state<D: BodyDim>(sim: &Simulation<D>) -> Option<[f64; 6]> {
     let b = sim.board.as_ref()?;
     let (x, u) = (b.body.position(), b.body.velocity());
     Some([
@@ -91,7 +92,7 @@ pub fn board_state<D: Dim>(sim: &Simulation<D>) -> Option<[f64; 6]> {
 }
 
 /// The board's outline corners in the side view (y, z), 4 points, for rendering.
-pub fn board_outline<D: Dim>(sim: &Simulation<D>) -> Option<[[f64; 2]; 4]> {
+pub fn board_outline<D: BodyDim>(sim: &Simulation<D>) -> Option<[[f64; 2]; 4]> {
     let b = sim.board.as_ref()?;
     let size = &sim.config.board.as_ref()?.size;
     let (t, l) = (size[D::UP], size[D::FLOW]);
@@ -112,7 +113,7 @@ pub fn board_outline<D: Dim>(sim: &Simulation<D>) -> Option<[[f64; 2]; 4]> {
 }
 
 /// Every point in the side view: (y, z, speed) as float32 and its kind code, for rendering.
-pub fn side_view<D: Dim>(sim: &Simulation<D>) -> (Vec<[f32; 3]>, Vec<u8>) {
+pub fn side_view<D: BodyDim>(sim: &Simulation<D>) -> (Vec<[f32; 3]>, Vec<u8>) {
     let p = &sim.particles;
     let xyz = (0..p.len())
         .map(|i| {

@@ -2,9 +2,10 @@
 //! scene TOML: every env of one scene shares one copy (and one relaxation).
 
 use crate::cancel::Cancel;
-use crate::dim::{Dim, D2, D3};
+use crate::dim::{D2, D3};
 use crate::error::Result;
 use crate::relax;
+use crate::rigid::BodyDim;
 use crate::scene::SceneConfig;
 use std::collections::HashMap;
 use std::path::Path;
@@ -12,7 +13,7 @@ use std::sync::{Arc, Mutex};
 
 static RELAXED: Mutex<Option<HashMap<String, Arc<Vec<u8>>>>> = Mutex::new(None);
 
-fn relax_typed<D: Dim>(config: &SceneConfig, dir: &Path, cancel: &Cancel) -> Result<Vec<u8>> {
+fn relax_typed<D: BodyDim>(config: &SceneConfig, dir: &Path, cancel: &Cancel) -> Result<Vec<u8>> {
     let (sim, _) = relax::relaxed_cancellable::<D>(config.clone(), dir, |_, _| {}, cancel)?;
     sim.snapshot_bytes()
 }

@@ -5,11 +5,13 @@
 //! - `validate`: each value against its limit and the rest of the scene.
 //! - `derived`: what a scene implies (point mass, CFL limit, its faces on its axes).
 //! - `shapes`: the regions fluid blocks may take; `fluid_block`: a block's initial velocity and
-//!   density at a point.
-//! - `build`: the initial points of a validated scene; `time`: durations as step counts.
+//!   density at a point, and where the board carves it; `lattice`: the points of a box.
+//! - `time`: durations as step counts.
+//!
+//! A scene is data: it imports no part of the simulation, which builds itself from a scene
+//! (`sim_build`).
 //! - `hydraulics`: whether an inflow climbs its slope (the specific-energy estimate).
 
-mod build;
 mod builtin;
 mod components;
 mod derived;
@@ -23,13 +25,15 @@ mod shapes;
 mod time;
 mod validate;
 
-pub(crate) use build::{initial_points, InitialPoints};
 pub use builtin::{builtin_names, builtin_scene_toml, BUILTIN_SCENES};
 pub use components::{Components, NonFiniteComponent};
 pub use faces::{Axis, DomainFace, Face, Plane, UnknownFace};
+pub(crate) use fluid_block::{BodyCarve, InitialDensity};
 pub use hydraulics::{crest_estimate, CrestEstimate};
 pub use lattice::{lattice_count, lattice_points};
-pub use numerics::{BoundaryDensity, NumericsConfig, Precision, Profile, ProfileValues};
+pub use numerics::{
+    BoundaryDensity, DensityUpdate, NumericsConfig, Precision, Profile, ProfileValues,
+};
 pub use schema::{
     AdaptiveStep, BoardConfig, BoardHold, BoxConfig, ControlConfig, ControlMode, DomainConfig,
     FluidBlockConfig, FluidConfig, FootDirection, InflowConfig, OutputConfig, ProbeConfig,

@@ -6,8 +6,19 @@
 //! force, and `surf-sim show` prints them.
 
 use crate::kernel::KernelChoice;
-use crate::leapfrog::DensityUpdate;
 use serde::{Deserialize, Serialize};
+
+/// Which velocity the continuity equation (3.9) sees within a leapfrog step.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DensityUpdate {
+    /// rho(t+tau) = rho(t) + tau drho/dt(r(t), u(t+tau/2)): stable for c tau / h below ~1.
+    #[default]
+    Staggered,
+    /// rho(t+tau) = rho(t) + tau drho/dt(r(t), u(t)) with u(t) from (3.15): unstable
+    /// without dissipation; kept to show it.
+    Explicit,
+}
 
 /// How wall and board points get their density.
 #[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
@@ -23,16 +34,28 @@ pub enum BoundaryDensity {
     Adami,
 }
 
-/// The arithmetic of the pair sums of (3.9) and (3.11) (with the viscosity).
-#[derive(Clone, Copy, Debug, Default, Serialize, Deserialize, PartialEq, Eq)]
+/// The arithmetic of the pair sums of (3.9) and (3.11): double precision, the only one (a
+/// single-precision mode of the sums was measured slower, and removed). The key stays so that
+/// a scene that asks for another is told so, and scenes' TOML (and the digests and snapshots
+/// made from it) stay as they were.
+#[derive(Clone, Copy, Debug, Default, Serialize, PartialEq, Eq)]
 #[serde(rename_all = "snake_case")]
 pub enum Precision {
-    /// Double precision throughout (the default; every table of the README is on it).
     #[default]
     F64,
-    /// Each pair's term in single precision, eight pairs at a time (AVX2), added to the sums
-    /// in f64 (`neighbours/pair_lanes_f32.rs`). Not the paper's; needs AVX2.
-    F32,
+}
+
+impl<'de> Deserialize<'de> for Precision {
+    fn deserialize<De: serde::Deserializer<'de>>(d: De) -> Result<Self, De::Error> {
+        let name = String::deserialize(d)?;
+        if name == "f64" {
+            Ok(Precision::F64)
+        } else {
+            Err(serde::de::Error::custom(format!(
+                "numerics.precision = \"{name}\": only \"f64\" is supported"
+            )))
+        }
+    }
 }
 
 /// A named set of numerical options.
@@ -116,8 +139,7 @@ pub struct NumericsConfig {
     /// Which velocity the continuity equation (3.9) sees within a step: "staggered" (u(t+tau/2),
     /// stable) or "explicit" (u(t) of (3.15), unstable without dissipation).
     pub density_update: DensityUpdate,
-    /// The arithmetic of the pair sums: "f64" (default) or "f32" (each pair's term in single
-    /// precision; needs AVX2).
+    /// The arithmetic of the pair sums: "f64", the only one.
     pub precision: Precision,
 }
 

@@ -1,19 +1,18 @@
 //! `baseline`: the paper's experiment. Relax the flow once (cached), run the controlled board
 //! from the relaxed snapshot for each target Z~ in parallel, and write the report of
-//! `surf_env::report::baseline`.
+//! `report.rs`.
 
+use crate::report::{
+    board_csv, board_file_name, is_baseline_output, results_csv, results_markdown, BaselineRow,
+    BaselineRun,
+};
 use clap::{Args, ValueEnum};
 use indicatif::{MultiProgress, ProgressBar, ProgressDrawTarget, ProgressStyle};
 use rayon::prelude::*;
-use std::path::PathBuf;
-use surf_env::coupling::Board;
-use surf_env::episode::run_controlled;
-use surf_env::metrics::PAPER_TARGETS;
-use surf_env::report::baseline::{
-    board_csv, board_file_name, results_csv, results_markdown, BaselineRow, BaselineRun,
-};
+use std::path::{Path, PathBuf};
+use surf_env::board::{run_controlled, Board, PAPER_TARGETS};
 use surf_env::scene::SceneConfig;
-use surf_env::{Dim, SimError, Simulation, D2, D3};
+use surf_env::{BodyDim, SimError, Simulation, D2, D3};
 
 #[derive(Args)]
 pub struct BaselineArgs {
@@ -35,7 +34,10 @@ pub struct BaselineArgs {
     duration: f64,
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
-    /// Output folder for board_<Z~>.csv and results.csv / results.md.
+    /// Output folder for board_<Z~>.csv and results.csv / results.md. It holds one run: the
+    /// board CSVs and tables of an earlier run there are removed once this run's are ready (a
+    /// run with other targets would otherwise leave a mixed folder); other files are kept.
+    /// Give each run its own --out to keep several.
     #[arg(long, default_value = "out/baseline")]
     out: PathBuf,
     /// Folder of the relaxed-flow snapshots.
@@ -116,7 +118,7 @@ pub fn baseline(args: BaselineArgs) -> Result<(), SimError> {
     }
 }
 
-fn baseline_dim<D: Dim>(
+fn baseline_dim<D: BodyDim>(
     config: SceneConfig,
     targets: &[f64],
     args: &BaselineArgs,
@@ -138,7 +140,7 @@ fn baseline_dim<D: Dim>(
     );
     let started = std::time::Instant::now();
     let (relaxed, cached) =
-        surf_env::relax::relaxed::<D>(config.clone(), &args.cache, |step, total| {
+        surf_env::io::relaxed::<D>(config.clone(), &args.cache, |step, total| {
             relax_bar.set_length(total);
             relax_bar.set_position(step);
         })?;
@@ -165,9 +167,16 @@ fn baseline_dim<D: Dim>(
             Ok((target, result))
         })
         .collect();
+    let results = results.into_iter().collect::<Result<Vec<_>, _>>()?;
+    let removed = remove_earlier_run(out)?;
+    if removed > 0 {
+        println!(
+            "replaced an earlier run's {removed} files in {}",
+            out.display()
+        );
+    }
     let mut rows = Vec::with_capacity(results.len());
-    for r in results {
-        let (target, result) = r?;
+    for (target, result) in results {
         let path = out.join(board_file_name(target));
         std::fs::write(&path, board_csv(Board::<D>::csv_header(), &result.rows))
             .map_err(|e| SimError::io(format!("writing {}", path.display()), e))?;
@@ -190,4 +199,24 @@ fn baseline_dim<D: Dim>(
         .map_err(|e| SimError::io("writing results.csv", e))?;
     println!("wrote {}", out.display());
     Ok(())
+}
+
+/// Removes the board CSVs and tables an earlier run left in `out` (`is_baseline_output`);
+/// returns how many.
+fn remove_earlier_run(out: &Path) -> Result<usize, SimError> {
+    let listing = |e| SimError::io(format!("listing {}", out.display()), e);
+    let mut removed = 0;
+    for entry in std::fs::read_dir(out).map_err(listing)? {
+        let path = entry.map_err(listing)?.path();
+        let owned = path
+            .file_name()
+            .and_then(|n| n.to_str())
+            .is_some_and(is_baseline_output);
+        if owned && path.is_file() {
+            std::fs::remove_file(&path)
+                .map_err(|e| SimError::io(format!("removing {}", path.display()), e))?;
+            removed += 1;
+        }
+    }
+    Ok(removed)
 }

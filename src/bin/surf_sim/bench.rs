@@ -1,4 +1,4 @@
-//! `bench`: time steps of scenes at several thread counts ([`surf_env::bench`]) and print
+//! `bench`: time steps of scenes at several thread counts ([`surf_env::tools::bench`]) and print
 //! point-steps per second, ms per step, the per-phase split, pairs per point, and bytes and
 //! flops per pair against what this machine's cores measurably do.
 
@@ -6,7 +6,7 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::fmt::Write;
 use std::path::PathBuf;
-use surf_env::bench::{self, BenchRow, MachineLimits};
+use surf_env::tools::bench::{self, BenchRow, MachineLimits};
 use surf_env::SimError;
 
 #[derive(Args)]

@@ -6,10 +6,10 @@ use clap::{Args, ValueEnum};
 use serde::Serialize;
 use std::collections::BTreeMap;
 use std::time::Instant;
-use surf_env::episode::{run_controlled, Outcome};
+use surf_env::board::{run_controlled, Outcome};
 use surf_env::scene::SceneConfig;
-use surf_env::validation::resolution::{at_spacing, rms_relative};
-use surf_env::validation::{dam_break, elliptical_drop, floating_box, hydrostatic};
+use surf_env::tools::validation::resolution::{at_spacing, rms_relative};
+use surf_env::tools::validation::{dam_break, elliptical_drop, floating_box, hydrostatic};
 use surf_env::{SimError, Simulation, D2};
 
 #[derive(Clone, Copy, ValueEnum)]

@@ -6,9 +6,11 @@ mod bench;
 mod check;
 mod front_case;
 mod ode_model;
+mod report;
 mod run;
 mod stress;
 mod validate;
+mod verdict;
 
 use clap::{Parser, Subcommand};
 use std::process::ExitCode;

@@ -3,7 +3,7 @@
 
 use clap::Args;
 use std::path::PathBuf;
-use surf_env::control::{LinearModel, OdeGains, DEFAULT_MU_0};
+use surf_env::board::{LinearModel, OdeGains, DEFAULT_MU_0};
 use surf_env::SimError;
 
 #[derive(Args)]

@@ -5,9 +5,9 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::Write;
 use std::path::PathBuf;
-use surf_env::diagnostics::Diagnostics;
-use surf_env::output::write_pvd;
+use surf_env::io::write_pvd;
 use surf_env::scene::SceneConfig;
+use surf_env::sph::Diagnostics;
 use surf_env::{AnySimulation, SimError};
 
 #[derive(Args)]

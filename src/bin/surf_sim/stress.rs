@@ -1,10 +1,10 @@
 //! `stress`: the largest stable time step of scenes and the bookkeeping of a long open run
-//! (`surf_env::stress`), written as a Markdown report.
+//! (`surf_env::tools::stress`), written as a Markdown report.
 
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::path::PathBuf;
-use surf_env::stress;
+use surf_env::tools::stress;
 use surf_env::SimError;
 
 #[derive(Args)]

@@ -1,14 +1,23 @@
 //! `validate`: the validation problems against their references at three resolutions each,
 //! with the error, the observed order of convergence and the wall time, printed and written as
 //! CSV (docs/validation.md). The 3D resolution studies are long: `--full`.
+//!
+//! Each case ends with a verdict against the tolerance its test in `tests/` asserts (see
+//! [`Verdict`]), at the spacings that test runs; the other spacings are the resolution study,
+//! printed only. A case without a tolerance (Buchner's wall pressure, which docs/validation.md
+//! calls not usable with the shipped scheme) is reported only. The command ends with a summary
+//! and exits with status 1 when a case fails.
 
 use clap::Args;
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 use surf_env::scene::SceneConfig;
-use surf_env::validation::resolution::{at_spacing, observed_orders};
-use surf_env::validation::{buchner, dam_break, floating_box, hydrostatic};
+use surf_env::tools::validation::resolution::{at_spacing, observed_orders, rms_relative};
+use surf_env::tools::validation::{buchner, dam_break, floating_box, hydrostatic, limits};
 use surf_env::{SimError, Simulation, D2, D3};
+
+use crate::verdict::{summary, Verdict};
 
 #[derive(Args)]
 pub struct ValidateArgs {
@@ -45,25 +54,26 @@ pub fn validate(args: ValidateArgs) -> Result<(), SimError> {
             .unwrap_or(name.to_string());
         SceneConfig::load_with(&source, &args.set)
     };
-    type Study = fn(&Path, &str, &SceneConfig, &[f64]) -> Result<(), SimError>;
+    type Study = fn(&Path, &str, &SceneConfig, &[f64]) -> Result<Verdict, SimError>;
     let studies: [(&str, usize, Study); 4] = [
         ("hydrostatic_2d", 3, hydrostatic_study),
         ("hydrostatic_3d", 1, hydrostatic_study),
         ("dam_break_2d", 3, dam_break_study),
         ("dam_break_3d", 1, dam_break_study),
     ];
+    let mut verdicts = vec![];
     // Spacings: the scene's, twice and half it; `quick` of them without --full.
     for (name, quick, study) in studies {
         if wanted(name) {
             let cfg = load(name)?;
             let dx = spacings(cfg.fluid.spacing, &[1.0, 2.0, 0.5], args.full, quick);
-            study(out, name, &cfg, &dx)?;
+            verdicts.push(study(out, name, &cfg, &dx)?);
         }
     }
     if wanted("buchner_dam_break_2d") {
         let cfg = load("buchner_dam_break_2d")?;
         let dx = spacings(cfg.fluid.spacing, &[1.0, 2.0, 0.5], args.full, 2);
-        buchner_study(out, &cfg, &dx)?;
+        verdicts.push(buchner_study(out, &cfg, &dx)?);
     }
     // The box, and the surf scenes' thin board (rho_b / rho0 = 0.1, draft one spacing); with
     // --full also the board's finest spacings (0.005, 0.0025, 0.00125) in a smaller channel.
@@ -74,10 +84,21 @@ pub fn validate(args: ValidateArgs) -> Result<(), SimError> {
     ] {
         if wanted(name) && (args.full || !full_only) {
             let cfg = load(name)?;
-            floating_box_study(out, name, &cfg, args.full)?;
+            verdicts.push(floating_box_study(out, name, &cfg, args.full)?);
         }
     }
+    let (summary, failed) = summary(&verdicts);
+    println!("{summary}");
+    if failed {
+        std::io::stdout().flush().ok();
+        std::process::exit(1);
+    }
     Ok(())
+}
+
+/// Whether two spacings are the same up to the rounding of `base * factor`.
+fn same_spacing(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-9 * a.abs().max(b.abs())
 }
 
 fn write(out: &Path, name: &str, text: &str) -> Result<(), SimError> {
@@ -113,19 +134,22 @@ fn print_orders(label: &str, rows: &[(f64, f64)]) {
     }
 }
 
+/// Hydrostatic tolerance (`check_profile` of tests/validation_references.rs), at the scene's
+/// spacing: every interior layer within 5 % of the weight above it, at least 5 such layers.
 fn hydrostatic_study(
     out: &Path,
     name: &str,
     base: &SceneConfig,
     spacings: &[f64],
-) -> Result<(), SimError> {
+) -> Result<Verdict, SimError> {
+    let mut verdict = Verdict::new(name);
     let surface = base.fluid_blocks[0].max[1];
     let (end, from) = (base.time.end, base.time.gravity_ramp + 0.2);
     println!(
         "{name}: pressure by fluid layer from the wall, time-averaged over t in [{from}, {end}] s, against the weight of the water above"
     );
     let mut csv = String::from("dx,layer,depth,mean_pressure,expected,relative_error,samples\n");
-    let (mut interior, mut first, mut wall) = (vec![], vec![], vec![]);
+    let (mut inner_errors, mut first, mut wall) = (vec![], vec![], vec![]);
     for &dx in spacings {
         let cfg = at_spacing(base, dx)?;
         let h = cfg.fluid.h;
@@ -138,12 +162,31 @@ fn hydrostatic_study(
             .iter()
             .map(|b| format!("{:+.1}%", 100.0 * b.signed_error()))
             .collect();
-        let inner = r
+        let interior: Vec<f64> = r
             .layers
             .iter()
             .filter(|b| b.depth - 0.5 * dx > 2.0 * h && b.depth < surface - 4.0 * h)
             .map(|b| b.relative_error())
-            .fold(0.0, f64::max);
+            .collect();
+        let inner = interior.iter().copied().fold(0.0, f64::max);
+        if same_spacing(dx, base.fluid.spacing) {
+            verdict.check(
+                inner < limits::HYDROSTATIC_INTERIOR_ERROR,
+                format!(
+                    "dx {dx}: interior max error {:.2} % (limit < {} %)",
+                    100.0 * inner,
+                    100.0 * limits::HYDROSTATIC_INTERIOR_ERROR
+                ),
+            );
+            verdict.check(
+                interior.len() >= limits::HYDROSTATIC_MIN_INTERIOR_LAYERS,
+                format!(
+                    "dx {dx}: {} interior layers (limit >= {})",
+                    interior.len(),
+                    limits::HYDROSTATIC_MIN_INTERIOR_LAYERS
+                ),
+            );
+        }
         println!(
             "  dx {dx}: layers 0-5 from the wall {}; interior (layers wholly 2h below the surface, 4h above the wall) max {:.2}%; wall probe {:.1} Pa vs rho0 g H {:.1} Pa ({:+.1}%); {seconds:.1} s wall",
             near.join(" "),
@@ -169,22 +212,33 @@ fn hydrostatic_study(
             r.wall_expected,
             r.wall_error()
         );
-        interior.push((dx, inner));
+        inner_errors.push((dx, inner));
         first.push((dx, r.layers[0].relative_error()));
         wall.push((dx, r.wall_error().abs()));
     }
-    print_orders("interior max error", &interior);
+    print_orders("interior max error", &inner_errors);
     print_orders("first-layer error", &first);
     print_orders("wall-probe error", &wall);
-    write(out, &format!("{name}_pressure.csv"), &csv)
+    write(out, &format!("{name}_pressure.csv"), &csv)?;
+    Ok(verdict.printed())
 }
 
+/// Dam-break tolerance (`check_front`, `check_height` of tests/validation_references.rs), at
+/// the scene's spacing: every front sample within 20 % and the front RMS under 15 %, the front
+/// past Z = 3.5 at the end, the column height's RMS under 3.5 % in 2D and 7 % in 3D over at
+/// least 10 samples.
 fn dam_break_study(
     out: &Path,
     name: &str,
     base: &SceneConfig,
     spacings: &[f64],
-) -> Result<(), SimError> {
+) -> Result<Verdict, SimError> {
+    let mut verdict = Verdict::new(name);
+    let height_limit = if base.dimension == 2 {
+        limits::COLUMN_RMS_ERROR_2D
+    } else {
+        limits::COLUMN_RMS_ERROR_3D
+    };
     println!(
         "{name}: surge front Z = z/a (Table 2) and column height H = eta/2a (Table 6) against Martin & Moyce (1952), both at the fluid's edge (outermost centre + dx/2)"
     );
@@ -198,9 +252,7 @@ fn dam_break_study(
             |s| dam_break::run(s, column),
             |s| dam_break::run(s, column),
         )?;
-        let rms = |v: &[dam_break::Sample]| {
-            surf_env::validation::resolution::rms_relative(v.iter().map(|s| (s.sph, s.experiment)))
-        };
+        let rms = |v: &[dam_break::Sample]| rms_relative(v.iter().map(|s| (s.sph, s.experiment)));
         let worst = r
             .front
             .iter()
@@ -215,6 +267,48 @@ fn dam_break_study(
             100.0 * rms(&r.height),
             r.height.last().map_or(0.0, |s| s.t_nondim),
         );
+        if same_spacing(dx, base.fluid.spacing) {
+            let pct = |x: f64| 100.0 * x;
+            let worst_abs = r
+                .front
+                .iter()
+                .map(|s| s.relative_error().abs())
+                .fold(0.0, f64::max);
+            verdict.check(
+                worst_abs < limits::FRONT_SAMPLE_ERROR,
+                format!(
+                    "a/{:.1}: front max |error| {:.1} % (limit < {} %)",
+                    column.a / dx,
+                    pct(worst_abs),
+                    pct(limits::FRONT_SAMPLE_ERROR)
+                ),
+            );
+            verdict.check(
+                rms(&r.front) < limits::FRONT_RMS_ERROR,
+                format!(
+                    "front RMS {:.2} % (limit < {} %)",
+                    pct(rms(&r.front)),
+                    pct(limits::FRONT_RMS_ERROR)
+                ),
+            );
+            verdict.check(
+                last > limits::FRONT_FINAL_Z,
+                format!(
+                    "front at the end Z = {last:.3} (limit > {})",
+                    limits::FRONT_FINAL_Z
+                ),
+            );
+            verdict.check(
+                rms(&r.height) < height_limit && r.height.len() >= limits::COLUMN_MIN_SAMPLES,
+                format!(
+                    "column height RMS {:.2} % over {} samples (limit < {:.1} % over >= {})",
+                    pct(rms(&r.height)),
+                    r.height.len(),
+                    pct(height_limit),
+                    limits::COLUMN_MIN_SAMPLES
+                ),
+            );
+        }
         let d = r.diagnose_front();
         println!(
             "    late front speed dZ/dT over T >= {:.1}: {:.3} vs the data's {:.3} ({:+.1}%); delayed by its best shift {:.3} in T, front RMS {:.2}%",
@@ -241,10 +335,12 @@ fn dam_break_study(
     }
     print_orders("front RMS", &fronts);
     print_orders("column height RMS", &heights);
-    write(out, &format!("{name}.csv"), &csv)
+    write(out, &format!("{name}.csv"), &csv)?;
+    Ok(verdict.printed())
 }
 
-fn buchner_study(out: &Path, base: &SceneConfig, spacings: &[f64]) -> Result<(), SimError> {
+/// No tolerance: with the shipped scheme the wall pressure is not usable (docs/validation.md).
+fn buchner_study(out: &Path, base: &SceneConfig, spacings: &[f64]) -> Result<Verdict, SimError> {
     let height = base.fluid_blocks[0].max[1] - base.fluid_blocks[0].min[1];
     println!(
         "buchner_dam_break_2d: pressure at P1 on the far wall, p/(rho g H) against Buchner (2002) P1 (digitised; see tests/data)"
@@ -280,15 +376,24 @@ fn buchner_study(out: &Path, base: &SceneConfig, spacings: &[f64]) -> Result<(),
         }
     }
     print_orders("P1 RMS difference", &errors);
-    write(out, "buchner_dam_break_2d_p1.csv", &csv)
+    write(out, "buchner_dam_break_2d_p1.csv", &csv)?;
+    Ok(Verdict::new("buchner_dam_break_2d").printed())
 }
 
+/// Floating-body tolerances. The box (`a_floating_box_settles_at_its_draft_and_stays_upright`
+/// of tests/validation_references.rs) at dx 0.02 and 0.01: draft within 3 %, heave period
+/// between the linear one and 2.5 times it, |roll| under 0.1 rad. The thin board
+/// (`a_free_board_floats_at_archimedes_draft_against_the_far_field_surface` of tests/board.rs)
+/// at every spacing from 0.01 down: draft within 5 % (0.5 mm) of Archimedes'; coarser, the
+/// board rides on the water's first layer (docs/validation.md), printed only.
 fn floating_box_study(
     out: &Path,
     name: &str,
     base: &SceneConfig,
     full: bool,
-) -> Result<(), SimError> {
+) -> Result<Verdict, SimError> {
+    let mut verdict = Verdict::new(name);
+    let is_box = name.starts_with("floating_box");
     let board = base.board.as_ref().ok_or_else(|| {
         SimError::scene(
             "board",
@@ -344,8 +449,56 @@ fn floating_box_study(
             r.max_roll,
             r.final_roll
         );
-        errors.push((dx, (r.draft / linear.draft - 1.0).abs()));
+        let draft_error = (r.draft / linear.draft - 1.0).abs();
+        if is_box && (same_spacing(dx, 0.02) || same_spacing(dx, 0.01)) {
+            verdict.check(
+                draft_error < limits::BOX_DRAFT_ERROR,
+                format!(
+                    "dx {dx}: draft error {:.2} % (limit < {} %)",
+                    100.0 * draft_error,
+                    100.0 * limits::BOX_DRAFT_ERROR
+                ),
+            );
+            let period = r.heave_period / linear.heave_period;
+            verdict.check(
+                period > 1.0 && period < limits::BOX_HEAVE_PERIOD_RATIO,
+                format!(
+                    "dx {dx}: heave period {period:.2} x the linear one (limit in (1, {}))",
+                    limits::BOX_HEAVE_PERIOD_RATIO
+                ),
+            );
+            verdict.check(
+                r.max_roll < limits::BOX_MAX_ROLL,
+                format!(
+                    "dx {dx}: max |roll| {:.4} rad (limit < {})",
+                    r.max_roll,
+                    limits::BOX_MAX_ROLL
+                ),
+            );
+        } else if !is_box && (dx < 0.01 || same_spacing(dx, 0.01)) {
+            verdict.check(
+                draft_error < limits::BOARD_DRAFT_ERROR,
+                format!(
+                    "dx {dx}: draft error {:.2} % (limit < {} %)",
+                    100.0 * draft_error,
+                    100.0 * limits::BOARD_DRAFT_ERROR
+                ),
+            );
+        }
+        errors.push((dx, draft_error));
     }
     print_orders("draft error", &errors);
-    write(out, &format!("{name}.csv"), &csv)
+    write(out, &format!("{name}.csv"), &csv)?;
+    Ok(verdict.printed())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn spacings_match_up_to_rounding() {
+        assert!(same_spacing(0.01 * 2.0, 0.02) && same_spacing(0.0025 * 2.0, 0.005));
+        assert!(!same_spacing(0.01, 0.0125));
+    }
 }

@@ -17,6 +17,7 @@ use crate::dim::{Dim, Vector};
 use crate::error::Result;
 use crate::output::Probes;
 use crate::particles::Kind;
+use crate::rigid::BodyDim;
 use crate::sim::Simulation;
 
 /// One fluid layer of the averaged profile.
@@ -64,7 +65,7 @@ impl HydrostaticResult {
 /// above the bed at `bed` along `up_axis` (water `surface - bed` deep at the start, gravity `g`
 /// along -up_axis), and the pressure probes at four points per horizontal axis on the bed
 /// (at 1/8, 3/8, 5/8 and 7/8 of the domain), sampled every step.
-pub fn layer_profile<D: Dim>(
+pub fn layer_profile<D: BodyDim>(
     sim: &mut Simulation<D>,
     up_axis: usize,
     bed: f64,

@@ -1,43 +1,142 @@
-//! Pair sums over the half lists ([`super::half_pairs`]): each unordered pair's term is
+//! Pair sums over the half lists (`neighbours/half_pairs.rs`): each unordered pair's term is
 //! computed once and added to both of its points.
+//!
+//! A term ([`PairTerm`]) is written once over the lanes ([`Lanes`]); the sums run it four
+//! pairs at a time ([`crate::simd::F64x4`]) where the processor has AVX2 and one at a time
+//! elsewhere, with the same bits ([`groups`]).
 //!
 //! The reduction is deterministic whatever the number of threads. Each chunk of the half
 //! lists accumulates its terms, in its pair order, into a window of its own (the range of
 //! points its pairs touch); then each point's sum is its windows added in chunk order. Chunks
 //! are fixed-size runs of slots, so the order of every addition depends on the points alone.
 
-use super::candidates::with_avx2;
-use super::half_pairs::HalfChunk;
-use super::neighbour_lists::NeighbourLists;
-use super::{has_avx2, min_len};
-use crate::dim::Dim;
+mod groups;
+
+use crate::dim::{Dim, Vector};
+use crate::exec::min_len;
+use crate::neighbours::{HalfChunk, NeighbourLists};
+use crate::simd::{Axes, Lanes};
 use rayon::prelude::*;
 use std::ops::AddAssign;
 
-#[cfg(target_arch = "x86_64")]
-pub use super::pair_lanes::LaneTerm;
-
-/// A pair term with a four-lane form; off x86-64 there is none, and the sums run pair by pair.
-#[cfg(not(target_arch = "x86_64"))]
-pub trait LaneTerm<D: Dim>: PairTerm<D::V> {}
-
-/// Whether [`NeighbourLists::pair_sums_lanes`] takes its four-lane path (tests compare it with
-/// the pair-by-pair one).
-#[cfg(target_arch = "x86_64")]
+/// Whether [`NeighbourLists::pair_sums`] takes its four-lane path where the processor has
+/// AVX2 (tests compare it with the pair-by-pair one).
 pub static LANES_ENABLED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(true);
 
-/// The term of one pair of a sum: what point `i` and point `j` receive from their pair.
-pub trait PairTerm<V>: Sync {
-    /// What a point sums (a scalar or a vector).
-    type Sum: Copy + Default + AddAssign + Send + Sync;
+/// A group of pairs (i, j_l) of one first point i, one a lane, seen from j: the differences
+/// are r_j - r_i, so that the first point's coordinates (and a term's u_i) are the subtrahend,
+/// which the processor can read from memory, rather than registers held across the loop.
+///
+/// Each is the negation of r_ij = r_i - r_j exactly (IEEE subtraction, the image's shift and
+/// multiplication are symmetric in sign), except that where r_i = r_j it is +0.0 where the
+/// negation would be -0.0. So a term that needs r_ij or grad psi_ij takes them negated, which
+/// is exact: grad_ij k = -(grad_ji k) bit for bit. No sum's bits depend on the sign of a zero:
+/// every sum starts at +0.0, so it is never -0.0, and a zero term adds nothing either way.
+pub struct LanePairs<L: Lanes> {
+    /// The second points j_l.
+    pub j: L::Index,
+    /// r_j_l - r_i (minimum image), by axis; zero past `D::N`.
+    pub r_ji: Axes<L>,
+    /// grad psi_h(r_j_l - r_i) = (r_j_l - r_i) f_ij = -grad psi_ij, by axis; zero past `D::N`.
+    pub grad_ji: Axes<L>,
+}
+
+/// What a point sums (a scalar, a vector or a term's own record), and its form in lanes.
+pub trait Sum: Copy + Default + AddAssign + Send + Sync {
+    /// What a group of pairs gives its points, lane by lane.
+    type Lanes<L: Lanes>: Copy;
+
+    /// `x` with the lanes not in `used` set to +0.0: what a group short of a full width adds.
+    fn masked<L: Lanes>(x: &Self::Lanes<L>, used: L::Mask) -> Self::Lanes<L>;
+
+    /// Adds the lanes of `to_i` to `own` and of `to_j` to `window[j_l - lo]`, a pair at a time
+    /// in lane order: the additions of a loop over the pairs. A masked lane holds +0.0, which
+    /// changes no sum: every sum starts at +0.0, so it is never -0.0, and v + 0.0 = v for any
+    /// other v.
+    ///
+    /// # Safety
+    /// Every `j_l - lo` indexes `window`.
+    unsafe fn add_lanes<L: Lanes>(
+        own: &mut Self,
+        window: &mut [Self],
+        lo: usize,
+        j: &L::Index,
+        to_i: &Self::Lanes<L>,
+        to_j: &Self::Lanes<L>,
+    );
+}
+
+impl Sum for f64 {
+    type Lanes<L: Lanes> = L;
+
+    #[inline(always)]
+    fn masked<L: Lanes>(x: &L, used: L::Mask) -> L {
+        x.and(used)
+    }
+
+    #[inline(always)]
+    unsafe fn add_lanes<L: Lanes>(
+        own: &mut f64,
+        window: &mut [f64],
+        lo: usize,
+        j: &L::Index,
+        to_i: &L,
+        to_j: &L,
+    ) {
+        L::add_scalar(own, window, lo, j, *to_i, *to_j);
+    }
+}
+
+impl<V: Vector> Sum for V {
+    type Lanes<L: Lanes> = Axes<L>;
+
+    #[inline(always)]
+    fn masked<L: Lanes>(x: &Axes<L>, used: L::Mask) -> Axes<L> {
+        crate::simd::and_axes(x, used)
+    }
+
+    #[inline(always)]
+    unsafe fn add_lanes<L: Lanes>(
+        own: &mut V,
+        window: &mut [V],
+        lo: usize,
+        j: &L::Index,
+        to_i: &Axes<L>,
+        to_j: &Axes<L>,
+    ) {
+        L::add_vector(own, window, lo, j, to_i, to_j);
+    }
+}
+
+/// The lanes of what a pair term gives a point.
+pub type SumLanes<P, D, L> = <<P as PairTerm<D>>::Sum as Sum>::Lanes<L>;
+
+/// The term of one pair of a sum, written once over the lanes: what point `i` and each point
+/// `j_l` receive from their pairs.
+pub trait PairTerm<D: Dim>: Sync {
+    type Sum: Sum;
     /// What the term reads of the first point, read once for all its pairs.
     type Point: Copy;
 
-    fn point(&self, i: usize) -> Self::Point;
+    /// The number of points the term's arrays hold (the shortest of them): every point a pair
+    /// sum reads is below it.
+    fn points(&self) -> usize;
 
-    /// The contributions to i and to j of the pair, with r = r_i - r_j (minimum image) and
-    /// grad = grad psi_h(r) (so that grad psi_ji = -grad).
-    fn pair(&self, i: &Self::Point, j: usize, r: V, grad: V) -> (Self::Sum, Self::Sum);
+    /// The first point's data, read without bounds checks.
+    ///
+    /// # Safety
+    /// `i` is below [`Self::points`].
+    unsafe fn point(&self, i: usize) -> Self::Point;
+
+    /// The contributions to i and to each j_l of a group of pairs, lane by lane.
+    ///
+    /// # Safety
+    /// Every j_l is below [`Self::points`], and the processor has `L`'s instructions.
+    unsafe fn pairs<L: Lanes>(
+        &self,
+        i: &Self::Point,
+        pairs: &LanePairs<L>,
+    ) -> (SumLanes<Self, D, L>, SumLanes<Self, D, L>);
 }
 
 /// The per-chunk windows of a pair sum, kept from step to step (no allocation in the step).
@@ -47,41 +146,34 @@ pub struct SumWindows<T> {
 }
 
 impl<D: Dim> NeighbourLists<D> {
-    /// `out[i] = finish(i, sum over the pairs of i of what i receives)` for every point.
-    pub fn pair_sums<P: PairTerm<D::V>>(
+    /// `out[i] = finish(i, sum over the pairs of i of what i receives)` for every point: four
+    /// pairs at a time where the processor has AVX2, else one at a time (the same bits).
+    pub fn pair_sums<P: PairTerm<D>>(
         &self,
         term: &P,
         scratch: &mut SumWindows<P::Sum>,
         out: &mut [P::Sum],
         finish: impl Fn(usize, P::Sum) -> P::Sum + Sync + Send,
     ) {
-        let avx2 = has_avx2();
-        self.reduce(scratch, out, finish, |chunk, window| {
-            with_avx2(avx2, || self.accumulate(chunk, term, window));
-        });
-    }
-
-    /// [`Self::pair_sums`] four pairs at a time where the processor has AVX2 (the same bits).
-    pub fn pair_sums_lanes<P: LaneTerm<D>>(
-        &self,
-        term: &P,
-        scratch: &mut SumWindows<P::Sum>,
-        out: &mut [P::Sum],
-        finish: impl Fn(usize, P::Sum) -> P::Sum + Sync + Send,
-    ) {
+        let avx2 = crate::simd::has_avx2();
         #[cfg(target_arch = "x86_64")]
-        if has_avx2() && LANES_ENABLED.load(std::sync::atomic::Ordering::Relaxed) {
+        if avx2 && LANES_ENABLED.load(std::sync::atomic::Ordering::Relaxed) {
             return self.reduce(scratch, out, finish, |chunk, window| {
                 // SAFETY: the processor has AVX2.
-                unsafe { self.accumulate_lanes(chunk, term, window) }
+                unsafe { self.accumulate_avx2(chunk, term, window) }
             });
         }
-        self.pair_sums(term, scratch, out, finish);
+        self.reduce(scratch, out, finish, |chunk, window| {
+            // SAFETY: one lane is plain f64.
+            crate::simd::with_avx2(avx2, || unsafe {
+                self.accumulate::<f64, P>(chunk, term, window)
+            });
+        });
     }
 
     /// Runs `accumulate` on every chunk into its window, then adds each point's windows in
     /// chunk order and applies `finish`.
-    pub(super) fn reduce<S: Copy + Default + AddAssign + Send + Sync>(
+    fn reduce<S: Copy + Default + AddAssign + Send + Sync>(
         &self,
         scratch: &mut SumWindows<S>,
         out: &mut [S],
@@ -139,32 +231,6 @@ impl<D: Dim> NeighbourLists<D> {
                 .for_each(combine);
         }
     }
-
-    /// The terms of one chunk's pairs, summed into its window in pair order.
-    #[inline(always)]
-    fn accumulate<P: PairTerm<D::V>>(
-        &self,
-        chunk: &HalfChunk<D::V>,
-        term: &P,
-        window: &mut Vec<P::Sum>,
-    ) {
-        let pos = &self.pos[..];
-        let image = self.image;
-        let lo = chunk.window.start;
-        chunk.clear_window(window);
-        for (i, range) in chunk.first_points() {
-            let (xi, p) = (pos[i], term.point(i));
-            let mut own = P::Sum::default();
-            for (&j, &f) in chunk.second[range.clone()].iter().zip(&chunk.factor[range]) {
-                let j = j as usize;
-                let r = image.apply::<D>(xi - pos[j]);
-                let (to_i, to_j) = term.pair(&p, j, r, r * f);
-                own += to_i;
-                window[j - lo] += to_j;
-            }
-            window[i - lo] += own;
-        }
-    }
 }
 
 #[cfg(test)]
@@ -177,14 +243,23 @@ mod tests {
     /// r_ij . grad to i, twice that to j: a term whose sums depend on every pair.
     struct Probe;
 
-    impl PairTerm<glam::DVec3> for Probe {
+    impl PairTerm<D3> for Probe {
         type Sum = f64;
         type Point = ();
-        fn point(&self, _: usize) {}
-        fn pair(&self, _: &(), _: usize, r: glam::DVec3, grad: glam::DVec3) -> (f64, f64) {
-            let x = r.dot(grad);
-            (x, 2.0 * x - 1e-3)
+        fn points(&self) -> usize {
+            usize::MAX
         }
+        unsafe fn point(&self, _: usize) {}
+        unsafe fn pairs<L: Lanes>(&self, _: &(), pairs: &LanePairs<L>) -> (L, L) {
+            let x = crate::simd::dot::<D3, L>(&pairs.r_ji, &pairs.grad_ji);
+            (x, L::splat(2.0) * x - L::splat(1e-3))
+        }
+    }
+
+    /// [`Probe`] of one pair.
+    fn probe(r: glam::DVec3, grad: glam::DVec3) -> (f64, f64) {
+        let x = r.dot(grad);
+        (x, 2.0 * x - 1e-3)
     }
 
     #[test]
@@ -227,7 +302,7 @@ mod tests {
                 for (&j, &f) in chunk.second[range.clone()].iter().zip(&chunk.factor[range]) {
                     let j = j as usize;
                     let r = lists.image.apply::<D3>(lists.pos[i] - lists.pos[j]);
-                    let (to_i, to_j) = Probe.pair(&(), j, r, r * f);
+                    let (to_i, to_j) = probe(r, r * f);
                     own += to_i;
                     window[j - lo] += to_j;
                 }

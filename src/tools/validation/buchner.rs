@@ -7,15 +7,15 @@
 //! first time P1 reads more than 0.1), the first peak (over t sqrt(g/H) < 3.5), the plateau
 //! (the mean over 3.5 to 5.3, before the second impact) and the RMS difference over the record.
 
+use super::resolution::interpolate;
 use crate::dim::D2;
 use crate::error::Result;
 use crate::output::Probes;
 use crate::sim::Simulation;
-use crate::validation::resolution::interpolate;
 
 /// Buchner's P1 record: (t sqrt(g/H), p / (rho g H)).
 pub fn buchner_p1() -> Vec<(f64, f64)> {
-    include_str!("../../tests/data/buchner2002_p1_via_trixiparticles.csv")
+    include_str!("../../../tests/data/buchner2002_p1_via_trixiparticles.csv")
         .lines()
         .filter(|l| !l.starts_with('#') && !l.starts_with('t'))
         .filter_map(|l| {

@@ -2,8 +2,7 @@
 //! (4.1), the table printed and written as `results.md` with the mean over the targets (4.2),
 //! `results.csv`, and the per-target board CSV.
 
-use crate::episode::{EpisodeResult, Outcome};
-use crate::metrics::mean_over_targets;
+use surf_env::board::{mean_over_targets, EpisodeResult, Outcome};
 
 /// What the whole baseline ran: the table's heading and the CSV's first two columns.
 #[derive(Clone, Debug, PartialEq)]
@@ -136,6 +135,18 @@ pub fn board_file_name(target_z: f64) -> String {
     format!("board_{target_z:+.2}.csv")
 }
 
+/// Whether `name` is a file a baseline run writes (`board_<Z~>.csv`, `results.csv`,
+/// `results.md`). A run removes the ones an earlier run left in its folder before it writes its
+/// own, so that the folder holds one run: a second run with other targets would otherwise leave
+/// the first run's board CSVs beside a table that does not list them.
+pub fn is_baseline_output(name: &str) -> bool {
+    let board_target = name
+        .strip_prefix("board_")
+        .and_then(|rest| rest.strip_suffix(".csv"))
+        .is_some_and(|z| z.parse::<f64>().is_ok());
+    board_target || name == "results.csv" || name == "results.md"
+}
+
 /// A board CSV: `header` (`Board::csv_header()`) and the run's rows, one per line.
 pub fn board_csv(header: &str, rows: &[String]) -> String {
     let mut text = String::from(header);
@@ -263,6 +274,23 @@ mean over Z~ (4.2): 1.785e-1 *   (paper, 3D, mu = 5, theta~ = -0.07: 4.62e-2)
              surf_board_2d,ode,-0.5,0.1200532668461519,\"board left the domain at 2.256 s\",2.2565,4513,2.04\n"
         );
         assert!(mean_error(&[]).is_nan());
+    }
+
+    #[test]
+    fn a_run_owns_its_board_files_and_tables_only() {
+        for target in [-0.4, 0.0, 0.3, -0.25] {
+            assert!(is_baseline_output(&board_file_name(target)), "{target}");
+        }
+        assert!(is_baseline_output("results.csv") && is_baseline_output("results.md"));
+        for other in [
+            "board_notes.csv",
+            "board_-0.40.txt",
+            "results.png",
+            "notes.md",
+            "run.json",
+        ] {
+            assert!(!is_baseline_output(other), "{other}");
+        }
     }
 
     #[test]

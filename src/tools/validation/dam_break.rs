@@ -7,11 +7,12 @@
 //! are ignored: the front counts only points within three spacings of the bed, the column only
 //! points within one spacing of the back wall.
 
-use crate::dim::{Dim, Vector};
+use super::resolution::interpolate;
+use crate::dim::Vector;
 use crate::error::Result;
 use crate::particles::Kind;
+use crate::rigid::BodyDim;
 use crate::sim::Simulation;
-use crate::validation::resolution::interpolate;
 
 /// Martin & Moyce (1952) Table 2: (T = t sqrt(2 g / a), Z = z / a) for a column of width a and
 /// height 2a; copied from tests/data/mm1952_surge_front_n2_2_a2.25in_table2.csv.
@@ -87,7 +88,7 @@ impl Column {
 
     /// The front's distance from the back wall: the farthest fluid point on the bed (within
     /// three spacings of it) plus half a spacing.
-    pub fn front<D: Dim>(&self, sim: &Simulation<D>) -> f64 {
+    pub fn front<D: BodyDim>(&self, sim: &Simulation<D>) -> f64 {
         let dx = sim.config.fluid.spacing;
         self.fluid_extent(sim, self.axis, |pos| {
             pos.comp(self.up_axis) - self.bed < 3.0 * dx
@@ -97,7 +98,7 @@ impl Column {
 
     /// The column's height at the back wall: the highest fluid point within one spacing of the
     /// wall plus half a spacing.
-    pub fn height_at_wall<D: Dim>(&self, sim: &Simulation<D>) -> f64 {
+    pub fn height_at_wall<D: BodyDim>(&self, sim: &Simulation<D>) -> f64 {
         let dx = sim.config.fluid.spacing;
         self.fluid_extent(sim, self.up_axis, |pos| {
             pos.comp(self.axis) - self.wall < dx
@@ -106,7 +107,7 @@ impl Column {
     }
 
     /// The largest coordinate along `along` of the fluid points that pass `keep`.
-    fn fluid_extent<D: Dim>(
+    fn fluid_extent<D: BodyDim>(
         &self,
         sim: &Simulation<D>,
         along: usize,
@@ -197,7 +198,7 @@ impl DamBreakResult {
         );
         let z0 = series.first().map_or(1.0, |s| s.1);
         let rms_at = |shift: f64| {
-            crate::validation::resolution::rms_relative(table().map(|(t, z)| {
+            super::resolution::rms_relative(table().map(|(t, z)| {
                 let sph = if t - shift <= 0.0 {
                     z0
                 } else {
@@ -228,7 +229,7 @@ impl DamBreakResult {
 
 /// Runs `sim` to its end time, recording the front and the column height every step, and
 /// interpolates them (linearly between steps) at the experiment's times.
-pub fn run<D: Dim>(sim: &mut Simulation<D>, column: Column) -> Result<DamBreakResult> {
+pub fn run<D: BodyDim>(sim: &mut Simulation<D>, column: Column) -> Result<DamBreakResult> {
     let end = sim.config.time.end;
     let mut front = vec![(sim.time, column.front(sim) / column.a)];
     let mut height = vec![(sim.time, column.height_at_wall(sim) / (2.0 * column.a))];

@@ -7,10 +7,8 @@
 //! and 1.4x slower under 20-30 % steal time, from one hour to the next. Split or inline, a
 //! step runs the same chunks and adds their sums in the same order, so the choice changes no
 //! result; it is remade every [`PERIOD`] steps from the step's own wall time, and less often
-//! (up to every [`MAX_PERIOD`] steps) while the way it has keeps winning.
-
-/// Scenes of more than one and at most this many chunks choose; larger ones always split.
-pub const SMALL_CHUNKS: usize = 16;
+//! (up to every [`MAX_PERIOD`] steps) while the way it has keeps winning. Which scenes choose:
+//! [`super::SMALL_CHUNKS`].
 
 /// Steps per comparison: the current choice's last [`TRIAL`] steps against [`TRIAL`] steps
 /// of the other way, which costs a few percent of the period when the other way loses.

@@ -1,25 +1,26 @@
-//! The initial points of a validated scene, on the lattice of the fluid spacing: the fluid
-//! blocks (carved where the board stands), the walls, the inflow buffers and the board, in that
-//! order.
+//! A simulation's initial state from a validated scene, on the lattice of the fluid spacing: the
+//! fluid blocks (carved where the board stands), the walls, the inflow buffers and the board, in
+//! that order. The scene is data; building the inflows and the board from it belongs with the
+//! simulation that runs them.
 
-use super::fluid_block::{BodyCarve, InitialDensity};
-use super::{lattice_points, Components, SceneConfig};
 use crate::boundary::Inflow;
 use crate::coupling::Board;
 use crate::dim::{Dim, Vector};
 use crate::error::Result;
 use crate::particles::{Kind, Particles};
+use crate::rigid::BodyDim;
+use crate::scene::{lattice_points, BodyCarve, Components, InitialDensity, SceneConfig};
 use std::collections::HashSet;
 
 /// What a scene starts with: its points, the inflows that feed it and its board.
-pub struct InitialPoints<D: Dim> {
+pub struct InitialPoints<D: BodyDim> {
     pub particles: Particles<D>,
     pub inflows: Vec<Inflow<D>>,
     pub board: Option<Board<D>>,
 }
 
 /// The initial points of `config`, which must be validated and `D::N`-dimensional.
-pub fn initial_points<D: Dim>(config: &SceneConfig) -> Result<InitialPoints<D>> {
+pub fn initial_points<D: BodyDim>(config: &SceneConfig) -> Result<InitialPoints<D>> {
     let lattice = Lattice {
         dx: config.fluid.spacing,
         rho0: config.fluid.rho0,

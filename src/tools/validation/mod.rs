@@ -6,4 +6,5 @@ pub mod dam_break;
 pub mod elliptical_drop;
 pub mod floating_box;
 pub mod hydrostatic;
+pub mod limits;
 pub mod resolution;

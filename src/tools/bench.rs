@@ -11,9 +11,9 @@
 use crate::any_sim::AnySimulation;
 use crate::dim::{D2, D3};
 use crate::error::{Result, SimError};
-use crate::neighbours::{has_avx2, with_avx2};
 use crate::scene::SceneConfig;
 use crate::sim::PhaseTimings;
+use crate::simd::{has_avx2, with_avx2};
 use std::fmt::Write;
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -266,7 +266,7 @@ pub fn report(rows: &[BenchRow], limits: &MachineLimits) -> String {
 
 /// The widest instructions the list build runs with on this processor.
 fn list_build_isa() -> &'static str {
-    use crate::neighbours::{has_avx2, has_avx512};
+    use crate::simd::{has_avx2, has_avx512};
     match (has_avx512(), has_avx2()) {
         (true, _) => "AVX-512",
         (false, true) => "AVX2",
