@@ -96,33 +96,48 @@ fn the_first_layer_and_the_wall_read_high_at_every_resolution() {
     );
 }
 
-/// The inviscid scheme runs ahead of the experiment (no friction, no gate): we bound the error
-/// curve at what it measures today so that a regression shows, and print it.
+/// The front against Martin & Moyce, judged as docs/validation.md decides: every scheme's front
+/// converges about 13.5 % ahead of the data, a start the experiment's release sets, so the raw
+/// RMS is printed, not judged. Judged: the late speed dZ/dT (T >= 2) within 5 % of the data's,
+/// the shape once delayed by its one best shift within 3 % RMS, and the front travelling.
 /// The front is measured at the fluid's edge (the last point's centre plus dx / 2).
-fn check_front(name: &str, samples: &[dam_break::Sample], max_rms: f64) {
-    let mut sum2 = 0.0;
+fn check_front(name: &str, r: &dam_break::DamBreakResult) {
     println!("{name}: T, Z_MM, Z_SPH, rel. error");
-    for s in samples {
-        let rel = s.relative_error();
-        sum2 += rel * rel;
+    for s in &r.front {
         println!(
             "  {:.2} {:.3} {:.3} {:+.2}%",
             s.t_nondim,
             s.experiment,
             s.sph,
-            100.0 * rel
-        );
-        assert!(
-            rel.abs() < limits::FRONT_SAMPLE_ERROR,
-            "{name}: at T = {} the front is {:.1}% off",
-            s.t_nondim,
-            100.0 * rel
+            100.0 * s.relative_error()
         );
     }
-    let rms = (sum2 / samples.len() as f64).sqrt();
-    println!("  RMS {:.2}%", 100.0 * rms);
-    assert!(rms < max_rms, "{name}: RMS error {rms}");
-    let last = samples.last().unwrap();
+    let raw = surf_env::tools::validation::resolution::rms_relative(
+        r.front.iter().map(|s| (s.sph, s.experiment)),
+    );
+    let d = r.diagnose_front();
+    let late = d.late_speed_sph / d.late_speed_experiment - 1.0;
+    println!(
+        "  raw RMS {:.2}% (reported); late dZ/dT {:.3} vs {:.3} ({:+.1}%); best delay {:.3} in T, RMS once delayed {:.2}%",
+        100.0 * raw,
+        d.late_speed_sph,
+        d.late_speed_experiment,
+        100.0 * late,
+        d.best_shift,
+        100.0 * d.rms_at_best_shift
+    );
+    assert!(
+        late.abs() < limits::FRONT_LATE_SPEED_ERROR,
+        "{name}: late front speed {:+.1}% off the data's",
+        100.0 * late
+    );
+    assert!(
+        d.rms_at_best_shift < limits::FRONT_SHIFTED_RMS_ERROR,
+        "{name}: front RMS once delayed by {:.3}: {:.2}%",
+        d.best_shift,
+        100.0 * d.rms_at_best_shift
+    );
+    let last = r.front.last().unwrap();
     assert!(
         last.sph > limits::FRONT_FINAL_Z,
         "{name}: the front must travel: {last:?}"
@@ -153,7 +168,7 @@ fn dam_break_2d_front_follows_martin_moyce() {
     let cfg = scene("dam_break_2d", &[]);
     let column = dam_break::Column::of_scene(&cfg);
     let r = dam_break::run(&mut Simulation::<D2>::new(cfg).unwrap(), column).unwrap();
-    check_front("dam_break_2d", &r.front, limits::FRONT_RMS_ERROR);
+    check_front("dam_break_2d", &r);
     check_height("dam_break_2d", &r.height, limits::COLUMN_RMS_ERROR_2D);
 }
 
@@ -162,7 +177,7 @@ fn dam_break_3d_front_follows_martin_moyce() {
     let cfg = scene("dam_break_3d", &[]);
     let column = dam_break::Column::of_scene(&cfg);
     let r = dam_break::run(&mut Simulation::<D3>::new(cfg).unwrap(), column).unwrap();
-    check_front("dam_break_3d", &r.front, limits::FRONT_RMS_ERROR);
+    check_front("dam_break_3d", &r);
     check_height("dam_break_3d", &r.height, limits::COLUMN_RMS_ERROR_3D);
 }
 

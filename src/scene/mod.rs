@@ -37,7 +37,7 @@ pub use numerics::{
 pub use schema::{
     AdaptiveStep, BoardConfig, BoardHold, BoxConfig, ControlConfig, ControlMode, DomainConfig,
     FluidBlockConfig, FluidConfig, FootDirection, InflowConfig, OutputConfig, ProbeConfig,
-    SceneConfig, TimeConfig,
+    SceneConfig, TimeConfig, SENSOR_POINTS,
 };
 pub use shapes::{region_contains, Shape, ShapeOp};
 pub use time::steps_for;

@@ -44,7 +44,9 @@ pub struct SceneConfig {
     pub control: Option<ControlConfig>,
 }
 
-/// A named point where the fluid pressure is interpolated.
+/// A named point where the fluid pressure is interpolated, or a sensor's face: the segment from
+/// `position` to `to`, read as the mean of the pressure at [`SENSOR_POINTS`] points evenly along
+/// it (ends included), as a pressure transducer integrates over its face.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct ProbeConfig {
@@ -52,7 +54,13 @@ pub struct ProbeConfig {
     pub name: String,
     /// Inside the domain (a point on a wall's face is inside).
     pub position: Components,
+    /// The sensor face's other end, inside the domain; none: a point probe.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub to: Option<Components>,
 }
+
+/// The points a sensor face ([`ProbeConfig::to`]) is read at.
+pub const SENSOR_POINTS: usize = 5;
 
 /// The rigid board: a box of points at the lattice spacing.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]

@@ -299,16 +299,23 @@ impl SceneConfig {
                     format!("`{name}` is used by an earlier probe: names must be unique"),
                 ));
             }
-            check_len(&format!("{key}.position"), &probe.position, self.dimension)?;
-            for (a, &x) in probe.position.iter().enumerate() {
-                if x < d.min[a] || x > d.max[a] {
-                    return Err(SimError::scene(
-                        format!("{key}.position"),
-                        format!(
-                            "axis {a}: {x} is outside the domain [{}, {}]",
-                            d.min[a], d.max[a]
-                        ),
-                    ));
+            let ends = [
+                ("position", Some(&probe.position)),
+                ("to", probe.to.as_ref()),
+            ];
+            for (field, end) in ends {
+                let Some(end) = end else { continue };
+                check_len(&format!("{key}.{field}"), end, self.dimension)?;
+                for (a, &x) in end.iter().enumerate() {
+                    if x < d.min[a] || x > d.max[a] {
+                        return Err(SimError::scene(
+                            format!("{key}.{field}"),
+                            format!(
+                                "axis {a}: {x} is outside the domain [{}, {}]",
+                                d.min[a], d.max[a]
+                            ),
+                        ));
+                    }
                 }
             }
         }

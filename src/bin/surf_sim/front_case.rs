@@ -219,7 +219,8 @@ fn drop_metrics(
     // The scene's drop: R = 1 m, A0 = 100 /s (scenes/elliptical_drop_2d.toml).
     let end = sim.config.time.end;
     let r = elliptical_drop::run(sim, 100.0, 1.0, end)?;
-    metrics.insert("semi_axis".into(), r.measured.relative_error(r.exact));
+    // The largest error over the run, not the end's (docs/validation.md, "Elliptical drop").
+    metrics.insert("semi_axis".into(), r.max_error);
     Ok(())
 }
 

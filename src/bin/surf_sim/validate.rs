@@ -4,8 +4,7 @@
 //!
 //! Each case ends with a verdict against the tolerance its test in `tests/` asserts (see
 //! [`Verdict`]), at the spacings that test runs; the other spacings are the resolution study,
-//! printed only. A case without a tolerance (Buchner's wall pressure, which docs/validation.md
-//! calls not usable with the shipped scheme) is reported only. The command ends with a summary
+//! printed only. A case without a tolerance is reported only. The command ends with a summary
 //! and exits with status 1 when a case fails.
 
 use clap::Args;
@@ -27,8 +26,9 @@ pub struct ValidateArgs {
     /// Override a value of every validation scene, e.g. --set fluid.h=0.01.
     #[arg(long = "set", value_name = "KEY=VALUE")]
     set: Vec<String>,
-    /// Run only the cases whose name contains this.
-    #[arg(long)]
+    /// Run only these cases: names matched exactly, comma-separated, `*` matching any run of
+    /// characters (e.g. `--only dam_break_2d`, `--only 'floating_*'`). Without it, every case.
+    #[arg(long, value_name = "NAMES")]
     only: Option<String>,
     /// Also run the long resolution studies (3D at three spacings, the finer Buchner runs,
     /// the floating box and board at dx 0.005): about 15 minutes on two cores, plus about
@@ -48,7 +48,18 @@ pub fn validate(args: ValidateArgs) -> Result<(), SimError> {
     let out = args.out.as_path();
     std::fs::create_dir_all(out)
         .map_err(|e| SimError::io(format!("creating {}", out.display()), e))?;
-    let wanted = |name: &str| args.only.as_deref().is_none_or(|o| name.contains(o));
+    let patterns: Option<Vec<&str>> = args
+        .only
+        .as_deref()
+        .map(|o| o.split(',').map(str::trim).collect());
+    if let Some(patterns) = &patterns {
+        check_patterns(patterns)?;
+    }
+    let wanted = |name: &str| {
+        patterns
+            .as_ref()
+            .is_none_or(|ps| ps.iter().any(|p| glob_match(p, name)))
+    };
     let load = |name: &str| {
         let source = std::env::var(format!("SURF_VALIDATE_{}", name.to_uppercase()))
             .unwrap_or(name.to_string());
@@ -94,6 +105,50 @@ pub fn validate(args: ValidateArgs) -> Result<(), SimError> {
         std::process::exit(1);
     }
     Ok(())
+}
+
+/// Every case `validate` knows, in the order it runs them.
+pub const CASES: [&str; 8] = [
+    "hydrostatic_2d",
+    "hydrostatic_3d",
+    "dam_break_2d",
+    "dam_break_3d",
+    "buchner_dam_break_2d",
+    "floating_box_2d",
+    "floating_board_2d",
+    "floating_board_2d_small",
+];
+
+/// Fails, naming `--only` and the known cases, when a pattern matches none of them.
+fn check_patterns(patterns: &[&str]) -> Result<(), SimError> {
+    for p in patterns {
+        if !CASES.iter().any(|c| glob_match(p, c)) {
+            return Err(SimError::argument(
+                "--only",
+                format!(
+                    "{p:?} matches no validation case (names match exactly, `*` any run of characters); the cases: {}",
+                    CASES.join(", ")
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Whether `name` matches `pattern` whole, `*` standing for any run of characters.
+fn glob_match(pattern: &str, name: &str) -> bool {
+    match pattern.split_once('*') {
+        None => pattern == name,
+        Some((head, tail)) => {
+            let Some(rest) = name.strip_prefix(head) else {
+                return false;
+            };
+            // `*` takes 0, 1, ... characters of the rest; the tail must match what is left.
+            (0..=rest.len())
+                .filter(|&k| rest.is_char_boundary(k))
+                .any(|k| glob_match(tail, &rest[k..]))
+        }
+    }
 }
 
 /// Whether two spacings are the same up to the rounding of `base * factor`.
@@ -267,28 +322,27 @@ fn dam_break_study(
             100.0 * rms(&r.height),
             r.height.last().map_or(0.0, |s| s.t_nondim),
         );
+        let d = r.diagnose_front();
         if same_spacing(dx, base.fluid.spacing) {
             let pct = |x: f64| 100.0 * x;
-            let worst_abs = r
-                .front
-                .iter()
-                .map(|s| s.relative_error().abs())
-                .fold(0.0, f64::max);
+            let late = d.late_speed_sph / d.late_speed_experiment - 1.0;
             verdict.check(
-                worst_abs < limits::FRONT_SAMPLE_ERROR,
+                late.abs() < limits::FRONT_LATE_SPEED_ERROR,
                 format!(
-                    "a/{:.1}: front max |error| {:.1} % (limit < {} %)",
+                    "a/{:.1}: late front speed {:+.1} % off the data's (limit < {} %)",
                     column.a / dx,
-                    pct(worst_abs),
-                    pct(limits::FRONT_SAMPLE_ERROR)
+                    pct(late),
+                    pct(limits::FRONT_LATE_SPEED_ERROR)
                 ),
             );
             verdict.check(
-                rms(&r.front) < limits::FRONT_RMS_ERROR,
+                d.rms_at_best_shift < limits::FRONT_SHIFTED_RMS_ERROR,
                 format!(
-                    "front RMS {:.2} % (limit < {} %)",
-                    pct(rms(&r.front)),
-                    pct(limits::FRONT_RMS_ERROR)
+                    "front RMS once delayed by {:.3} in T: {:.2} % (limit < {} %; raw RMS {:.2} %, reported only)",
+                    d.best_shift,
+                    pct(d.rms_at_best_shift),
+                    pct(limits::FRONT_SHIFTED_RMS_ERROR),
+                    pct(rms(&r.front))
                 ),
             );
             verdict.check(
@@ -309,7 +363,6 @@ fn dam_break_study(
                 ),
             );
         }
-        let d = r.diagnose_front();
         println!(
             "    late front speed dZ/dT over T >= {:.1}: {:.3} vs the data's {:.3} ({:+.1}%); delayed by its best shift {:.3} in T, front RMS {:.2}%",
             dam_break::LATE_FROM,
@@ -339,19 +392,25 @@ fn dam_break_study(
     Ok(verdict.printed())
 }
 
-/// No tolerance: with the shipped scheme the wall pressure is not usable (docs/validation.md).
+/// Buchner's sensors against their records (`validation::buchner`), at each spacing: impact,
+/// peak, plateau, RMS difference; the orders of the RMS. The verdict, at the finest spacing
+/// run: P1's impact time within 5 % of the record's and its plateau within 15 %, P2 wet with
+/// its impact within 10 % (the 6 mm point is reported only).
 fn buchner_study(out: &Path, base: &SceneConfig, spacings: &[f64]) -> Result<Verdict, SimError> {
     let height = base.fluid_blocks[0].max[1] - base.fluid_blocks[0].min[1];
     println!(
-        "buchner_dam_break_2d: pressure at P1 on the far wall, p/(rho g H) against Buchner (2002) P1 (digitised; see tests/data)"
+        "buchner_dam_break_2d: pressure on the far wall, p/(rho g H) against Buchner (2002) P1 and P2 (digitised; see tests/data), sensors as 9 mm faces with tops at 0.160 and 0.584 m; P1_6mm a point 6 mm above the floor"
     );
-    let experiment = buchner::Features::of(&buchner::buchner_p1());
-    println!(
-        "  Buchner P1: impact at t sqrt(g/H) = {:.2}, first peak {:.2}, plateau {:.2}",
-        experiment.impact_time, experiment.first_peak, experiment.plateau
-    );
-    let mut csv = String::from("dx,t_sqrt_g_over_H,p1_over_rho_g_H\n");
-    let mut errors = vec![];
+    for sensor in &buchner::SENSORS {
+        let f = buchner::Features::of(&buchner::record(sensor.record), sensor);
+        println!(
+            "  Buchner {} (for {}): impact at t sqrt(g/H) = {:.2}, peak {:.3}, plateau {:.3} over {:.1}-{:.1}",
+            sensor.record, sensor.probe, f.impact_time, f.peak, f.plateau, sensor.plateau.0, sensor.plateau.1
+        );
+    }
+    let mut csv = String::from("dx,sensor,t_sqrt_g_over_H,p_over_rho_g_H\n");
+    let mut errors = vec![vec![]; buchner::SENSORS.len()];
+    let mut finest: Option<(f64, buchner::BuchnerResult)> = None;
     for &dx in spacings {
         let cfg = at_spacing(base, dx)?;
         let started = Instant::now();
@@ -360,24 +419,87 @@ fn buchner_study(out: &Path, base: &SceneConfig, spacings: &[f64]) -> Result<Ver
             format!("; STOPPED at t sqrt(g/H) = {t:.2}: {why}")
         });
         println!(
-            "  H/{:.0}: impact {:.2}, first peak {:.2}, plateau {:.2}; RMS difference over the record {:.3} rho g H; {:.1} s wall{stopped}",
+            "  H/{:.0}: {:.1} s wall{stopped}",
             height / dx,
-            r.sph.impact_time,
-            r.sph.first_peak,
-            r.sph.plateau,
-            r.rms_difference,
             started.elapsed().as_secs_f64()
         );
-        for (t, p) in &r.p1 {
-            csv += &format!("{dx},{t},{p}\n");
+        for (k, s) in r.sensors.iter().enumerate() {
+            let relative = |sph: f64, exp: f64| 100.0 * (sph / exp - 1.0);
+            println!(
+                "    {:>6}: impact {:.2} ({:+.1} %), peak {:.3}, plateau {:.3} ({:+.1} %); RMS difference over the record {:.3} rho g H",
+                s.sensor.probe,
+                s.sph.impact_time,
+                relative(s.sph.impact_time, s.experiment.impact_time),
+                s.sph.peak,
+                s.sph.plateau,
+                relative(s.sph.plateau, s.experiment.plateau),
+                s.rms_difference,
+            );
+            for (t, p) in &s.signal {
+                csv += &format!("{dx},{},{t},{p}\n", s.sensor.probe);
+            }
+            if r.stopped.is_none() {
+                errors[k].push((dx, s.rms_difference));
+            }
         }
-        if r.stopped.is_none() {
-            errors.push((dx, r.rms_difference));
+        if r.stopped.is_none() && finest.as_ref().is_none_or(|(f, _)| dx < *f) {
+            finest = Some((dx, r));
         }
     }
-    print_orders("P1 RMS difference", &errors);
-    write(out, "buchner_dam_break_2d_p1.csv", &csv)?;
-    Ok(Verdict::new("buchner_dam_break_2d").printed())
+    for (sensor, errors) in buchner::SENSORS.iter().zip(&errors) {
+        print_orders(&format!("{} RMS difference", sensor.probe), errors);
+    }
+    write(out, "buchner_dam_break_2d_sensors.csv", &csv)?;
+    let mut verdict = Verdict::new("buchner_dam_break_2d");
+    let Some((dx, r)) = finest else {
+        verdict.check(false, "no run reached the end".into());
+        return Ok(verdict.printed());
+    };
+    let at = format!("H/{:.0}", height / dx);
+    let within = |sph: f64, exp: f64, limit: f64, what: &str| {
+        let e = (sph / exp - 1.0).abs();
+        (
+            e < limit,
+            format!(
+                "{what} at {at}: {sph:.3} against {exp:.3}, {:.1} % (limit < {:.0} %)",
+                100.0 * e,
+                100.0 * limit
+            ),
+        )
+    };
+    let (p1, p2) = (r.sensor("P1"), r.sensor("P2"));
+    let (pass, what) = within(
+        p1.sph.impact_time,
+        p1.experiment.impact_time,
+        limits::BUCHNER_IMPACT_TIME_ERROR,
+        "P1 impact time",
+    );
+    verdict.check(pass, what);
+    let (pass, what) = within(
+        p1.sph.plateau,
+        p1.experiment.plateau,
+        limits::BUCHNER_PLATEAU_ERROR,
+        "P1 plateau",
+    );
+    verdict.check(pass, what);
+    if p2.sph.wet() {
+        let (pass, what) = within(
+            p2.sph.impact_time,
+            p2.experiment.impact_time,
+            limits::BUCHNER_P2_IMPACT_TIME_ERROR,
+            "P2 impact time",
+        );
+        verdict.check(pass, what);
+    } else {
+        verdict.check(
+            false,
+            format!(
+                "P2 at {at}: dry (never above 0.1 rho g H), the record's wet from {:.2}",
+                p2.experiment.impact_time
+            ),
+        );
+    }
+    Ok(verdict.printed())
 }
 
 /// Floating-body tolerances. The box (`a_floating_box_settles_at_its_draft_and_stays_upright`
@@ -428,14 +550,26 @@ fn floating_box_study(
             );
         }
         write(out, &format!("{name}_dx{dx}_series.csv"), &samples)?;
+        // A period only where the heave stood above its noise for two crossings; it is
+        // bounded below by the period without added mass, not compared with one that has it.
+        let period = if r.heave_period.is_finite() {
+            format!(
+                "heave period {:.3} s over {} crossings above noise ({:+.0}% vs no added mass, its floor)",
+                r.heave_period,
+                r.heave_crossings,
+                100.0 * (r.heave_period / linear.heave_period - 1.0)
+            )
+        } else {
+            format!(
+                "heave period not read (fewer than two crossings above the noise of +-{:.3} mm)",
+                1e3 * r.heave_noise
+            )
+        };
         println!(
-            "  dx {dx}: draft {:.4} m (mean over whole heave periods: {:+.1}%; heave left +-{:.2} mm), heave period {:.3} s over {} crossings ({:+.0}% vs no added mass), max |roll| {:.4} rad; {:.1} s wall",
+            "  dx {dx}: draft {:.4} m (mean over whole heave periods: {:+.1}%; heave left +-{:.2} mm), {period}, max |roll| {:.4} rad; {:.1} s wall",
             r.draft,
             100.0 * (r.draft / linear.draft - 1.0),
             1e3 * r.residual_heave,
-            r.heave_period,
-            r.heave_crossings,
-            100.0 * (r.heave_period / linear.heave_period - 1.0),
             r.max_roll,
             started.elapsed().as_secs_f64()
         );
@@ -500,5 +634,19 @@ mod tests {
     fn spacings_match_up_to_rounding() {
         assert!(same_spacing(0.01 * 2.0, 0.02) && same_spacing(0.0025 * 2.0, 0.005));
         assert!(!same_spacing(0.01, 0.0125));
+    }
+
+    #[test]
+    fn only_matches_names_exactly_or_by_glob() {
+        assert!(glob_match("dam_break_2d", "dam_break_2d"));
+        // The Buchner case contains "dam_break_2d" but is not it.
+        assert!(!glob_match("dam_break_2d", "buchner_dam_break_2d"));
+        assert!(glob_match("*dam_break_2d", "buchner_dam_break_2d"));
+        assert!(glob_match("floating_*", "floating_board_2d_small"));
+        assert!(!glob_match("floating_*_2d", "floating_board_2d_small"));
+        assert!(glob_match("*", "hydrostatic_3d"));
+        assert!(check_patterns(&["dam_break_2d", "floating_*"]).is_ok());
+        let e = check_patterns(&["dam_break"]).unwrap_err().to_string();
+        assert!(e.contains("--only") && e.contains("dam_break_2d"), "{e}");
     }
 }

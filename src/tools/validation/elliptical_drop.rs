@@ -39,13 +39,19 @@ impl SemiAxes {
 /// steps of at most 1e-7 s (A0 t stays below 1 in the classic case, so this is exact to
 /// round-off for every purpose here).
 pub fn exact_semi_axes(a0: f64, radius: f64, t: f64) -> SemiAxes {
+    let y = rk4([a0, radius, radius], t);
+    SemiAxes { a: y[1], b: y[2] }
+}
+
+/// The state (A, a, b) of the ODE above advanced by `t` from `y`, by classical Runge-Kutta in
+/// steps of at most 1e-7 s.
+fn rk4(mut y: [f64; 3], t: f64) -> [f64; 3] {
     let rhs = |[rate, a, b]: [f64; 3]| {
         let (a2, b2) = (a * a, b * b);
         [rate * rate * (a2 - b2) / (a2 + b2), -rate * a, rate * b]
     };
     let steps = (t / 1e-7).ceil().max(1.0) as usize;
     let dt = t / steps as f64;
-    let mut y = [a0, radius, radius];
     let add = |y: [f64; 3], k: [f64; 3], s: f64| std::array::from_fn(|i| y[i] + s * k[i]);
     for _ in 0..steps {
         let k1 = rhs(y);
@@ -54,7 +60,7 @@ pub fn exact_semi_axes(a0: f64, radius: f64, t: f64) -> SemiAxes {
         let k4 = rhs(add(y, k3, dt));
         y = std::array::from_fn(|i| y[i] + dt / 6.0 * (k1[i] + 2.0 * k2[i] + 2.0 * k3[i] + k4[i]));
     }
-    SemiAxes { a: y[1], b: y[2] }
+    y
 }
 
 /// Half the extent of the fluid points along x and along y: (max - min) / 2.
@@ -74,16 +80,30 @@ pub fn half_extents(sim: &Simulation<D2>) -> SemiAxes {
     }
 }
 
-/// The drop at the end of a run against the exact solution.
-#[derive(Clone, Copy, Debug)]
+/// The drop over a run against the exact solution: at its end, and the worst step of it.
+#[derive(Clone, Debug)]
 pub struct DropResult {
     pub time: f64,
     pub measured: SemiAxes,
     pub exact: SemiAxes,
+    /// The largest [`SemiAxes::relative_error`] over every step of the run, and its time: the
+    /// error is not monotone in time (at R / 40 it peaks near t = 0.006 s, above its value at
+    /// the classic end time), so the end alone can flatter a run.
+    pub max_error: f64,
+    pub max_error_time: f64,
+    /// (t, a / a_exact - 1, b / b_exact - 1) after every step.
+    pub series: Vec<(f64, f64, f64)>,
+}
+
+impl DropResult {
+    /// The larger relative semi-axis error at the end of the run.
+    pub fn end_error(&self) -> f64 {
+        self.measured.relative_error(self.exact)
+    }
 }
 
 /// Runs the drop `sim` (a circle of `radius` centred at the origin, initial rate `a0`) to `end`
-/// and measures its semi-axes.
+/// and measures its semi-axes after every step.
 ///
 /// The semi-axis a is R e_x(t) / e_x(0), e_x the half extent of the points along x (b alike):
 /// the outermost points start up to half a spacing inside the circle, and this ratio is exact
@@ -91,16 +111,64 @@ pub struct DropResult {
 /// unstretched half spacing (0.7 % of b at t = 0.0076 s and R / 40).
 pub fn run(sim: &mut Simulation<D2>, a0: f64, radius: f64, end: f64) -> Result<DropResult> {
     let start = half_extents(sim);
-    sim.run_until(end, |_| Ok(()))?;
-    let now = half_extents(sim);
-    Ok(DropResult {
-        time: sim.time,
-        measured: SemiAxes {
+    let semi_axes = |sim: &Simulation<D2>| {
+        let now = half_extents(sim);
+        SemiAxes {
             a: radius * now.a / start.a,
             b: radius * now.b / start.b,
-        },
+        }
+    };
+    // The exact solution at every step: one Runge-Kutta pass over the run instead of one from
+    // t = 0 per step.
+    let mut exact = ExactDrop::new(a0, radius);
+    let (mut max_error, mut max_error_time) = (0.0, 0.0);
+    let mut series = Vec::new();
+    sim.run_until(end, |sim| {
+        let (now, exact) = (semi_axes(sim), exact.at(sim.time));
+        let error = now.relative_error(exact);
+        if error > max_error {
+            (max_error, max_error_time) = (error, sim.time);
+        }
+        series.push((sim.time, now.a / exact.a - 1.0, now.b / exact.b - 1.0));
+        Ok(())
+    })?;
+    Ok(DropResult {
+        time: sim.time,
+        measured: semi_axes(sim),
         exact: exact_semi_axes(a0, radius, sim.time),
+        max_error,
+        max_error_time,
+        series,
     })
+}
+
+/// The incompressible drop advanced in time ([`exact_semi_axes`]'s ODE and steps), for
+/// readings at increasing times.
+struct ExactDrop {
+    state: [f64; 3],
+    time: f64,
+}
+
+impl ExactDrop {
+    fn new(a0: f64, radius: f64) -> Self {
+        Self {
+            state: [a0, radius, radius],
+            time: 0.0,
+        }
+    }
+
+    /// The semi-axes at `t` (not before the last reading).
+    fn at(&mut self, t: f64) -> SemiAxes {
+        let span = t - self.time;
+        if span > 0.0 {
+            self.state = rk4(self.state, span);
+            self.time = t;
+        }
+        SemiAxes {
+            a: self.state[1],
+            b: self.state[2],
+        }
+    }
 }
 
 #[cfg(test)]
@@ -119,6 +187,10 @@ mod tests {
         // At first A' = 0: a = R exp(-A0 t) to second order.
         assert!((short.a - (-0.01f64).exp()).abs() < 1e-6, "{short:?}");
         let scaled = exact_semi_axes(100.0, 2.0, 0.0076);
+        // Advanced reading by reading, as a run reads it: the same to round-off.
+        let mut drop = ExactDrop::new(100.0, 1.0);
+        let stepped = (1..=1520).map(|k| drop.at(k as f64 * 5e-6)).last().unwrap();
+        assert!((stepped.a - s.a).abs() < 1e-12 && (stepped.b - s.b).abs() < 1e-12);
         assert!((scaled.a - 2.0 * s.a).abs() < 1e-12 && (scaled.b - 2.0 * s.b).abs() < 1e-12);
     }
 }

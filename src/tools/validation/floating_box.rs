@@ -106,11 +106,16 @@ pub struct FloatingBoxResult {
     pub draft: f64,
     /// Half the peak-to-peak draft over the last of those periods: the heave not yet damped.
     pub residual_heave: f64,
-    /// The mean period of the heave oscillation after the release (upward crossings of the
-    /// bottom's mean height, over the whole run after the release); NaN with fewer than two.
+    /// The mean period of the heave oscillation after the release, from the upward crossings of
+    /// the bottom's late mean height over the cycles above noise ([`heave_cycles`]); NaN with
+    /// fewer than two such crossings: the heave died into the noise, or never rose above it,
+    /// and no period is read (once it has died, crossings of the noise gave a thin board 0.124
+    /// s, below the 0.201 s that even no added mass allows).
     pub heave_period: f64,
-    /// The heave crossings found.
+    /// The heave crossings counted.
     pub heave_crossings: usize,
+    /// The noise of the bottom's height ([`heave_cycles`]), m.
+    pub heave_noise: f64,
     /// The largest |inclination| after the release (rad).
     pub max_roll: f64,
     /// The inclination at the end (rad).
@@ -158,6 +163,48 @@ pub fn whole_period_mean(values: &[f64], late: usize) -> (f64, f64) {
         _ => return (level, half_range(tail)),
     };
     (mean(&values[from..to]), half_range(&values[last..to]))
+}
+
+/// The upward crossings of `level` by `values` (sample indices) over the cycles of an
+/// oscillation that stand above its noise, and that noise.
+///
+/// The noise is sigma of the sample-to-sample jitter, the RMS of the differences over sqrt 2
+/// (a smooth heave sampled finely changes little from one sample to the next; white noise of
+/// sigma changes by sqrt 2 sigma). A crossing counts once the values have been below `level`
+/// by 3 sigma (so that jitter near the level makes none); the crossings are taken from the
+/// first one for as long as each cycle's half range exceeds 3 sigma, and stop at the first
+/// cycle that does not: from there on the heave has died into the noise.
+pub fn heave_cycles(values: &[f64], level: f64) -> (Vec<usize>, f64) {
+    if values.len() < 2 {
+        return (vec![], f64::NAN);
+    }
+    let diffs2: f64 = values.windows(2).map(|w| (w[1] - w[0]).powi(2)).sum();
+    let sigma = (diffs2 / (values.len() - 1) as f64 / 2.0).sqrt();
+    let band = 3.0 * sigma;
+    let mut armed = false;
+    let mut ups: Vec<usize> = vec![];
+    for (k, &v) in values.iter().enumerate() {
+        if v < level - band {
+            armed = true;
+        } else if armed && v >= level {
+            ups.push(k);
+            armed = false;
+        }
+    }
+    let half_range = |v: &[f64]| {
+        let (lo, hi) = v
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| {
+                (lo.min(x), hi.max(x))
+            });
+        0.5 * (hi - lo)
+    };
+    let above = ups
+        .windows(2)
+        .take_while(|w| half_range(&values[w[0]..w[1]]) > band)
+        .count();
+    ups.truncate(if above == 0 { 0 } else { above + 1 });
+    (ups, sigma)
 }
 
 /// One sample of a floating run.
@@ -210,11 +257,9 @@ pub fn run_with_series(
     let drafts: Vec<f64> = series.iter().map(|s| s.surface - s.underside).collect();
     let (draft, residual_heave) = whole_period_mean(&drafts, late.len());
     let mean_bottom = late.iter().map(|s| s.underside).sum::<f64>() / late.len() as f64;
-    let crossings: Vec<f64> = series
-        .windows(2)
-        .filter(|w| w[0].underside < mean_bottom && w[1].underside >= mean_bottom)
-        .map(|w| w[1].time)
-        .collect();
+    let undersides: Vec<f64> = series.iter().map(|s| s.underside).collect();
+    let (crossings, heave_noise) = heave_cycles(&undersides, mean_bottom);
+    let crossings: Vec<f64> = crossings.iter().map(|&k| series[k].time).collect();
     let heave_period = match crossings.len() {
         0 | 1 => f64::NAN,
         n => (crossings[n - 1] - crossings[0]) / (n - 1) as f64,
@@ -224,6 +269,7 @@ pub fn run_with_series(
         residual_heave,
         heave_period,
         heave_crossings: crossings.len(),
+        heave_noise,
         max_roll: series
             .iter()
             .map(|s| s.inclination.abs())
@@ -260,6 +306,26 @@ mod tests {
         // The plain mean of the dipped columns is off by a twelfth of a spacing.
         let plain_dipped = dipped.values().sum::<f64>() / 36.0 + 0.5 * dx;
         assert!((plain_dipped - plain).abs() > 0.08 * dx);
+    }
+
+    #[test]
+    fn the_heave_period_is_read_over_the_cycles_above_noise_only() {
+        // A heave of period 100 samples decaying by e every 150 samples, on jitter of 0.01.
+        let jitter = |k: usize| 0.01 * if (k * 7919) % 13 < 6 { 1.0 } else { -1.0 };
+        let heave = |k: usize| {
+            let t = k as f64;
+            (-t / 150.0).exp() * (std::f64::consts::TAU * t / 100.0).sin()
+        };
+        let v: Vec<f64> = (0..2000).map(|k| heave(k) + jitter(k)).collect();
+        let (ups, sigma) = heave_cycles(&v, 0.0);
+        assert!(sigma > 0.005 && sigma < 0.02, "{sigma}");
+        // The cycles stand above 3 sigma up to about t = 150 ln(1 / 0.045) = 465.
+        assert!(ups.len() >= 3 && ups.len() <= 6, "{ups:?}");
+        let period = (ups[ups.len() - 1] - ups[0]) as f64 / (ups.len() - 1) as f64;
+        assert!((period - 100.0).abs() < 3.0, "{period}");
+        // Jitter alone has no cycle above its noise: no period is read.
+        let noise: Vec<f64> = (0..2000).map(jitter).collect();
+        assert!(heave_cycles(&noise, 0.0).0.len() < 2);
     }
 
     #[test]

@@ -6,10 +6,13 @@ pub const HYDROSTATIC_INTERIOR_ERROR: f64 = 0.05;
 /// Hydrostatic pressure: the fewest interior layers a run must check.
 pub const HYDROSTATIC_MIN_INTERIOR_LAYERS: usize = 5;
 
-/// Dam-break front against Martin & Moyce: the largest relative error of one sample.
-pub const FRONT_SAMPLE_ERROR: f64 = 0.2;
-/// Dam-break front: the RMS relative error over the samples.
-pub const FRONT_RMS_ERROR: f64 = 0.15;
+/// Dam-break front against Martin & Moyce: its late speed dZ/dT (over T >= 2), relative to
+/// the data's. The raw RMS against the data is reported, not judged: every scheme's front
+/// converges about 13.5 % ahead of it, a fact of the experiment's release (docs/validation.md).
+pub const FRONT_LATE_SPEED_ERROR: f64 = 0.05;
+/// Dam-break front: its RMS relative error once delayed by the one best shift in time (the
+/// shift reported beside it).
+pub const FRONT_SHIFTED_RMS_ERROR: f64 = 0.03;
 /// Dam-break front: the position Z = z/a the front must pass by the end of the run.
 pub const FRONT_FINAL_Z: f64 = 3.5;
 /// Dam-break residual column: the RMS relative error in 2D (a/25) and in 3D (a/10).
@@ -29,3 +32,9 @@ pub const BOX_MAX_ROLL: f64 = 0.1;
 /// Thin free board: the relative error of the draft against Archimedes' at every spacing from
 /// 0.01 down (tests/board.rs asserts it as 0.5 mm of the 10 mm draft).
 pub const BOARD_DRAFT_ERROR: f64 = 0.05;
+
+/// Buchner's dam break, at the finest spacing run: P1's impact time (the first reading above
+/// 0.1 rho g H) and plateau, and P2's impact time, each against the record's.
+pub const BUCHNER_IMPACT_TIME_ERROR: f64 = 0.05;
+pub const BUCHNER_PLATEAU_ERROR: f64 = 0.15;
+pub const BUCHNER_P2_IMPACT_TIME_ERROR: f64 = 0.10;
