@@ -50,23 +50,49 @@ impl LinearHydrostatics {
 }
 
 /// The far-field water surface of a 2D y-z scene with a body at `body_z` and half-length
-/// `half_length`: the mean over columns one spacing wide, farther than 3 spacings from the
+/// `half_length`: the mean over columns one spacing wide, wholly farther than 3 spacings from the
 /// body's ends, of the highest fluid point plus half a spacing (the fluid's edge), without the
 /// columns that lost their surface points ([`surface_of_columns`]).
+///
+/// A column is taken whole or not at all: one cut by the 3-spacing limit held only the points of
+/// a strip of it, at times one or two points from deep in the water (seen in the thin board's
+/// draft series: 1 point 44 mm above the bed where the surface stood at 198 mm).
 pub fn far_field_surface(sim: &Simulation<D2>, body_z: f64, half_length: f64) -> f64 {
     let spacing = sim.config.fluid.spacing;
-    let mut columns: std::collections::BTreeMap<i64, f64> = Default::default();
     let p = &sim.particles;
-    for i in 0..p.len() {
-        let (y, z) = (p.pos[i].x, p.pos[i].y);
-        if p.kind[i] == Kind::Fluid && (z - body_z).abs() > half_length + 3.0 * spacing {
-            let top = columns
-                .entry((z / spacing).floor() as i64)
-                .or_insert(f64::MIN);
+    let fluid = (0..p.len())
+        .filter(|&i| p.kind[i] == Kind::Fluid)
+        .map(|i| (p.pos[i].x, p.pos[i].y));
+    surface_of_columns(
+        &far_columns(fluid, spacing, body_z, half_length + 3.0 * spacing),
+        spacing,
+    )
+}
+
+/// The highest `y` of the points `(y, z)` in each column `[k dx, (k + 1) dx)` of z that lies
+/// wholly farther than `reach` from `body_z`, by column index k.
+fn far_columns(
+    points: impl Iterator<Item = (f64, f64)>,
+    dx: f64,
+    body_z: f64,
+    reach: f64,
+) -> std::collections::BTreeMap<i64, f64> {
+    let mut columns: std::collections::BTreeMap<i64, f64> = Default::default();
+    for (y, z) in points {
+        let k = (z / dx).floor();
+        let (near_edge, far_edge) = (k * dx - body_z, (k + 1.0) * dx - body_z);
+        // The column's nearer edge: both edges on one side of the body.
+        let near = match (near_edge > 0.0, far_edge > 0.0) {
+            (true, true) => near_edge,
+            (false, false) => -far_edge,
+            _ => 0.0,
+        };
+        if near >= reach {
+            let top = columns.entry(k as i64).or_insert(f64::MIN);
             *top = top.max(y);
         }
     }
-    surface_of_columns(&columns, spacing)
+    columns
 }
 
 /// The surface from the highest fluid point of each column (`tops`, by column index): their
@@ -282,6 +308,23 @@ pub fn run_with_series(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn only_whole_columns_beyond_the_reach_are_read() {
+        let dx = 0.01;
+        // The body at z = 0.0013, reach 0.2: columns from z = 0.21 (k = 21) up and from
+        // z = -0.20 (k = -21) down. A point deep in a cut column (k = 20: [0.20, 0.21), 0.1987
+        // from the body at its near edge; k = -20 alike) must not be read.
+        let points = [
+            (0.198, 0.215),
+            (0.044, 0.2015),
+            (0.197, -0.205),
+            (0.051, -0.195),
+        ];
+        let cols = far_columns(points.into_iter(), dx, 0.0013, 0.2);
+        assert_eq!(cols.keys().copied().collect::<Vec<_>>(), vec![-21, 21], "{cols:?}");
+        assert_eq!(cols[&21], 0.198);
+    }
 
     #[test]
     fn columns_that_lost_their_surface_points_are_left_out() {
