@@ -33,19 +33,9 @@ done
 
 started=$SECONDS
 
-# 1. PySPH in its own virtual environment (PySPH 1.0b2 builds against the packages below; it
-# must be built without build isolation so that it sees them).
-if ! "$venv/bin/python" -c "import pysph" 2>/dev/null; then
-    command -v "$python" >/dev/null || die "no '$python' to create the venv (set PYTHON)"
-    echo "== installing PySPH 1.0b2 into $venv"
-    "$python" -m venv "$venv" || die "could not create the venv $venv (python3-venv missing?)"
-    "$venv/bin/pip" install --quiet --upgrade pip
-    "$venv/bin/pip" install --quiet "numpy>=2,<3" Cython mako Beaker pytools setuptools wheel \
-        cyarray compyle || die "installing PySPH's build dependencies failed"
-    "$venv/bin/pip" install --quiet --no-build-isolation pysph==1.0b2 \
-        || die "installing pysph==1.0b2 failed"
-    "$venv/bin/python" -c "import pysph" || die "pysph does not import from $venv"
-fi
+# 1. PySPH in its own virtual environment (install_pysph.sh).
+source "$here/install_pysph.sh"
+install_pysph "$venv" "$python" || die "installing PySPH into $venv failed"
 pysph_version="$("$venv/bin/python" -c 'import pysph; print(pysph.__version__)')"
 installed=$SECONDS
 

@@ -6,7 +6,9 @@ For each file, as surf-sim's validation measures its own front (src/tools/valida
 dam_break.rs, resolution.rs): the RMS and the largest relative error (Z_run - Z) / Z at the
 table's T values (the T = 0 row skipped, only rows the run reaches), the run's Z linearly
 interpolated; the late speed dZ/dT, least squares over the table's rows with T >= 2 and over the
-run's samples with 2 <= T <= the last table T reached. Prints a Markdown table. Numpy only.
+run's samples with 2 <= T <= the last table T reached; and, as a diagnosis, the delay s (0 to 1
+in T, steps of 0.001) that brings Z_run(T - s) closest to the table (the run's Z(0) before its
+start) with the RMS at that delay. Prints a Markdown table. Numpy only.
 """
 
 import os
@@ -42,8 +44,19 @@ def stats(path, table=TABLE2):
     rel = (np.interp(t_mm, t_run, z_run) - z_mm) / z_mm
     late = t_mm >= LATE_FROM
     span = (t_run >= LATE_FROM) & (t_run <= t_mm[-1])
+    z0 = z_run[0]
+
+    def rms_at(shift):
+        z = np.where(t_mm - shift <= 0.0, z0, np.interp(t_mm - shift, t_run, z_run))
+        return float(np.sqrt(np.mean(((z - z_mm) / z_mm) ** 2)))
+
+    shifts = np.arange(1001) * 1e-3
+    errors = [rms_at(s) for s in shifts]
+    best = int(np.argmin(errors))
     return {
         "file": path,
+        "best_shift": float(shifts[best]),
+        "rms_at_best_shift": errors[best],
         "samples": int(keep.sum()),
         "rms": float(np.sqrt(np.mean(rel**2))),
         "max": float(rel[np.argmax(np.abs(rel))]),
@@ -58,12 +71,13 @@ def main():
     if len(sys.argv) < 2:
         sys.exit(__doc__.strip().splitlines()[0] + "\nusage: front_stats.py CSV...")
     print("| file | front RMS vs M&M | max error | Z(3.33) (M&M 4.11) "
-          "| late dZ/dT run | late dZ/dT M&M |")
-    print("|---|---:|---:|---:|---:|---:|")
+          "| late dZ/dT run | late dZ/dT M&M | best delay in T | RMS once delayed |")
+    print("|---|---:|---:|---:|---:|---:|---:|---:|")
     for path in sys.argv[1:]:
         s = stats(path)
         print(f"| {os.path.basename(path)} | {100 * s['rms']:.2f}% | {100 * s['max']:+.1f}% "
-              f"| {s['z_last']:.3f} | {s['late_run']:.3f} | {s['late_mm']:.3f} |")
+              f"| {s['z_last']:.3f} | {s['late_run']:.3f} ({100 * (s['late_run'] / s['late_mm'] - 1):+.1f}%) "
+              f"| {s['late_mm']:.3f} | {s['best_shift']:.3f} | {100 * s['rms_at_best_shift']:.2f}% |")
 
 
 if __name__ == "__main__":

@@ -24,7 +24,15 @@ The surge front is measured as surf-sim does (src/tools/validation/dam_break.rs)
 x of the fluid points within 3 dx of the bed (y < 3 dx), plus dx / 2. It is sampled every
 --every seconds of simulated time (to the nearest step) and written to --out as CSV T,Z with
 T = t sqrt(2 g / a) and Z = z / a, under a header of '# ' lines saying what produced it.
-Prints one JSON line with the run's summary at the end.
+Prints one JSON line with the run's summary at the end. PySPH's own options pass through
+(--openmp with OMP_NUM_THREADS, -d DIR for its log and info files, --disable-output, -q).
+
+Departures from the stock scheme, for diagnosis only (not used for the committed CSVs):
+--integrator epec (EPECIntegrator instead of configure_solver's default PECIntegrator) and
+--xsph-eps E (the scheme's XSPHCorrection eps, stock 0.5).
+
+    out/pysph-venv/bin/python benchmarks/pysph/pysph_dam_break_2d.py --per-a 25 \
+        --out out/front_a25.csv -d out/pysph_dam_break_2d/a25 --disable-output -q
 """
 
 import datetime
@@ -124,6 +132,12 @@ class DamBreak2D(Application):
         group.add_argument("--every", type=float, dest="every", default=1e-4,
                            help="sample the front every this many seconds of simulated time "
                                 "(to the nearest step)")
+        group.add_argument("--integrator", choices=["pec", "epec"], default="pec",
+                           help="pec: configure_solver's default PECIntegrator (one evaluation "
+                                "a step); epec: EPECIntegrator (two)")
+        group.add_argument("--xsph-eps", type=float, dest="xsph_eps", default=None,
+                           help="change the eps of the scheme's XSPHCorrection (stock: 0.5); "
+                                "a departure from the stock scheme, for diagnosis only")
         group.add_argument("--scene", dest="scene", default=SCENE,
                            help="surf-sim's scene file of the case")
 
@@ -148,10 +162,23 @@ class DamBreak2D(Application):
                               gamma=c["gamma"], gy=c["gy"])
         # The stock integrator (configure_solver's default PECIntegrator, WCSPHStep for every
         # array), fixed dt, no damping, fixed h.
+        from pysph.sph.integrator import EPECIntegrator, PECIntegrator
+        integrator = EPECIntegrator if self.options.integrator == "epec" else PECIntegrator
         self.scheme.configure_solver(
-            kernel=CubicSpline(dim=2), dt=c["dt"], tf=c["end"], adaptive_timestep=False,
+            kernel=CubicSpline(dim=2), integrator_cls=integrator, dt=c["dt"], tf=c["end"], adaptive_timestep=False,
             n_damp=0, fixed_h=True, pfreq=10**9,
         )
+
+    def create_equations(self):
+        equations = self.scheme.get_equations()
+        self.xsph_eps = []
+        for group in equations:
+            for eq in group.equations:
+                if type(eq).__name__ == "XSPHCorrection":
+                    if self.options.xsph_eps is not None:
+                        eq.eps = self.options.xsph_eps
+                    self.xsph_eps.append(eq.eps)
+        return equations
 
     def create_particles(self):
         c = self.case
@@ -225,22 +252,33 @@ def main():
         "fluid": int(fluid.get_number_of_particles()),
         "wall": int(app.particles[1].get_number_of_particles()),
         "wall_layers": c["wall_layers"], "alpha": s.alpha, "integrator": integrator,
+        "xsph_eps": app.xsph_eps,
         "finite": finite, "setup_s": compiled - started, "solve_s": finished - compiled,
         "front_end_Z": rows[-1][1], "max_density_error": app.max_density_error,
         "min_wall_gap_dx": app.min_wall_gap, "openmp": bool(getattr(o, "with_openmp", False)),
     }
     if o.out_csv:
+        from importlib.metadata import PackageNotFoundError, version
+        versions = {}
+        for name in ("compyle", "Cython"):
+            try:
+                versions[name] = version(name)
+            except PackageNotFoundError:
+                pass
         header = [
             f"PySPH {pysph.__version__} (stock scheme) on surf-sim's 2D Martin & Moyce dam break "
             f"(scenes/dam_break_2d.toml) at dx = a/{c['per_a']:g} = {c['dx']:.6g} m",
             f"made by benchmarks/pysph/pysph_dam_break_2d.py on "
             f"{datetime.datetime.now().astimezone().isoformat(timespec='seconds')}, "
-            f"Python {platform.python_version()}, numpy {np.__version__}",
+            f"Python {platform.python_version()}, numpy {np.__version__}, "
+            f"compyle {versions.get('compyle', '?')}, Cython {versions.get('Cython', '?')}",
             "command: " + shlex.join(["python", "benchmarks/pysph/pysph_dam_break_2d.py"]
-                                     + sys.argv[1:]),
+                                     + sys.argv[1:])
+            + (f" (run by {os.environ['MADE_BY']})" if os.environ.get("MADE_BY") else ""),
             "scheme: " + settings,
             f"integrator: {integrator} with {', '.join(steppers)} (fluid and walls); "
-            f"XSPHCorrection eps = 0.5 (part of the stock scheme); walls: dynamic "
+            f"XSPHCorrection eps = {', '.join(f'{e:g}' for e in app.xsph_eps)} "
+            f"({'stock' if o.xsph_eps is None else 'NOT the stock 0.5'}); walls: dynamic "
             f"(TaitEOS + ContinuityEquation from the fluid, no floor)",
             f"kernel: CubicSpline(dim=2), h = {c['hdx']:.6g} dx; fixed dt = {c['dt']:.6g} s, "
             f"end t = {t_end:.6g} s ({app.solver.count} steps); gravity {c['gy']} m/s^2",
