@@ -265,6 +265,8 @@ def main():
                 versions[name] = version(name)
             except PackageNotFoundError:
                 pass
+        nx, ny = (int(np.floor((hi - lo) / c["dx"] + 1e-9))
+                  for lo, hi in zip(*c["fluid_box"]))
         header = [
             f"PySPH {pysph.__version__} (stock scheme) on surf-sim's 2D Martin & Moyce dam break "
             f"(scenes/dam_break_2d.toml) at dx = a/{c['per_a']:g} = {c['dx']:.6g} m",
@@ -282,8 +284,9 @@ def main():
             f"(TaitEOS + ContinuityEquation from the fluid, no floor)",
             f"kernel: CubicSpline(dim=2), h = {c['hdx']:.6g} dx; fixed dt = {c['dt']:.6g} s, "
             f"end t = {t_end:.6g} s ({app.solver.count} steps); gravity {c['gy']} m/s^2",
-            f"points: {summary['fluid']} fluid (cell-centred lattice of the column "
-            f"{c['fluid_box'][1][0]:g} x {c['fluid_box'][1][1]:g} m), {summary['wall']} wall "
+            f"points: {summary['fluid']} fluid ({nx} x {ny}, the cell-centred lattice that fits "
+            f"in the column {c['fluid_box'][1][0]:g} x {c['fluid_box'][1][1]:g} m), "
+            f"{summary['wall']} wall "
             f"({c['wall_layers']} layers: bottom, left, right); m = rho0 dx^2",
             f"front z = max x of fluid points with y < 3 dx, + dx/2; sampled every "
             f"{o.every:g} s; T = t sqrt(2 g / a), Z = z / a, a = {c['a']:g} m, g = {G}",
