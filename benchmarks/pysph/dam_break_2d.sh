@@ -8,7 +8,7 @@
 # Installs PySPH 1.0b2 into out/pysph-venv if needed (install_pysph.sh, as compare.sh), then runs
 # benchmarks/pysph/pysph_dam_break_2d.py at each resolution a/N and writes
 # tests/data/pysph_dam_break_2d_front_a<N>.csv ('# ' header lines saying what produced it, then
-# T,Z sampled every 3.5e-4 s, dT = 0.0049, about 716 rows), then prints the fronts' errors
+# T,Z sampled every 3.5e-4 s, dT = 0.0049, 715 rows), then prints the fronts' errors
 # against Martin & Moyce Table 2 (front_stats.py). Settings (environment): RESOLUTIONS
 # ("12.5 25 50", values of a/dx), ALPHA (artificial viscosity, 0), OUT_DIR (tests/data),
 # OPENMP=1 (PySPH's OpenMP build; threads from OMP_NUM_THREADS, default 2), PYSPH_VENV
