@@ -11,7 +11,8 @@
 # T,Z sampled every 3.5e-4 s, dT = 0.0049, 715 rows), then prints the fronts' errors
 # against Martin & Moyce Table 2 (front_stats.py). Settings (environment): RESOLUTIONS
 # ("12.5 25 50", values of a/dx), ALPHA (artificial viscosity, 0), OUT_DIR (tests/data),
-# OPENMP=1 (PySPH's OpenMP build; threads from OMP_NUM_THREADS, default 2), PYSPH_VENV
+# OPENMP=1 (PySPH's OpenMP build; OMP_NUM_THREADS, default 2; OMP_WAIT_POLICY, default
+# PASSIVE; the serial build is the default, faster on these small cases), PYSPH_VENV
 # (out/pysph-venv), PYTHON (python3, to create the venv).
 set -euo pipefail
 
@@ -34,6 +35,7 @@ extra=()
 if [[ "${OPENMP:-0}" == 1 ]]; then
     extra+=(--openmp)
     export OMP_NUM_THREADS="${OMP_NUM_THREADS:-2}"
+    export OMP_WAIT_POLICY="${OMP_WAIT_POLICY:-PASSIVE}" # as compare.sh: spinning threads cost
 fi
 mkdir -p "$out_dir"
 files=()

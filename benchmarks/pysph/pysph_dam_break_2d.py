@@ -48,6 +48,7 @@ import tomllib
 import numpy as np
 
 import pysph
+from compyle.config import get_config
 from pysph.base.kernels import CubicSpline
 from pysph.base.utils import get_particle_array
 from pysph.solver.application import Application
@@ -103,7 +104,8 @@ def read_case(path, per_a):
         a=a, per_a=per_a, ratio=ratio, dx=dx, h=h, hdx=h / dx, rho0=fluid["rho0"],
         c0=fluid["speed_of_sound"], gamma=fluid.get("gamma", 7.0), gy=gravity[1],
         dt=scene["time"]["dt"] * ratio, end=scene["time"]["end"],
-        fluid_box=(block["min"], block["max"]), wall_boxes=walls, tank_length=hi[0] - lo[0], wall_layers=round(thickness / dx),
+        fluid_box=(block["min"], block["max"]), wall_boxes=walls, tank_length=hi[0] - lo[0],
+        wall_layers=round(thickness / dx),
     )
 
 
@@ -165,7 +167,8 @@ class DamBreak2D(Application):
         from pysph.sph.integrator import EPECIntegrator, PECIntegrator
         integrator = EPECIntegrator if self.options.integrator == "epec" else PECIntegrator
         self.scheme.configure_solver(
-            kernel=CubicSpline(dim=2), integrator_cls=integrator, dt=c["dt"], tf=c["end"], adaptive_timestep=False,
+            kernel=CubicSpline(dim=2), integrator_cls=integrator, dt=c["dt"], tf=c["end"],
+            adaptive_timestep=False,
             n_damp=0, fixed_h=True, pfreq=10**9,
         )
 
@@ -255,7 +258,7 @@ def main():
         "xsph_eps": app.xsph_eps,
         "finite": finite, "setup_s": compiled - started, "solve_s": finished - compiled,
         "front_end_Z": rows[-1][1], "max_density_error": app.max_density_error,
-        "min_wall_gap_dx": app.min_wall_gap, "openmp": bool(getattr(o, "with_openmp", False)),
+        "min_wall_gap_dx": app.min_wall_gap, "openmp": bool(get_config().use_openmp),
     }
     if o.out_csv:
         from importlib.metadata import PackageNotFoundError, version
@@ -265,6 +268,8 @@ def main():
                 versions[name] = version(name)
             except PackageNotFoundError:
                 pass
+        threads = ("OpenMP, OMP_NUM_THREADS=" + os.environ.get("OMP_NUM_THREADS", "?")
+                   if summary["openmp"] else "serial")
         nx, ny = (int(np.floor((hi - lo) / c["dx"] + 1e-9))
                   for lo, hi in zip(*c["fluid_box"]))
         header = [
@@ -293,8 +298,7 @@ def main():
             f"run: finite = {finite}; at the samples max |rho/rho0 - 1| "
             f"{app.max_density_error:.3g}, least fluid-to-wall-layer gap "
             f"{app.min_wall_gap:.2f} dx (1 at rest); wall time {finished - started:.1f} s "
-            f"(setup and compilation {compiled - started:.1f} s), "
-            f"{'OpenMP, OMP_NUM_THREADS=' + os.environ.get('OMP_NUM_THREADS', '?') if summary['openmp'] else 'serial'}",
+            f"(setup and compilation {compiled - started:.1f} s), " + threads,
         ]
         os.makedirs(os.path.dirname(os.path.abspath(o.out_csv)), exist_ok=True)
         with open(o.out_csv, "w") as f:
