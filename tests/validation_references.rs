@@ -172,6 +172,30 @@ fn dam_break_2d_front_follows_martin_moyce() {
     check_height("dam_break_2d", &r.height, limits::COLUMN_RMS_ERROR_2D);
 }
 
+/// Code to code: our front against PySPH's stock WCSPH on the same 2D dam break (matched
+/// spacing, kernel and sound speed; tests/data/pysph_dam_break_2d_front_a*.csv from
+/// benchmarks/pysph/dam_break_2d.sh): within 2 % RMS at a/50, the finest resolution both ran,
+/// and closer than at a/25 (measured 2.06 % at a/25, 0.94 % at a/50; about 15 s).
+#[test]
+fn dam_break_2d_front_agrees_with_pysph_and_closer_when_refined() {
+    let base = scene("dam_break_2d", &[]);
+    let column = dam_break::Column::of_scene(&base);
+    let difference = |per_a: f64| {
+        let cfg = at_spacing(&base, column.a / per_a).unwrap();
+        let r = dam_break::run(&mut Simulation::<D2>::new(cfg).unwrap(), column).unwrap();
+        let pysph = dam_break::pysph_front_2d(per_a).unwrap();
+        dam_break::front_difference(&r.front_series, &pysph)
+    };
+    let (coarse, fine) = (difference(25.0), difference(50.0));
+    println!(
+        "front against PySPH: RMS difference {:.2} % at a/25, {:.2} % at a/50",
+        100.0 * coarse,
+        100.0 * fine
+    );
+    assert!(fine < limits::FRONT_PYSPH_RMS_DIFFERENCE, "a/50: {fine}");
+    assert!(fine < coarse, "a/25 {coarse}, a/50 {fine}");
+}
+
 #[test]
 fn dam_break_3d_front_follows_martin_moyce() {
     let cfg = scene("dam_break_3d", &[]);

@@ -300,6 +300,8 @@ fn dam_break_study(
     let column = dam_break::Column::of_scene(base);
     let mut csv = String::from("dx,quantity,t_nondim,experiment,sph,relative_error\n");
     let (mut fronts, mut heights) = (vec![], vec![]);
+    // Against PySPH's front (2D), at each spacing it was run at: (a / dx, RMS difference).
+    let mut against_pysph: Vec<(f64, f64)> = vec![];
     for &dx in spacings {
         let cfg = at_spacing(base, dx)?;
         let (r, seconds) = timed(
@@ -323,6 +325,18 @@ fn dam_break_study(
             r.height.last().map_or(0.0, |s| s.t_nondim),
         );
         let d = r.diagnose_front();
+        let per_a = column.a / dx;
+        if let Some(pysph) = (base.dimension == 2)
+            .then(|| dam_break::pysph_front_2d(per_a))
+            .flatten()
+        {
+            let difference = dam_break::front_difference(&r.front_series, &pysph);
+            println!(
+                "    against PySPH's stock WCSPH at a/{per_a:.1} (benchmarks/pysph/dam_break_2d.sh): front RMS difference {:.2}%",
+                100.0 * difference
+            );
+            against_pysph.push((per_a, difference));
+        }
         if same_spacing(dx, base.fluid.spacing) {
             let pct = |x: f64| 100.0 * x;
             let late = d.late_speed_sph / d.late_speed_experiment - 1.0;
@@ -388,6 +402,17 @@ fn dam_break_study(
     }
     print_orders("front RMS", &fronts);
     print_orders("column height RMS", &heights);
+    // Code to code at the finest resolution both ran.
+    if let Some(&(per_a, difference)) = against_pysph.iter().max_by(|a, b| a.0.total_cmp(&b.0)) {
+        verdict.check(
+            difference < limits::FRONT_PYSPH_RMS_DIFFERENCE,
+            format!(
+                "a/{per_a:.1}: front against PySPH's, RMS difference {:.2} % (limit < {} %)",
+                100.0 * difference,
+                100.0 * limits::FRONT_PYSPH_RMS_DIFFERENCE
+            ),
+        );
+    }
     write(out, &format!("{name}.csv"), &csv)?;
     Ok(verdict.printed())
 }

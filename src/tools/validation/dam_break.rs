@@ -60,6 +60,52 @@ pub const MARTIN_MOYCE_TABLE6: &[(f64, f64)] = &[
     (7.40, 0.06),
 ];
 
+/// PySPH's front on the same 2D dam break (its stock WCSPH scheme, matched spacing, kernel and
+/// sound speed; `benchmarks/pysph/dam_break_2d.sh`, settings in each file's header), by a / dx:
+/// (T = t sqrt(2 g / a), Z = z / a), the front measured as [`Column::front`] measures it.
+const PYSPH_FRONTS_2D: [(f64, &str); 3] = [
+    (
+        12.5,
+        include_str!("../../../tests/data/pysph_dam_break_2d_front_a12.5.csv"),
+    ),
+    (
+        25.0,
+        include_str!("../../../tests/data/pysph_dam_break_2d_front_a25.csv"),
+    ),
+    (
+        50.0,
+        include_str!("../../../tests/data/pysph_dam_break_2d_front_a50.csv"),
+    ),
+];
+
+/// PySPH's 2D front at `per_a` = a / dx (to 1 %), if it was run there.
+pub fn pysph_front_2d(per_a: f64) -> Option<Vec<(f64, f64)>> {
+    let (_, text) = PYSPH_FRONTS_2D
+        .iter()
+        .find(|(n, _)| (n / per_a - 1.0).abs() < 0.01)?;
+    Some(
+        text.lines()
+            .filter(|l| !l.starts_with('#') && !l.starts_with('T'))
+            .filter_map(|l| {
+                let (t, z) = l.split_once(',')?;
+                Some((t.trim().parse().ok()?, z.trim().parse().ok()?))
+            })
+            .collect(),
+    )
+}
+
+/// The RMS relative difference of the front `series` against another code's front `other`,
+/// at `other`'s times after the start (T > 0) that the run reached.
+pub fn front_difference(series: &[(f64, f64)], other: &[(f64, f64)]) -> f64 {
+    let reached = series.last().map_or(0.0, |s| s.0);
+    super::resolution::rms_relative(
+        other
+            .iter()
+            .filter(|&&(t, _)| t > 0.0 && t <= reached)
+            .map(|&(t, z)| (interpolate(series, t), z)),
+    )
+}
+
 /// Where the column stands: it collapses along `axis` away from the back wall at `wall`, on
 /// the bed at `bed` along `up_axis`, with width `a` and height 2a under gravity `g`.
 #[derive(Clone, Copy, Debug)]
@@ -261,6 +307,22 @@ pub fn run<D: BodyDim>(sim: &mut Simulation<D>, column: Column) -> Result<DamBre
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_pysph_fronts_read_and_travel() {
+        for per_a in [12.5, 25.0, 50.0] {
+            let front = pysph_front_2d(per_a).expect("committed");
+            assert!(front.len() > 700, "a/{per_a}: {} rows", front.len());
+            let last = front.last().unwrap();
+            // Run to t = 0.25 s (T = 3.5), the front past Z = 4.
+            assert!(last.0 > 3.45 && last.1 > 4.0, "a/{per_a}: {last:?}");
+        }
+        assert!(pysph_front_2d(40.0).is_none());
+        let front = pysph_front_2d(25.0).unwrap();
+        assert_eq!(front_difference(&front, &front), 0.0);
+        let ahead: Vec<(f64, f64)> = front.iter().map(|&(t, z)| (t, 1.02 * z)).collect();
+        assert!((front_difference(&ahead, &front) - 0.02).abs() < 1e-9);
+    }
 
     fn with_front(front_series: Vec<(f64, f64)>) -> DamBreakResult {
         DamBreakResult {

@@ -322,7 +322,11 @@ mod tests {
             (0.051, -0.195),
         ];
         let cols = far_columns(points.into_iter(), dx, 0.0013, 0.2);
-        assert_eq!(cols.keys().copied().collect::<Vec<_>>(), vec![-21, 21], "{cols:?}");
+        assert_eq!(
+            cols.keys().copied().collect::<Vec<_>>(),
+            vec![-21, 21],
+            "{cols:?}"
+        );
         assert_eq!(cols[&21], 0.198);
     }
 

@@ -13,6 +13,9 @@ pub const FRONT_LATE_SPEED_ERROR: f64 = 0.05;
 /// Dam-break front: its RMS relative error once delayed by the one best shift in time (the
 /// shift reported beside it).
 pub const FRONT_SHIFTED_RMS_ERROR: f64 = 0.03;
+/// Dam-break front (2D), code to code: the RMS relative difference from PySPH's stock WCSPH
+/// front on the same case at the finest resolution both ran (`benchmarks/pysph/dam_break_2d.sh`).
+pub const FRONT_PYSPH_RMS_DIFFERENCE: f64 = 0.02;
 /// Dam-break front: the position Z = z/a the front must pass by the end of the run.
 pub const FRONT_FINAL_Z: f64 = 3.5;
 /// Dam-break residual column: the RMS relative error in 2D (a/25) and in 3D (a/10).
