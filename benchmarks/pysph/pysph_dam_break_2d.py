@@ -46,7 +46,6 @@ import time
 import tomllib
 
 import numpy as np
-
 import pysph
 from compyle.config import get_config
 from pysph.base.kernels import CubicSpline
@@ -271,7 +270,7 @@ def main():
         threads = ("OpenMP, OMP_NUM_THREADS=" + os.environ.get("OMP_NUM_THREADS", "?")
                    if summary["openmp"] else "serial")
         nx, ny = (int(np.floor((hi - lo) / c["dx"] + 1e-9))
-                  for lo, hi in zip(*c["fluid_box"]))
+                  for lo, hi in zip(*c["fluid_box"], strict=True))
         header = [
             f"PySPH {pysph.__version__} (stock scheme) on surf-sim's 2D Martin & Moyce dam break "
             f"(scenes/dam_break_2d.toml) at dx = a/{c['per_a']:g} = {c['dx']:.6g} m",
