@@ -481,40 +481,37 @@ fn buchner_study(out: &Path, base: &SceneConfig, spacings: &[f64]) -> Result<Ver
         return Ok(verdict.printed());
     };
     let at = format!("H/{:.0}", height / dx);
-    let within = |sph: f64, exp: f64, limit: f64, what: &str| {
+    let (p1, p2) = (r.sensor("P1"), r.sensor("P2"));
+    let mut within = |sph: f64, exp: f64, limit: f64, what: &str| {
         let e = (sph / exp - 1.0).abs();
-        (
+        verdict.check(
             e < limit,
             format!(
                 "{what} at {at}: {sph:.3} against {exp:.3}, {:.1} % (limit < {:.0} %)",
                 100.0 * e,
                 100.0 * limit
             ),
-        )
+        );
     };
-    let (p1, p2) = (r.sensor("P1"), r.sensor("P2"));
-    let (pass, what) = within(
+    within(
         p1.sph.impact_time,
         p1.experiment.impact_time,
         limits::BUCHNER_IMPACT_TIME_ERROR,
         "P1 impact time",
     );
-    verdict.check(pass, what);
-    let (pass, what) = within(
+    within(
         p1.sph.plateau,
         p1.experiment.plateau,
         limits::BUCHNER_PLATEAU_ERROR,
         "P1 plateau",
     );
-    verdict.check(pass, what);
     if p2.sph.wet() {
-        let (pass, what) = within(
+        within(
             p2.sph.impact_time,
             p2.experiment.impact_time,
             limits::BUCHNER_P2_IMPACT_TIME_ERROR,
             "P2 impact time",
         );
-        verdict.check(pass, what);
     } else {
         verdict.check(
             false,

@@ -13,7 +13,7 @@
 //! first time the sensor reads more than 0.1), the peak (over the sensor's peak window), the
 //! plateau (the mean over the sensor's plateau window) and the RMS difference over the record.
 
-use super::resolution::interpolate;
+use super::resolution::{interpolate, read_series};
 use crate::dim::D2;
 use crate::error::{Result, SimError};
 use crate::output::Probes;
@@ -74,13 +74,7 @@ pub fn record(name: &str) -> Vec<(f64, f64)> {
         .iter()
         .find(|(n, _)| *n == name)
         .map_or("", |(_, text)| text);
-    text.lines()
-        .filter(|l| !l.starts_with('#') && !l.starts_with('t'))
-        .filter_map(|l| {
-            let (t, p) = l.split_once(',')?;
-            Some((t.trim().parse().ok()?, p.trim().parse().ok()?))
-        })
-        .collect()
+    read_series(text)
 }
 
 /// The features of one pressure signal, in the record's units.

@@ -83,15 +83,7 @@ pub fn pysph_front_2d(per_a: f64) -> Option<Vec<(f64, f64)>> {
     let (_, text) = PYSPH_FRONTS_2D
         .iter()
         .find(|(n, _)| (n / per_a - 1.0).abs() < 0.01)?;
-    Some(
-        text.lines()
-            .filter(|l| !l.starts_with('#') && !l.starts_with('T'))
-            .filter_map(|l| {
-                let (t, z) = l.split_once(',')?;
-                Some((t.trim().parse().ok()?, z.trim().parse().ok()?))
-            })
-            .collect(),
-    )
+    Some(super::resolution::read_series(text))
 }
 
 /// The RMS relative difference of the front `series` against another code's front `other`,

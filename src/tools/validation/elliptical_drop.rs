@@ -135,7 +135,8 @@ pub fn run(sim: &mut Simulation<D2>, a0: f64, radius: f64, end: f64) -> Result<D
     Ok(DropResult {
         time: sim.time,
         measured: semi_axes(sim),
-        exact: exact_semi_axes(a0, radius, sim.time),
+        // Already advanced to the last step's time: the end is read as every step was.
+        exact: exact.at(sim.time),
         max_error,
         max_error_time,
         series,

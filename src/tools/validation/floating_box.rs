@@ -148,29 +148,19 @@ pub struct FloatingBoxResult {
     pub final_roll: f64,
 }
 
-/// The mean of a decaying oscillation `values` over whole periods of their last `late` values,
-/// so that a heave not yet damped does not bias it (over 1.2 s of the thin board's 0.52 s heave
-/// of +-3 mm the plain mean was 0.44 mm off; the box's +-22 mm heave of 0.77 s fills less than
-/// two periods of its window). A period runs from one upward crossing of the late values' mean
-/// to the next; a crossing counts once the values have been below the mean by a tenth of their
-/// half range, so that noise near the mean makes none. With fewer than two crossings among the
-/// late values, the last whole period of all the values is taken; with none, the plain mean of
-/// the late values. Also half the peak-to-peak over the last period taken: the heave left.
-pub fn whole_period_mean(values: &[f64], late: usize) -> (f64, f64) {
-    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
-    let half_range = |v: &[f64]| {
-        let (lo, hi) = v
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| {
-                (lo.min(x), hi.max(x))
-            });
-        0.5 * (hi - lo)
-    };
-    let tail = &values[values.len() - late.min(values.len())..];
-    if tail.is_empty() {
-        return (f64::NAN, f64::NAN);
-    }
-    let (level, band) = (mean(tail), 0.1 * half_range(tail));
+/// Half the peak-to-peak of `v`.
+fn half_range(v: &[f64]) -> f64 {
+    let (lo, hi) = v
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| {
+            (lo.min(x), hi.max(x))
+        });
+    0.5 * (hi - lo)
+}
+
+/// The indices where `values` rise to `level` or above, each counted once the values have been
+/// below `level - band` since the last (a hysteresis, so that noise near the level makes none).
+fn upward_crossings(values: &[f64], level: f64, band: f64) -> Vec<usize> {
     let mut armed = false;
     let mut ups = vec![];
     for (k, &v) in values.iter().enumerate() {
@@ -181,6 +171,25 @@ pub fn whole_period_mean(values: &[f64], late: usize) -> (f64, f64) {
             armed = false;
         }
     }
+    ups
+}
+
+/// The mean of a decaying oscillation `values` over whole periods of their last `late` values,
+/// so that a heave not yet damped does not bias it (over 1.2 s of the thin board's 0.52 s heave
+/// of +-3 mm the plain mean was 0.44 mm off; the box's +-22 mm heave of 0.77 s fills less than
+/// two periods of its window). A period runs from one upward crossing of the late values' mean
+/// to the next; a crossing counts once the values have been below the mean by a tenth of their
+/// half range, so that noise near the mean makes none. With fewer than two crossings among the
+/// late values, the last whole period of all the values is taken; with none, the plain mean of
+/// the late values. Also half the peak-to-peak over the last period taken: the heave left.
+pub fn whole_period_mean(values: &[f64], late: usize) -> (f64, f64) {
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / v.len() as f64;
+    let tail = &values[values.len() - late.min(values.len())..];
+    if tail.is_empty() {
+        return (f64::NAN, f64::NAN);
+    }
+    let (level, band) = (mean(tail), 0.1 * half_range(tail));
+    let ups = upward_crossings(values, level, band);
     let first_late = values.len() - tail.len();
     let in_tail: Vec<usize> = ups.iter().copied().filter(|&k| k >= first_late).collect();
     let (from, to, last) = match (&in_tail[..], &ups[..]) {
@@ -207,24 +216,7 @@ pub fn heave_cycles(values: &[f64], level: f64) -> (Vec<usize>, f64) {
     let diffs2: f64 = values.windows(2).map(|w| (w[1] - w[0]).powi(2)).sum();
     let sigma = (diffs2 / (values.len() - 1) as f64 / 2.0).sqrt();
     let band = 3.0 * sigma;
-    let mut armed = false;
-    let mut ups: Vec<usize> = vec![];
-    for (k, &v) in values.iter().enumerate() {
-        if v < level - band {
-            armed = true;
-        } else if armed && v >= level {
-            ups.push(k);
-            armed = false;
-        }
-    }
-    let half_range = |v: &[f64]| {
-        let (lo, hi) = v
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| {
-                (lo.min(x), hi.max(x))
-            });
-        0.5 * (hi - lo)
-    };
+    let mut ups = upward_crossings(values, level, band);
     let above = ups
         .windows(2)
         .take_while(|w| half_range(&values[w[0]..w[1]]) > band)

@@ -109,6 +109,18 @@ pub fn rms_relative(pairs: impl IntoIterator<Item = (f64, f64)>) -> f64 {
     (sum2 / n.max(1) as f64).sqrt()
 }
 
+/// The rows `x,y` of a two-column CSV reference (`tests/data`): its `#` comment lines and its
+/// header (or any line that does not read as two numbers) skipped.
+pub fn read_series(text: &str) -> Vec<(f64, f64)> {
+    text.lines()
+        .filter(|l| !l.starts_with('#'))
+        .filter_map(|l| {
+            let (x, y) = l.split_once(',')?;
+            Some((x.trim().parse().ok()?, y.trim().parse().ok()?))
+        })
+        .collect()
+}
+
 /// A time series `(t, value)` (times increasing) at `t`, linear between its samples.
 pub fn interpolate(series: &[(f64, f64)], t: f64) -> f64 {
     let k = series
