@@ -39,6 +39,7 @@ from .nudge_policy import NudgePolicy
 from .ode_policy import OdeLaw
 from .plots import plot_z_of_t
 from .policies import PolicySpec, policy_spec
+from .profiles import add_profile_argument
 from .start_kick import add_kick_args, start_kick
 from .sweep import HELD_RULE
 
@@ -62,6 +63,7 @@ def evaluate(
     start_offset: float = 0.0,
     start_pitch: float = 0.0,
     backend: Any = None,
+    profile: str | None = None,
 ) -> tuple[list[Episode], dict[str, Any]]:
     """Runs the episodes and returns them with the summary (per-target (4.1), (4.2)). A
     sequence of ``warmup_steps`` gives one episode per target per entry (``episodes`` is then
@@ -92,6 +94,7 @@ def evaluate(
         start_jitter_steps=0,
         record_trace=True,
         overrides=spec.overrides,
+        profile=profile,
         cache_dir=cache_dir,
         start_velocity=start_velocity,
         start_pitch_rate=start_pitch_rate,
@@ -140,6 +143,7 @@ def evaluate(
     summary = {
         "label": spec.label,
         "scene": scene,
+        "profile": env.facts.info["profile"],
         "controller": spec.controller,
         "control_interval": interval,
         "policy_meta": spec.meta,
@@ -316,6 +320,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     )
     ap.add_argument("--threads", type=int, default=None)
     add_kick_args(ap, "start")
+    add_profile_argument(ap)
     ap.add_argument("--cache-dir", default=None)
     ap.add_argument(
         "--ray",
@@ -359,6 +364,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         start_offset=args.start_offset,
         start_pitch=args.start_pitch,
         backend=backend,
+        profile=args.profile,
     )
     if backend is not None:
         backend.shutdown()

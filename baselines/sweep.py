@@ -41,6 +41,7 @@ from .metrics import (
     worst_error,
 )
 from .policies import control_overrides
+from .profiles import add_profile_argument, profile_in_force
 from .table1 import PAPER_MUS, PAPER_THETAS, load_runs, render_tables, run_key, write_report
 
 __all__ = ["load_runs", "render_tables", "run_key", "sweep", "run_one"]
@@ -54,14 +55,16 @@ CALL_INTERVAL = 500
 HELD_RULE = "exit error after left_domain, worst error after capsized/blow_up"
 
 
-def recharge(runs: dict[str, dict[str, Any]], scene: str, episode_time: float | None) -> bool:
+def recharge(
+    runs: dict[str, dict[str, Any]], scene: str, episode_time: float | None, profile: str | None = None
+) -> bool:
     """Re-charges ``error_held`` of stored runs of an older rule by :data:`HELD_RULE`, from their
     (4.1) and length (the trace is not stored); returns whether any changed."""
     # runs of builds before error_held existed lack it (and their exit error): left as they are
     old = [r for r in runs.values() if "error_held" in r and r.get("held_rule") != HELD_RULE]
     if not old:
         return False
-    facts = surf_env.SurfEnv(scene=scene, controller="ode", episode_time=episode_time).facts
+    facts = surf_env.SurfEnv(scene=scene, controller="ode", episode_time=episode_time, profile=profile).facts
     samples = facts.max_steps + 1
     for r in old:
         worst = worst_error(facts.z_min, facts.z_max, r["target_z"])
@@ -79,6 +82,7 @@ def run_one(
     target: float,
     episode_time: float | None,
     cache_dir: str | None,
+    profile: str | None = None,
     snapshot: bytes | None = None,
     threads: int = 1,
 ) -> dict[str, Any]:
@@ -94,6 +98,7 @@ def run_one(
         start_jitter_steps=0,
         record_trace=True,
         overrides=control_overrides(mu=mu, theta_tilde=theta),
+        profile=profile,
         cache_dir=cache_dir,
         num_threads=threads,
     )
@@ -128,7 +133,8 @@ def run_one(
 
 
 def sweep_task(item: tuple[Any, ...], snapshot: bytes | None, threads: int) -> dict[str, Any]:
-    """A backend's task: ``run_one`` of an item (scene, mu, theta~, Z~, episode time, cache)."""
+    """A backend's task: ``run_one`` of an item (scene, mu, theta~, Z~, episode time, cache,
+    profile)."""
     return run_one(*item, snapshot=snapshot, threads=threads)
 
 
@@ -143,21 +149,25 @@ def sweep(
     cache_dir: str | None = None,
     progress: bool = True,
     backend: Any = None,
+    profile: str | None = None,
 ) -> dict[str, dict[str, Any]]:
     """Runs the missing runs of the grid on ``backend`` (default: ``workers`` threads here; see
     ``baselines.backends``), appending each to out/runs.jsonl as it finishes; returns all runs."""
     backend = backend or LocalBackend(workers)
     out.mkdir(parents=True, exist_ok=True)
     path = out / "runs.jsonl"
-    meta = {"scene": scene, "episode_time": episode_time}
+    meta = {"scene": scene, "episode_time": episode_time, "profile": profile_in_force(scene, profile)}
     meta_path = out / "sweep.json"
     if meta_path.exists():
         old = json.loads(meta_path.read_text())
+        # A store from before the switch to the robust default ran every board scene under the
+        # paper's scheme.
+        old.setdefault("profile", "paper")
         if old != meta:
             raise ValueError(f"{out} holds a sweep of {old}; this one is {meta}: use another --out")
     meta_path.write_text(json.dumps(meta) + "\n")
     runs = load_runs(path)
-    if recharge(runs, scene, episode_time):
+    if recharge(runs, scene, episode_time, profile):
         tmp = path.with_suffix(".tmp")
         tmp.write_text("".join(json.dumps(r) + "\n" for r in runs.values()))
         tmp.replace(path)
@@ -167,11 +177,11 @@ def sweep(
     snapshot = None
     if todo and backend.name != "local":
         probe = surf_env.SurfEnv(
-            scene=scene, controller="ode", episode_time=episode_time, cache_dir=cache_dir
+            scene=scene, controller="ode", episode_time=episode_time, cache_dir=cache_dir, profile=profile
         )
         snapshot = probe.relaxed_snapshot()
         probe.close()
-    items = [(scene, mu, th, tz, episode_time, cache_dir) for mu, th, tz in todo]
+    items = [(scene, mu, th, tz, episode_time, cache_dir, profile) for mu, th, tz in todo]
     with (
         open(path, "a") as f,
         tqdm(
@@ -211,6 +221,7 @@ def main(argv: list[str] | None = None) -> str:
     )
     ap.add_argument("--ray-cpus-per-task", type=int, default=1, help="CPUs (rayon threads) per Ray task")
     ap.add_argument("--cache-dir", default=None)
+    add_profile_argument(ap)
     ap.add_argument("--out", type=Path, required=True)
     args = ap.parse_args(argv)
     if args.workers < 1:
@@ -227,6 +238,7 @@ def main(argv: list[str] | None = None) -> str:
             args.workers,
             args.cache_dir,
             backend=backend,
+            profile=args.profile,
         )
     finally:
         if hasattr(backend, "shutdown"):

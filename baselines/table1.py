@@ -479,7 +479,12 @@ def main(argv: list[str] | None = None) -> str:
     against = None
     if args.against is not None:
         there = meta(args.against, "--against")
-        if there != here:
+        # The same grid of the same scene; the numerics profile may differ (that is one thing
+        # --against compares). A store from before the switch ran the paper's scheme.
+        def grid(m: dict[str, Any]) -> dict[str, Any]:
+            return {k: v for k, v in m.items() if k != "profile"}
+
+        if grid(there) != grid(here):
             ap.error(f"--against {args.against} is a sweep of {there}, --out {args.out} one of {here}")
         against = (str(args.against), load_runs(args.against / "runs.jsonl"))
     runs = load_runs(args.out / "runs.jsonl")

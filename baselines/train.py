@@ -31,6 +31,7 @@ from typing import Any
 
 import numpy as np
 
+from .profiles import add_profile_argument, profile_in_force
 from .start_kick import add_kick_args, start_kick
 
 DEFAULT_SCENE = "surf_board_2d"
@@ -197,6 +198,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         default=None,
         help="continue training a saved model (.zip of the same --algo; SAC's replay buffer is not kept)",
     )
+    add_profile_argument(ap)
     ap.add_argument("--out", type=Path, required=True)
     args = ap.parse_args(argv)
     for name in ("steps", "eval_every", "eval_episodes", "checkpoint_every"):
@@ -224,8 +226,13 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     from .policies import control_overrides
 
     scenes_of = dict(surf_env.ENV_SCENES)
+    scenes_of.update({i: surf_env.ENV_SCENES[of] for i, of in surf_env.PAPER_SCHEME_IDS.items()})
     if args.env is not None and args.env not in scenes_of:
         ap.error(f"--env must be one of {sorted(scenes_of)}, got {args.env!r}")
+    if args.env in surf_env.PAPER_SCHEME_IDS:
+        if args.profile not in (None, "paper"):
+            ap.error(f"--env {args.env} runs the paper's scheme; --profile {args.profile} contradicts it")
+        args.profile = "paper"
     scene = args.scene or (scenes_of[args.env] if args.env else DEFAULT_SCENE)
     env_id = args.env or next((i for i, sc in scenes_of.items() if sc == scene), scene)
     try:
@@ -265,6 +272,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         t_range=args.t_range,
         target_z_range=tuple(args.target_range),
         overrides=control_overrides(**law),
+        profile=args.profile,
         control_interval=control_interval,
         episode_time=args.episode_time,
         num_threads=args.threads,
@@ -320,6 +328,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         "eval_seed": args.seed + 10_000,
         "scene": scene,
         "env_id": env_id,
+        "profile": profile_in_force(scene, args.profile),
         "controller": args.controller,
         "t_range": list(eval_env.get_attr("settings")[0].t_range),  # what the env resolved
         "law": law,

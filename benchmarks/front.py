@@ -39,11 +39,12 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 
-# Variants: overrides on top of each scene. The board scenes set alpha = 0.03 themselves; every
-# variant but `paper` removes it (the robust profile has no artificial viscosity).
+# Variants: overrides on top of each scene, each naming its profile (the board scenes default to
+# robust). `paper` in a board scene takes the scene's [numerics.paper] alpha = 0.03; the others
+# are inviscid (INVISCID also clears a validation scene's own viscosity, where one sets it).
 INVISCID = "numerics.artificial_viscosity=0"
 VARIANTS = {
-    "paper": [],
+    "paper": ['numerics.profile="paper"'],
     "robust": ['numerics.profile="robust"', INVISCID],
     "delta": ["numerics.density_diffusion=0.1"],
     "adami": ['numerics.boundary_density="adami"'],
@@ -73,6 +74,20 @@ def case_key(problem: str, variant: str, dx: float, dt: float) -> str:
     return f"{problem}|{variant}|{dx:g}|{dt:g}"
 
 
+def build_label() -> str:
+    """The build a report names: this tree's commit, or the binary $SURF_SIM ran instead."""
+    build = (
+        subprocess.run(
+            ["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True
+        ).stdout.strip()
+        or "unknown"
+    )
+    if os.environ.get("SURF_SIM"):
+        # The cases ran another binary than this tree's: say which, not the tree's commit.
+        build = f"the tree at {build}, cases run by $SURF_SIM = {os.environ['SURF_SIM']}"
+    return build
+
+
 def surf_sim(out: Path) -> Path:
     """The binary the cases run: a copy in OUT (``$SURF_SIM`` if set), so that a rebuild of the
     tree during a long sweep cannot mix two builds in one front."""
@@ -87,8 +102,11 @@ def surf_sim(out: Path) -> Path:
     return pinned
 
 
-def run_case(exe: Path, problem: str, variant: str, dx: float, dt: float) -> dict:
-    sets = list(VARIANTS[variant])
+def run_case(
+    exe: Path, problem: str, variant: str, dx: float, dt: float, extra: tuple[str, ...] = ()
+) -> dict:
+    """One ``front-case`` process; ``extra`` settings go after the variant's."""
+    sets = list(VARIANTS[variant]) + list(extra)
     if dt > 1.0:
         sets.append("time.allow_dt_above_cfl=true")
     cmd = [str(exe), "--threads", "1", "front-case", problem, "--dx-factor", str(dx), "--dt-factor", str(dt)]
@@ -352,15 +370,7 @@ def main() -> None:
             )
             bar.update(1)
         bar.close()
-    build = (
-        subprocess.run(
-            ["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True
-        ).stdout.strip()
-        or "unknown"
-    )
-    if os.environ.get("SURF_SIM"):
-        # The cases ran another binary than this tree's: say which, not the tree's commit.
-        build = f"the tree at {build}, cases run by $SURF_SIM = {os.environ['SURF_SIM']}"
+    build = build_label()
     md, png = args.out / "front.md", args.out / "front.png"
     if args.docs:
         md, png = ROOT / "docs" / "accuracy_front.md", ROOT / "docs" / "figures" / "front.png"

@@ -84,7 +84,14 @@ mod tests {
         assert!(base.to_string_lossy().starts_with("/c/surf_board_2d_"));
         assert_eq!(base, load(&["control.mu=2.0", "control.theta_tilde=-0.1"]));
         assert_eq!(base, load(&["time.end=3.0"]));
-        assert_ne!(base, load(&["numerics.artificial_viscosity=0.0"]));
+        assert_ne!(base, load(&["numerics.profile=\"paper\""]));
+        assert_ne!(
+            load(&["numerics.profile=\"paper\""]),
+            load(&[
+                "numerics.profile=\"paper\"",
+                "numerics.artificial_viscosity=0.0"
+            ])
+        );
         assert_ne!(base, load(&["fluid.speed_of_sound=30.0"]));
     }
 }

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import hashlib
 import math
 import os
@@ -24,6 +25,10 @@ CONTROLLERS: dict[str, str] = dict(_core.CONTROLLERS)
 BOARD_KEYS: tuple[str, ...] = tuple(_core.BOARD_KEYS)
 #: Upper bounds of the integer arguments (Rust's, so that no call can overflow or hang).
 LIMITS: dict[str, int] = dict(_core.LIMITS)
+#: The numerics profiles an env's ``profile=`` takes (docs/accuracy.md): "robust", the board
+#: scenes' default, the accuracy front's choice; "paper", the paper's equations (with the
+#: artificial viscosity the scene's ``[numerics.paper]`` table adds).
+PROFILES: tuple[str, ...] = ("paper", "robust")
 #: The default range of what the action sets: T itself ("external"), or the residual added to
 #: the ODE controller's T ("ode_residual"; a = 0 is the paper's controller unchanged). Defined
 #: in Rust with the action map (``src/control/action_map.rs``).
@@ -104,6 +109,17 @@ def _pair(name: str, value: Any) -> tuple[float, float]:
     return lo, hi
 
 
+def with_profile(profile: str | None, overrides: Sequence[str] = ()) -> tuple[str, ...]:
+    """``overrides`` with the setting of ``profile`` (one of :data:`PROFILES`, or None: the
+    scene's own) in front, so that an override of one of its keys still applies over it."""
+    overrides = tuple(str(o) for o in overrides)
+    if profile is None:
+        return overrides
+    if profile not in PROFILES:
+        raise ValueError(f"profile must be one of {PROFILES} or None (the scene's own), got {profile!r}")
+    return (f'numerics.profile="{profile}"', *overrides)
+
+
 @dataclass(frozen=True)
 class Settings:
     """The validated constructor arguments of an env (single or vector)."""
@@ -116,6 +132,7 @@ class Settings:
     target_z: float | None
     target_z_range: tuple[float, float] | None
     start_jitter_steps: int
+    #: The scene overrides, a ``profile`` argument's setting first among them.
     overrides: tuple[str, ...]
     cache_dir: Path
     num_threads: int | None
@@ -138,6 +155,7 @@ class Settings:
         target_z_range: Sequence[float] | None = None,
         start_jitter_steps: int = 40,
         overrides: Sequence[str] = (),
+        profile: str | None = None,
         cache_dir: str | os.PathLike[str] | None = None,
         num_threads: int | None = None,
         record_trace: bool = False,
@@ -152,7 +170,7 @@ class Settings:
             raise ValueError(f"scene must be a scene name or a .toml path, got {scene!r}")
         if isinstance(overrides, str):
             overrides = (overrides,)
-        overrides = tuple(str(o) for o in overrides)
+        overrides = with_profile(profile, overrides)
         cache = Path(cache_dir) if cache_dir is not None else default_cache_dir()
         # What reaches Rust is checked there, each value refused with its name and limit: the
         # controller, the interval, the episode time, the threads, the discount and t_range
@@ -201,6 +219,13 @@ class Settings:
             discount=spec.discount,
             **kicks,
         )
+
+    def make_kwargs(self) -> dict[str, Any]:
+        """The keyword arguments that make an env of these settings again (a ``profile``
+        argument is among the overrides)."""
+        kwargs = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)}
+        kwargs["cache_dir"] = str(self.cache_dir)
+        return kwargs
 
     def core_spec(self) -> Any:
         """The native ``Spec`` these settings build (the Rust side checks it again)."""
@@ -263,13 +288,15 @@ def observation_space() -> spaces.Box:
 
 def check_action(action: Any, batch: int | None = None) -> np.ndarray:
     """An action (shape (1,) or (N, 1); (N,) for a batch) as a flat float64 array, checked for
-    what numpy must see before the call: a numeric dtype and the shape. Its values (finite)
-    are checked once, in Rust, where it is mapped onto T (``ActionMap``)."""
+    what numpy must see before the call: a numeric dtype (not bool: True would silently be
+    a = 1, full nose load) and the shape. Its values (finite) are checked once, in Rust, where
+    it is mapped onto T (``ActionMap``)."""
     expect = (1,) if batch is None else (batch, 1)
     raw = np.asarray(action) if action is not None else None
-    if raw is None or raw.dtype.kind not in "biuf":
+    if raw is None or raw.dtype.kind not in "iuf":
         raise ValueError(
-            f"action must be numeric (a real number or an array of shape {expect}), got {action!r}"
+            f"action must be numeric, not bool or text (a real number or an array of shape {expect}), "
+            f"got {action!r}"
         )
     a = raw.astype(np.float64)
     if batch is not None and a.shape == (batch,):

@@ -179,7 +179,12 @@ class SurfEnv(gym.Env):
         if self._needs_reset:
             raise gym.error.ResetNeeded("call reset() before step(): the episode has ended or not started")
         a = float(check_action(action)[0])
-        obs, reward, terminated, truncated, info, trace = self._core.step(a)
+        try:
+            obs, reward, terminated, truncated, info, trace = self._core.step(a)
+        except KeyboardInterrupt:
+            # The native env ended the episode it was stepping: say so as before a reset.
+            self._needs_reset = True
+            raise
         if trace is not None:
             info["Z_trace"] = trace
         if not info["reason"]:

@@ -130,6 +130,7 @@ class SurfVectorEnv(VectorEnv):
         self.obs_names = OBS_NAMES
         self.metadata = dict(self.metadata)
         self._started = False
+        self._interrupted = False
         self._autoreset = np.zeros(self.num_envs, dtype=np.bool_)
         self._elapsed = np.zeros(self.num_envs, dtype=np.int64)  # actions since each env's reset
 
@@ -142,6 +143,7 @@ class SurfVectorEnv(VectorEnv):
         draws = [self._batch.draw(i, options) for i in range(self.num_envs)]
         obs, _, _, _, info = self._batch.call(np.zeros(self.num_envs), list(draws))
         self._started = True
+        self._interrupted = False
         self._autoreset[:] = False
         self._elapsed[:] = 0
         infos = self._infos(info, reset=True)
@@ -156,11 +158,18 @@ class SurfVectorEnv(VectorEnv):
         self._check_open()
         if not self._started:
             raise gym.error.ResetNeeded("call reset() before step()")
+        if self._interrupted:
+            raise gym.error.ResetNeeded("call reset() before step(): the last step was interrupted")
         actions = check_action(actions, batch=self.num_envs)
         resets: list[ResetDraw | None] = [
             self._batch.draw(i, None) if self._autoreset[i] else None for i in range(self.num_envs)
         ]
-        obs, rew, term, trunc, info = self._batch.call(actions, resets)
+        try:
+            obs, rew, term, trunc, info = self._batch.call(actions, resets)
+        except KeyboardInterrupt:
+            # The native batch ended every episode it was stepping: say so as before a reset.
+            self._interrupted = True
+            raise
         stepped = ~self._autoreset
         self._elapsed = np.where(stepped, self._elapsed + 1, 0)
         if self.max_episode_steps is not None:
@@ -226,6 +235,16 @@ class SurfVectorEnv(VectorEnv):
         ``SurfEnv.use_relaxed_snapshot``)."""
         self._check_open()
         self._batch.core.use_relaxed_snapshot(snapshot)
+
+    def __reduce__(self):
+        # N simulations live in one native batch whose state has no serialised form; say so
+        # rather than let pickle fail on the native object.
+        raise TypeError(
+            "SurfVectorEnv does not pickle: its simulations live in one native batch. Rebuild one "
+            "with the same settings (not the same state) in the other process: "
+            "SurfVectorEnv(venv.num_envs, max_episode_steps=venv.max_episode_steps, "
+            "**venv.settings.make_kwargs()); a single SurfEnv pickles with its state"
+        )
 
     def close_extras(self, **kwargs: Any) -> None:
         self._batch = None

@@ -222,15 +222,22 @@ fn relaxation_reaches_the_release_when_dt_does_not_divide_it() {
 }
 
 #[test]
-fn artificial_viscosity_keeps_the_2d_experiment_alive_where_the_inviscid_scheme_blows_up() {
-    // Inviscid (the paper's scheme) the 2D board scene blows up 0.13 s after the release; with
-    // the scenes' alpha = 0.03 it runs on (measured: the full 10 s at Z~ = -0.2).
-    let mut viscous = Simulation::<D2>::new(scene("surf_board_2d", &[])).unwrap();
+fn the_2d_experiment_lives_inviscid_under_the_default_and_viscous_under_the_papers_scheme() {
+    // Inviscid, the paper's scheme blows up in the 2D board scene 0.13 s after the release;
+    // with the scene's alpha = 0.03 it runs on (measured: the full 10 s at Z~ = -0.2), and so
+    // does the scene's default, the robust profile, inviscid.
+    let mut robust = Simulation::<D2>::new(scene("surf_board_2d", &[])).unwrap();
+    assert_eq!(robust.config.numerics.artificial_viscosity, 0.0);
+    robust.run_until(4.0, |_| Ok(())).unwrap();
+    let paper = "numerics.profile=\"paper\"";
+    let mut viscous = Simulation::<D2>::new(scene("surf_board_2d", &[paper])).unwrap();
     viscous.run_until(4.0, |_| Ok(())).unwrap();
     assert!(viscous.board.as_ref().unwrap().record.released);
-    let mut inviscid =
-        Simulation::<D2>::new(scene("surf_board_2d", &["numerics.artificial_viscosity=0"]))
-            .unwrap();
+    let mut inviscid = Simulation::<D2>::new(scene(
+        "surf_board_2d",
+        &[paper, "numerics.artificial_viscosity=0"],
+    ))
+    .unwrap();
     assert!(matches!(
         inviscid.run_until(2.5, |_| Ok(())),
         Err(SimError::BlowUp { .. })

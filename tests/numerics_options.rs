@@ -1,6 +1,7 @@
 //! The numerical options beyond the paper (kernel, delta-SPH, Adami walls, shifting) and the
-//! named profiles that set them: every built-in scene stays on the paper's scheme, and each
-//! option does what it is for.
+//! named profiles that set them: the board scenes run the robust profile the accuracy front
+//! chose and switch to the paper's scheme (and their viscosity) by one setting, every other
+//! built-in scene stays on the paper's scheme, and each option does what it is for.
 
 mod common;
 
@@ -13,14 +14,52 @@ use surf_env::tools::validation::hydrostatic::layer_profile;
 use surf_env::Kind;
 use surf_env::{SceneConfig, Simulation, D2};
 
+/// The scenes behind the env ids (but the stable one, whose numerics are its own): the robust
+/// profile by default (docs/accuracy.md, docs/surf_ensemble.md).
+const ROBUST_SCENES: [&str; 6] = [
+    "surf_board_2d",
+    "surf_board_3d",
+    "surf_board_3d_coarse",
+    "sheet_wave_2d",
+    "sheet_wave_3d_coarse",
+    "sheet_wave_3d_steep",
+];
+
+fn assert_paper_scheme(n: &surf_env::scene::NumericsConfig, name: &str) {
+    assert_eq!(n.profile, Profile::Paper, "{name}");
+    assert_eq!(n.kernel, KernelChoice::CubicSpline, "{name}");
+    assert_ne!(n.boundary_density, BoundaryDensity::Adami, "{name}");
+    assert_eq!((n.density_diffusion, n.shifting), (0.0, 0.0), "{name}");
+}
+
 #[test]
-fn every_built_in_scene_runs_the_paper_profile_with_every_new_option_off() {
+fn the_board_scenes_run_the_robust_profile_and_every_other_scene_the_papers() {
     for name in builtin_names() {
         let n = SceneConfig::load(name).unwrap().numerics;
-        assert_eq!(n.profile, Profile::Paper, "{name}");
-        assert_eq!(n.kernel, KernelChoice::CubicSpline, "{name}");
-        assert_ne!(n.boundary_density, BoundaryDensity::Adami, "{name}");
-        assert_eq!((n.density_diffusion, n.shifting), (0.0, 0.0), "{name}");
+        if ROBUST_SCENES.contains(&name) {
+            assert_eq!(n.profile, Profile::Robust, "{name}");
+            assert_eq!(n, scene(name, &["numerics.profile=\"robust\""]).numerics);
+            assert_eq!(n.artificial_viscosity, 0.0, "{name}: robust is inviscid");
+        } else {
+            assert_paper_scheme(&n, name);
+        }
+    }
+}
+
+#[test]
+fn the_paper_profile_of_a_board_scene_is_the_papers_scheme_with_the_scenes_viscosity() {
+    for name in ROBUST_SCENES {
+        let n = scene(name, &["numerics.profile=\"paper\""]).numerics;
+        assert_paper_scheme(&n, name);
+        assert_eq!(n.artificial_viscosity, 0.03, "{name}");
+        let inviscid = scene(
+            name,
+            &[
+                "numerics.profile=\"paper\"",
+                "numerics.artificial_viscosity=0",
+            ],
+        );
+        assert_eq!(inviscid.numerics.artificial_viscosity, 0.0, "{name}");
     }
 }
 

@@ -87,6 +87,22 @@ def test_show_prints_a_scene_that_check_accepts(tmp_path):
     assert "36000" in surf_sim("check", str(path)).stdout
 
 
+def test_show_names_the_board_scenes_profile_and_profile_paper_switches_it():
+    import tomllib
+
+    def numerics(*args):
+        n = tomllib.loads(surf_sim("show", "surf_board_2d", *args).stdout)["numerics"]
+        return n["profile"], n["kernel"], n["artificial_viscosity"]
+
+    assert numerics() == ("robust", "wendland_c2", 0.0)
+    assert numerics("--profile", "paper") == ("paper", "cubic_spline", 0.03)
+    # --set goes over the profile
+    bare = surf_sim("show", "surf_board_2d", "--profile", "paper", "--set", "numerics.artificial_viscosity=0")
+    assert tomllib.loads(bare.stdout)["numerics"]["artificial_viscosity"] == 0.0
+    bad = surf_sim("baseline", "--profile", "fast", check=False)
+    assert bad.returncode != 0 and "--profile" in bad.stderr and "paper" in bad.stderr
+
+
 def test_ode_model_reproduces_figure8_trend(tmp_path):
     # Figure 8: the larger the controller's mu, the farther the stable position from Z~ = -0.5.
     res = surf_sim("ode-model", "--out", str(tmp_path))

@@ -62,6 +62,33 @@ def test_ids_are_registered_with_vector_entry_points():
         env.close()
 
 
+def test_ids_name_their_profile_and_each_has_a_paper_scheme_twin():
+    for env_id, scene in surf_env.ENV_SCENES.items():
+        env = gym.make(env_id)
+        profile = env.unwrapped.facts.info["profile"]
+        env.close()
+        if env_id == "surf_env/Surf2DStable-v0":  # numerics of its own
+            assert profile == "paper"
+            assert env_id not in surf_env.PAPER_SCHEME_IDS.values()
+            continue
+        assert profile == "robust", env_id
+        twins = [t for t, of in surf_env.PAPER_SCHEME_IDS.items() if of == env_id]
+        assert len(twins) == 1 and twins[0].endswith("PaperScheme-v" + env_id.rsplit("-v", 1)[1])
+        paper = gym.make(twins[0])
+        info = paper.unwrapped.facts.info
+        assert (info["name"], info["profile"], info["artificial_viscosity"]) == (scene, "paper", 0.03)
+        paper.close()
+        # the argument does the same; an override of one of the profile's keys still wins
+        argued = surf_env.SurfEnv(scene=scene, profile="paper", overrides=["numerics.artificial_viscosity=0"])
+        assert (argued.facts.info["profile"], argued.facts.info["artificial_viscosity"]) == ("paper", 0.0)
+        argued.close()
+
+
+def test_an_unknown_profile_is_refused_by_name():
+    with pytest.raises(ValueError, match=r"profile must be one of \('paper', 'robust'\)"):
+        surf_env.SurfEnv(profile="fast")
+
+
 def test_make_with_module_prefix_without_import():
     code = (
         "import gymnasium as g; e = g.make('surf_env:surf_env/Surf2D-v0'); print(type(e.unwrapped).__name__)"
@@ -337,6 +364,8 @@ def test_observations_are_fresh_arrays(cache):
         (np.zeros(2, np.float32), "shape"),
         (np.zeros((1, 1), np.float32), "shape"),
         ("fast", "numeric"),
+        (True, "not bool"),
+        (np.array([False]), "not bool"),
     ],
 )
 def test_bad_actions_raise(cache, action, match):
@@ -364,6 +393,11 @@ def test_bad_construction_raises_named_errors(cache):
         SurfEnv(overrides=["fluid.hh=0.02"], cache_dir=cache)
     with pytest.raises(ValueError, match="fluid.h"):
         SurfEnv(overrides=["fluid.h=-1.0"], cache_dir=cache)
+    # a malformed override is named by the Python argument, not the command line's --set
+    for bad in (["nonsense"], ["fluid.h=abc"]):
+        with pytest.raises(ValueError, match=r"`overrides`") as err:
+            SurfEnv(overrides=bad, cache_dir=cache)
+        assert "--set" not in str(err.value)
     with pytest.raises(ValueError, match="target_z_range"):
         SurfEnv(target_z_range=(-5.0, 0.0), cache_dir=cache)
     with pytest.raises(ValueError, match="render_mode"):
@@ -402,31 +436,32 @@ def test_blow_up_terminates_with_reason(cache):
 
 
 def test_flow_blow_up_is_terminated_or_raised(cache):
-    """The paper-exact 2D flow blows up (density bound) some time after the release: run the ODE
-    controller until the episode ends and check how it ends."""
-    paper = dict(scene="surf_board_2d")
+    """The paper-exact 2D flow (the paper's profile, inviscid) blows up (density bound) 0.1-0.3 s
+    after the release: run the ODE controller until the episode ends and check how it ends."""
+    paper = dict(scene="surf_board_2d", profile="paper", overrides=["numerics.artificial_viscosity=0"])
     env = make(cache, controller="ode", episode_time=10.0, control_interval=50, start_jitter_steps=0, **paper)
     env.reset(seed=0)
     for _ in range(400):
         obs, r, term, trunc, info = env.step(np.zeros(1, np.float32))
         if term or trunc:
             break
-    assert term or trunc
-    if info["reason"] == "blow_up":
-        assert info["message"].startswith("numerical blow-up at step")
-        raiser = make(
-            cache,
-            controller="ode",
-            episode_time=10.0,
-            control_interval=50,
-            start_jitter_steps=0,
-            blowup="raise",
-            **paper,
-        )
-        raiser.reset(seed=0)
-        with pytest.raises(surf_env.BlowUpError, match="numerical blow-up at step"):
-            for _ in range(400):
-                raiser.step(np.zeros(1, np.float32))
+    assert term and info["reason"] == "blow_up", info["reason"]
+    assert info["message"].startswith("numerical blow-up at step")
+    raiser = make(
+        cache,
+        controller="ode",
+        episode_time=10.0,
+        control_interval=50,
+        start_jitter_steps=0,
+        blowup="raise",
+        **paper,
+    )
+    raiser.reset(seed=0)
+    with pytest.raises(surf_env.BlowUpError, match="numerical blow-up at step"):
+        for _ in range(400):
+            raiser.step(np.zeros(1, np.float32))
+
+
 
 
 def test_relaxation_blow_up_raises_project_exception(tmp_path):

@@ -106,14 +106,16 @@ try:
     print("finished")
 except KeyboardInterrupt as e:
     print("KeyboardInterrupt", e)
+{after}
 """
 
 
-def _interrupt_child(setup: str, call: str) -> tuple[float, str]:
+def _interrupt_child(setup: str, call: str, after: str = "") -> tuple[float, str]:
     """Runs `setup`, then the long Rust call `call` in a Python child; sends SIGINT 1 s into
-    the call and returns (seconds from the signal to the child's exit, its output)."""
+    the call, runs `after`, and returns (seconds from the signal to the child's exit, its
+    output)."""
     child = subprocess.Popen(
-        [sys.executable, "-c", _CHILD.format(setup=setup, call=call)],
+        [sys.executable, "-c", _CHILD.format(setup=setup, call=call, after=after)],
         stdout=subprocess.PIPE,
         stderr=subprocess.STDOUT,
         text=True,
@@ -139,11 +141,14 @@ LONG = "controller='ode', target_z=-0.2, start_jitter_steps=0, control_interval=
     ids=["single", "vector"],
 )
 def test_ctrl_c_stops_a_long_step_within_a_second(cache, make, action):
+    # and the next step is refused as before a reset, with gymnasium's ResetNeeded
+    after = f"try:\n    env.step({action})\nexcept Exception as e:\n    print('then', type(e).__name__)"
     elapsed, out = _interrupt_child(
-        f"env = surf_env.{make}cache_dir={cache!r}, {LONG})\nenv.reset(seed=0)", f"env.step({action})"
+        f"env = surf_env.{make}cache_dir={cache!r}, {LONG})\nenv.reset(seed=0)", f"env.step({action})", after
     )
     assert "KeyboardInterrupt" in out and "finished" not in out, out
     assert elapsed < 2.0, (elapsed, out)
+    assert "then ResetNeeded" in out, out
 
 
 def test_ctrl_c_stops_a_relaxation(tmp_path):

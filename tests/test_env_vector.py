@@ -116,6 +116,8 @@ def test_vector_bad_actions_and_options(cache):
     bad[1, 0] = np.nan
     with pytest.raises(ValueError, match="finite"):
         venv.step(bad)
+    with pytest.raises(ValueError, match="not bool"):
+        venv.step(np.ones((2, 1), bool))
     venv.step(np.zeros(2, np.float32))  # shape (N,) is accepted for a 1-D action
     with pytest.raises(ValueError, match="unknown reset option"):
         venv.reset(options={"bogus": 1})
@@ -165,3 +167,21 @@ def test_sync_vector_env_over_surfenv_matches(cache):
         assert np.array_equal(st, nt) and np.array_equal(stt, ntt)
     sync.close()
     assert surf_env.SurfVectorEnv is SurfVectorEnv
+
+
+def test_vector_env_refuses_pickle_and_says_how_to_rebuild(cache):
+    import pickle
+
+    venv = SurfVectorEnv(2, cache_dir=cache, profile="paper", max_episode_steps=3, **SHORT)
+    with pytest.raises(TypeError, match=r"does not pickle.*make_kwargs"):
+        pickle.dumps(venv)
+    kwargs = venv.settings.make_kwargs()
+    again = SurfVectorEnv(venv.num_envs, max_episode_steps=venv.max_episode_steps, **kwargs)
+    assert again.settings.make_kwargs() == kwargs  # the same settings, the profile set once
+    assert kwargs["overrides"].count('numerics.profile="paper"') == 1
+    assert again.facts.info["profile"] == "paper" and again.max_episode_steps == 3
+    a, _ = venv.reset(seed=4)
+    b, _ = again.reset(seed=4)
+    assert np.array_equal(a, b)
+    venv.close()
+    again.close()

@@ -37,6 +37,8 @@ fn scene_info<'py>(py: Python<'py>, env: &rl::Env) -> PyResult<Bound<'py, PyDict
     d.set_item("theta_max", ctl.theta_max)?;
     d.set_item("surfer_weight", ctl.surfer_weight)?;
     d.set_item("h", c.fluid.h)?;
+    d.set_item("profile", c.numerics.profile.name())?;
+    d.set_item("artificial_viscosity", c.numerics.artificial_viscosity)?;
     d.set_item("obs_scale", env.obs_scale().to_vec())?;
     d.set_item("max_steps", env.max_steps())?;
     d.set_item("substeps", env.spec.control_interval)?;
@@ -53,8 +55,15 @@ fn builtin_scenes() -> Vec<&'static str> {
 /// Where a scene's relaxed snapshot is cached in `cache_dir` (the file may not exist yet).
 #[pyfunction]
 fn snapshot_path(scene: &str, overrides: Vec<String>, cache_dir: PathBuf) -> PyResult<PathBuf> {
-    let config = crate::scene::SceneConfig::load_with(scene, &overrides)?;
+    let config = crate::scene::SceneConfig::load_with_named(scene, &overrides, "overrides")?;
     Ok(crate::relax::snapshot_path(&cache_dir, &config))
+}
+
+/// A scene with `overrides` applied, resolved (every profile's values in force), as TOML: what
+/// an env of these arguments runs, read without building it.
+#[pyfunction]
+fn scene_toml(scene: &str, overrides: Vec<String>) -> PyResult<String> {
+    Ok(crate::scene::SceneConfig::load_with_named(scene, &overrides, "overrides")?.to_toml())
 }
 
 /// Test hook: panics inside the guarded region, to check that no panic crosses into Python.
@@ -93,6 +102,7 @@ fn core_module(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(env::_restore_env, m)?)?;
     m.add_function(wrap_pyfunction!(builtin_scenes, m)?)?;
     m.add_function(wrap_pyfunction!(snapshot_path, m)?)?;
+    m.add_function(wrap_pyfunction!(scene_toml, m)?)?;
     m.add_function(wrap_pyfunction!(_panic_for_test, m)?)?;
     m.add_function(wrap_pyfunction!(_sleep_for_test, m)?)?;
     m.add("SurfEnvError", py.get_type::<SurfEnvError>())?;

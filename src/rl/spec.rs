@@ -155,7 +155,7 @@ impl EnvSpec {
     /// controller section.
     pub fn scene_config(&self) -> Result<SceneConfig> {
         self.check()?;
-        let mut config = SceneConfig::load_with(&self.scene, &self.overrides)?;
+        let mut config = SceneConfig::load_with_named(&self.scene, &self.overrides, "overrides")?;
         if config.board.is_none() {
             return Err(SimError::argument(
                 "scene",

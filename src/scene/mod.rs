@@ -58,12 +58,23 @@ impl SceneConfig {
 
     /// Like [`SceneConfig::load`], with `key=value` overrides applied first (`fluid.h=0.026`,
     /// `time.gravity=[0.0, -9.81]`); each value is TOML and each key must already exist.
+    /// A malformed override is refused under the command line's name for them, `--set`.
     pub fn load_with(name_or_path: &str, overrides: &[String]) -> Result<Self> {
+        Self::load_with_named(name_or_path, overrides, "--set")
+    }
+
+    /// [`SceneConfig::load_with`], a malformed override refused under `argument`, the name
+    /// the caller gave them (the Python envs: `overrides`).
+    pub fn load_with_named(
+        name_or_path: &str,
+        overrides: &[String],
+        argument: &str,
+    ) -> Result<Self> {
         let text = Self::source_text(name_or_path)?;
         let mut doc: toml::Table =
             toml::from_str(&text).map_err(|e| SimError::Parse(e.to_string()))?;
         for item in overrides {
-            apply_override(&mut doc, item)?;
+            apply_override(&mut doc, item, argument)?;
         }
         Self::from_table(doc)
     }
@@ -111,14 +122,14 @@ impl SceneConfig {
 
 /// Sets `a.b.c=value` in a parsed scene; tables along the path are created on demand, so an
 /// optional key (`fluid.mass`) can be set, and unknown keys are still rejected by the schema.
-fn apply_override(doc: &mut toml::Table, item: &str) -> Result<()> {
+fn apply_override(doc: &mut toml::Table, item: &str, argument: &str) -> Result<()> {
     let (key, value) = item
         .split_once('=')
-        .ok_or_else(|| SimError::argument("--set", format!("expected key=value, got `{item}`")))?;
+        .ok_or_else(|| SimError::argument(argument, format!("expected key=value, got `{item}`")))?;
     let key = key.trim();
     let parsed: toml::Table = toml::from_str(&format!("v = {}", value.trim())).map_err(|e| {
         SimError::argument(
-            "--set",
+            argument,
             format!("`{key}`: value `{value}` is not TOML: {e}"),
         )
     })?;
@@ -131,7 +142,7 @@ fn apply_override(doc: &mut toml::Table, item: &str) -> Result<()> {
             .or_insert_with(|| toml::Value::Table(toml::Table::new()))
             .as_table_mut()
             .ok_or_else(|| {
-                SimError::argument("--set", format!("`{key}`: `{part}` is not a table"))
+                SimError::argument(argument, format!("`{key}`: `{part}` is not a table"))
             })?;
     }
     table.insert(parts[parts.len() - 1].to_string(), value);

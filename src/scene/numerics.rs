@@ -1,9 +1,12 @@
 //! The `[numerics]` section: the scheme's options and the named profiles that set them.
 //!
 //! A profile (`numerics.profile`) gives every option below a value; a key the scene sets
-//! overrides its profile's. The scene is read through [`NumericsToml`] (options absent =
-//! `None`) and resolved at once into [`NumericsConfig`], so every reader sees the values in
-//! force, and `surf-sim show` prints them.
+//! overrides its profile's. A scene may also set keys that apply only under one profile, in a
+//! table named after it (`[numerics.paper]`: the board scenes' artificial viscosity, which the
+//! paper's scheme needs there and the robust profile does not), so that switching the profile
+//! is one setting. The scene is read through [`NumericsToml`] (options absent = `None`) and
+//! resolved at once into [`NumericsConfig`], so every reader sees the values in force, and
+//! `surf-sim show` prints them.
 
 use crate::kernel::KernelChoice;
 use serde::{Deserialize, Serialize};
@@ -83,6 +86,14 @@ pub struct ProfileValues {
 }
 
 impl Profile {
+    /// The name a scene writes (`numerics.profile`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Profile::Paper => "paper",
+            Profile::Robust => "robust",
+        }
+    }
+
     pub fn values(self) -> ProfileValues {
         match self {
             Profile::Paper => ProfileValues {
@@ -143,6 +154,30 @@ pub struct NumericsConfig {
     pub precision: Precision,
 }
 
+/// The options a profile sets, as a scene writes them: each may be absent.
+#[derive(Clone, Copy, Default, Deserialize)]
+#[serde(deny_unknown_fields)]
+struct ProfileKeys {
+    kernel: Option<KernelChoice>,
+    boundary_density: Option<BoundaryDensity>,
+    artificial_viscosity: Option<f64>,
+    density_diffusion: Option<f64>,
+    shifting: Option<f64>,
+}
+
+impl ProfileKeys {
+    /// These keys where set, `under` where not.
+    fn over(self, under: ProfileKeys) -> ProfileKeys {
+        ProfileKeys {
+            kernel: self.kernel.or(under.kernel),
+            boundary_density: self.boundary_density.or(under.boundary_density),
+            artificial_viscosity: self.artificial_viscosity.or(under.artificial_viscosity),
+            density_diffusion: self.density_diffusion.or(under.density_diffusion),
+            shifting: self.shifting.or(under.shifting),
+        }
+    }
+}
+
 /// The section as a scene writes it: the profile's options may be absent.
 #[derive(Deserialize)]
 #[serde(deny_unknown_fields)]
@@ -154,6 +189,12 @@ struct NumericsToml {
     artificial_viscosity: Option<f64>,
     density_diffusion: Option<f64>,
     shifting: Option<f64>,
+    /// Keys that apply only when `profile = "paper"` (under the section's own).
+    #[serde(default)]
+    paper: ProfileKeys,
+    /// Keys that apply only when `profile = "robust"` (under the section's own).
+    #[serde(default)]
+    robust: ProfileKeys,
     #[serde(default = "default_max_density_error")]
     max_density_error: f64,
     #[serde(default = "default_ghost_removal")]
@@ -184,13 +225,25 @@ fn default_true() -> bool {
 impl From<NumericsToml> for NumericsConfig {
     fn from(t: NumericsToml) -> Self {
         let p = t.profile.values();
+        let own = match t.profile {
+            Profile::Paper => t.paper,
+            Profile::Robust => t.robust,
+        };
+        let keys = ProfileKeys {
+            kernel: t.kernel,
+            boundary_density: t.boundary_density,
+            artificial_viscosity: t.artificial_viscosity,
+            density_diffusion: t.density_diffusion,
+            shifting: t.shifting,
+        }
+        .over(own);
         Self {
             profile: t.profile,
-            kernel: t.kernel.unwrap_or(p.kernel),
-            boundary_density: t.boundary_density.unwrap_or(p.boundary_density),
-            artificial_viscosity: t.artificial_viscosity.unwrap_or(p.artificial_viscosity),
-            density_diffusion: t.density_diffusion.unwrap_or(p.density_diffusion),
-            shifting: t.shifting.unwrap_or(p.shifting),
+            kernel: keys.kernel.unwrap_or(p.kernel),
+            boundary_density: keys.boundary_density.unwrap_or(p.boundary_density),
+            artificial_viscosity: keys.artificial_viscosity.unwrap_or(p.artificial_viscosity),
+            density_diffusion: keys.density_diffusion.unwrap_or(p.density_diffusion),
+            shifting: keys.shifting.unwrap_or(p.shifting),
             max_density_error: t.max_density_error,
             ghost_removal_distance: t.ghost_removal_distance,
             density_check_min_neighbours: t.density_check_min_neighbours,
@@ -244,5 +297,19 @@ mod tests {
         assert_eq!(n.density_diffusion, 0.1);
         assert_eq!(n.boundary_density, BoundaryDensity::Adami);
         assert_eq!(read(&toml::to_string(&n).unwrap()), n);
+    }
+
+    #[test]
+    fn a_profile_table_applies_only_under_its_profile_and_under_the_sections_own_keys() {
+        let scene = "profile = \"robust\"\n[paper]\nartificial_viscosity = 0.03\nshifting = 1.0";
+        let robust = read(scene);
+        assert_eq!(robust.profile, Profile::Robust);
+        assert_eq!(robust.artificial_viscosity, 0.0);
+        let paper = read(&scene.replace("\"robust\"", "\"paper\""));
+        assert_eq!(paper.kernel, KernelChoice::CubicSpline);
+        assert_eq!((paper.artificial_viscosity, paper.shifting), (0.03, 1.0));
+        let own = read(&scene.replace("\"robust\"", "\"paper\"\nartificial_viscosity = 0.0"));
+        assert_eq!((own.artificial_viscosity, own.shifting), (0.0, 1.0));
+        assert!(toml::from_str::<NumericsConfig>("[paper]\nkernal = \"wendland_c2\"").is_err());
     }
 }

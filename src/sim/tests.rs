@@ -197,14 +197,13 @@ fn lanes_match_the_pair_by_pair_sums_bit_for_bit() {
     if !crate::simd::has_avx2() {
         return;
     }
+    // The board scenes under the paper's profile (with and without their viscosity).
+    let paper = || vec!["numerics.profile=\"paper\"".to_string()];
+    let inviscid = [paper(), vec!["numerics.artificial_viscosity=0".into()]].concat();
     check_lanes::<D2>("hydrostatic_2d", &[], 20);
-    check_lanes::<D2>("surf_board_2d", &[], 20);
-    check_lanes::<D2>(
-        "surf_board_2d",
-        &["numerics.artificial_viscosity=0".into()],
-        20,
-    );
-    check_lanes::<D3>("surf_board_3d_coarse", &[], 5);
+    check_lanes::<D2>("surf_board_2d", &paper(), 20);
+    check_lanes::<D2>("surf_board_2d", &inviscid, 20);
+    check_lanes::<D3>("surf_board_3d_coarse", &paper(), 5);
     check_lanes::<D3>("dam_break_3d", &[], 5);
     // Adami walls and delta-SPH (the robust profile) on periodic and open scenes.
     let robust = ["numerics.profile=\"robust\"".to_string()];
@@ -249,7 +248,14 @@ fn every_list_build_lists_the_same_pairs_bit_for_bit() {
 fn symmetric_pair_sums_match_the_directed_sums() {
     check_against_directed::<D2>("hydrostatic_2d", &[], 20);
     check_against_directed::<D2>("surf_board_2d_stable", &[], 20);
-    check_against_directed::<D2>("surf_board_2d", &["numerics.reorder=false".into()], 20);
-    check_against_directed::<D3>("surf_board_3d_coarse", &[], 5);
+    // The paper's terms (the directed sums have no delta-SPH or Adami walls): the board scenes
+    // under the paper's profile.
+    let paper = "numerics.profile=\"paper\"".to_string();
+    check_against_directed::<D2>(
+        "surf_board_2d",
+        &[paper.clone(), "numerics.reorder=false".into()],
+        20,
+    );
+    check_against_directed::<D3>("surf_board_3d_coarse", &[paper], 5);
     check_against_directed::<D3>("dam_break_3d", &[], 5);
 }

@@ -2,6 +2,7 @@
 //! from the relaxed snapshot for each target Z~ in parallel, and write the report of
 //! `report.rs`.
 
+use crate::overrides::Overrides;
 use crate::report::{
     board_csv, board_file_name, is_baseline_output, results_csv, results_markdown, BaselineRow,
     BaselineRun,
@@ -32,8 +33,8 @@ pub struct BaselineArgs {
     /// Seconds of control after the release (the paper: 10).
     #[arg(long, default_value_t = 10.0)]
     duration: f64,
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    set: Vec<String>,
+    #[command(flatten)]
+    overrides: Overrides,
     /// Output folder for board_<Z~>.csv and results.csv / results.md. It holds one run: the
     /// board CSVs and tables of an earlier run there are removed once this run's are ready (a
     /// run with other targets would otherwise leave a mixed folder); other files are kept.
@@ -64,7 +65,7 @@ impl Mode {
 }
 
 pub fn baseline(args: BaselineArgs) -> Result<(), SimError> {
-    let mut overrides = args.set.clone();
+    let mut overrides = args.overrides.settings();
     match (args.mode, args.ratio) {
         (Mode::Constant, Some(t)) if t.is_finite() => {
             overrides.push("control.mode=\"external\"".into());
@@ -185,6 +186,7 @@ fn baseline_dim<D: BodyDim>(
     let run = BaselineRun {
         scene: config.name.clone(),
         dimension: D::N,
+        numerics: numerics_words(&config.numerics),
         mode: args.mode.name(),
         duration,
         release_time: config.board.as_ref().map(|b| b.release_time).unwrap_or(0.0),
@@ -219,4 +221,14 @@ fn remove_earlier_run(out: &Path) -> Result<usize, SimError> {
         }
     }
     Ok(removed)
+}
+
+/// "robust profile", "paper profile, alpha = 0.03": what the report's heading says ran.
+fn numerics_words(n: &surf_env::scene::NumericsConfig) -> String {
+    let profile = format!("{} profile", n.profile.name());
+    if n.artificial_viscosity > 0.0 {
+        format!("{profile}, alpha = {}", n.artificial_viscosity)
+    } else {
+        profile
+    }
 }

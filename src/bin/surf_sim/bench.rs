@@ -2,6 +2,7 @@
 //! point-steps per second, ms per step, the per-phase split, pairs per point, and bytes and
 //! flops per pair against what this machine's cores measurably do.
 
+use crate::overrides::Overrides;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::fmt::Write;
@@ -23,8 +24,8 @@ pub struct BenchArgs {
     /// Also time each configuration without the per-step reordering of the arrays by cell.
     #[arg(long)]
     compare_reorder: bool,
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    set: Vec<String>,
+    #[command(flatten)]
+    overrides: Overrides,
     /// Start from a board scene's relaxed flow at the release, the state a controlled run
     /// starts from (relaxed once and cached in --cache, as `baseline` does), instead of the
     /// scene's initial state.
@@ -87,7 +88,7 @@ pub fn bench(args: BenchArgs) -> Result<(), SimError> {
     let mut rows = Vec::new();
     for (scene, reorder, threads) in configs {
         bar.set_message(format!("{scene}, {threads} thread(s), reorder {reorder}"));
-        let mut set = args.set.clone();
+        let mut set = args.overrides.settings();
         if !reorder {
             set.push("numerics.reorder=false".into());
         }

@@ -1,6 +1,7 @@
 //! `scenes`, `show` and `check`: list the built-in scenes, print one with its defaults, count
 //! the points of one.
 
+use crate::overrides::Overrides;
 use clap::Args;
 use surf_env::scene::{builtin_names, crest_estimate, SceneConfig};
 use surf_env::{AnySimulation, SimError};
@@ -8,13 +9,15 @@ use surf_env::{AnySimulation, SimError};
 #[derive(Args)]
 pub struct ShowArgs {
     scene: String,
+    #[command(flatten)]
+    overrides: Overrides,
 }
 
 #[derive(Args)]
 pub struct CheckArgs {
     scene: String,
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    set: Vec<String>,
+    #[command(flatten)]
+    overrides: Overrides,
 }
 
 pub fn scenes() -> Result<(), SimError> {
@@ -26,12 +29,18 @@ pub fn scenes() -> Result<(), SimError> {
 }
 
 pub fn show(args: ShowArgs) -> Result<(), SimError> {
-    print!("{}", SceneConfig::load(&args.scene)?.to_toml());
+    print!(
+        "{}",
+        SceneConfig::load_with(&args.scene, &args.overrides.settings())?.to_toml()
+    );
     Ok(())
 }
 
 pub fn check(args: CheckArgs) -> Result<(), SimError> {
-    let sim = AnySimulation::new(SceneConfig::load_with(&args.scene, &args.set)?)?;
+    let sim = AnySimulation::new(SceneConfig::load_with(
+        &args.scene,
+        &args.overrides.settings(),
+    )?)?;
     let d = sim.diagnostics();
     let c = sim.config();
     println!(

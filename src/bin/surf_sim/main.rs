@@ -6,6 +6,7 @@ mod bench;
 mod check;
 mod front_case;
 mod ode_model;
+mod overrides;
 mod report;
 mod run;
 mod stress;

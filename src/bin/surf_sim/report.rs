@@ -9,6 +9,8 @@ use surf_env::board::{mean_over_targets, EpisodeResult, Outcome};
 pub struct BaselineRun {
     pub scene: String,
     pub dimension: usize,
+    /// The numerics in words: the profile, and the artificial viscosity where it is on.
+    pub numerics: String,
     /// The control mode as the command line spells it (`ode`, `none`, `constant`).
     pub mode: String,
     /// Seconds of control after the release.
@@ -76,9 +78,10 @@ pub fn mean_error(rows: &[BaselineRow]) -> f64 {
 /// starred: its error covers only the part before the end.
 pub fn results_markdown(run: &BaselineRun, rows: &[BaselineRow]) -> String {
     let mut table = format!(
-        "{} ({}D), mode {}, {} s of control after a {} s relaxation ({}{:.1} s wall)\n\n",
+        "{} ({}D, {}), mode {}, {} s of control after a {} s relaxation ({}{:.1} s wall)\n\n",
         run.scene,
         run.dimension,
+        run.numerics,
         run.mode,
         run.duration,
         run.release_time,
@@ -166,6 +169,7 @@ mod tests {
         BaselineRun {
             scene: "surf_board_2d".into(),
             dimension: 2,
+            numerics: "robust profile".into(),
             mode: "ode".into(),
             duration: 10.0,
             release_time: 1.5,
@@ -234,7 +238,7 @@ mod tests {
             row(-0.2, 0.22575236918011776, Outcome::Completed, 20000),
         ];
         let expected = "\
-surf_board_2d (2D), mode ode, 10 s of control after a 1.5 s relaxation (1.3 s wall)
+surf_board_2d (2D, robust profile), mode ode, 10 s of control after a 1.5 s relaxation (1.3 s wall)
 
 | Z~ | eps_Z (4.1) | outcome | controlled time (s) | wall (s) |
 |---|---|---|---|---|

@@ -1,6 +1,7 @@
 //! `run`: step a scene to its end time, writing diagnostics rows, the board's rows and VTK
 //! frames, with a progress bar.
 
+use crate::overrides::Overrides;
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 use std::io::Write;
@@ -13,9 +14,8 @@ use surf_env::{AnySimulation, SimError};
 #[derive(Args)]
 pub struct RunArgs {
     scene: String,
-    /// Override a scene value, e.g. --set fluid.h=0.026 (repeatable; values are TOML).
-    #[arg(long = "set", value_name = "KEY=VALUE")]
-    set: Vec<String>,
+    #[command(flatten)]
+    overrides: Overrides,
     /// End time in seconds (default: the scene's time.end).
     #[arg(long)]
     end: Option<f64>,
@@ -36,14 +36,14 @@ pub struct RunArgs {
 pub fn run(args: RunArgs) -> Result<(), SimError> {
     let RunArgs {
         scene,
-        set,
+        overrides,
         end,
         out,
         every,
         frames,
         quiet,
     } = args;
-    let config = SceneConfig::load_with(&scene, &set)?;
+    let config = SceneConfig::load_with(&scene, &overrides.settings())?;
     let end = end.unwrap_or(config.time.end);
     if !(end.is_finite() && end >= 0.0) {
         return Err(SimError::argument(
