@@ -50,7 +50,7 @@ ENV_SCENES = {
     "surf_env/SheetWave2D-v0": "sheet_wave_2d",
     "surf_env/SheetWave3D-v0": "sheet_wave_3d_coarse",
     # the same on a 15-degree slope at 4.0 m/s: the coarse 3D board can be held there
-    "surf_env/SheetWave3D-v1": "sheet_wave_3d_steep",
+    "surf_env/SheetWave3DSteep-v0": "sheet_wave_3d_steep",
 }
 
 #: Each id's twin under the paper's scheme: ``<name>PaperScheme-v<N>`` runs the same scene with

@@ -94,6 +94,13 @@ class SurfEnv(gym.Env):
     | ``blow_up``        | the flow diverged (``info["message"]``)    | terminated  |
     | ``time_limit``     | ``episode_time`` seconds of control        | truncated   |
 
+    ``gymnasium.make(id, max_episode_steps=N)`` cuts an episode after N actions with
+    gymnasium's ``TimeLimit``, the outermost wrapper, which sets ``truncated`` and adds no
+    ``info["reason"]`` (the env cannot see that cut; an extra wrapper over it would stop
+    ``gymnasium.make_vec`` from using the native vector env). For a cut that says
+    ``time_limit``, as ``SurfVectorEnv(max_episode_steps=N)``'s does, give ``episode_time =
+    N * control_interval * dt`` instead.
+
     With ``blowup="raise"`` a blow-up raises ``surf_env.BlowUpError`` instead. Ctrl-C stops a
     running step (or relaxation) within about 0.1 s with ``KeyboardInterrupt``; the env must
     then be reset.

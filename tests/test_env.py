@@ -10,6 +10,7 @@ import os
 import subprocess
 import sys
 import time
+import warnings
 
 import gymnasium as gym
 import numpy as np
@@ -60,6 +61,17 @@ def test_ids_are_registered_with_vector_entry_points():
         assert env.observation_space.dtype == np.float32 and env.observation_space.shape == (5,)
         assert env.unwrapped.facts.dimension == (2 if "2D" in env_id else 3)
         env.close()
+
+
+def test_each_scene_has_its_own_name_not_a_version_of_another():
+    # Gymnasium reads -vN as versions of one env and tells users of an older one to upgrade.
+    ids = [i for i in gym.registry if i.startswith("surf_env/")]
+    names = [gym.spec(i).name for i in ids]
+    assert len(set(names)) == len(names), sorted(names)
+    assert "surf_env/SheetWave3DSteep-v0" in ids and "surf_env/SheetWave3D-v1" not in ids
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # "... is out of date" would raise here
+        gym.make("surf_env/SheetWave3D-v0").close()
 
 
 def test_ids_name_their_profile_and_each_has_a_paper_scheme_twin():

@@ -16,4 +16,4 @@ surf_env/Surf2D-v0: &ppo_board
 surf_env/SheetWave2D-v0: *ppo_board
 
 surf_env/SheetWave3D-v0: *ppo_board
-surf_env/SheetWave3D-v1: *ppo_board
+surf_env/SheetWave3DSteep-v0: *ppo_board

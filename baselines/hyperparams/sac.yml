@@ -21,7 +21,7 @@ surf_env/SheetWave2D-v0: &sac_sheet
 
 # the coarse 3D sheet waves: the same entries (3.3 ms per SPH step on one core)
 surf_env/SheetWave3D-v0: *sac_sheet
-surf_env/SheetWave3D-v1: *sac_sheet
+surf_env/SheetWave3DSteep-v0: *sac_sheet
 
 # Surf2D-v0: tuned by `python -m baselines.search --algo sac --env surf_env/Surf2D-v0` (its
 # trial 1: the sheet's entry with gamma 0.98, tau 0.02, learning rate 3.5e-4;

@@ -21,4 +21,4 @@ surf_env/Surf2D-v0: &tqc_board
 surf_env/SheetWave2D-v0: *tqc_board
 
 surf_env/SheetWave3D-v0: *tqc_board
-surf_env/SheetWave3D-v1: *tqc_board
+surf_env/SheetWave3DSteep-v0: *tqc_board

@@ -1,5 +1,5 @@
 # trial 1 of /work/search/sac_surf2d (Surf2D-v0), applied to the 15-degree 3D sheet
-surf_env/SheetWave3D-v1:
+surf_env/SheetWave3DSteep-v0:
   batch_size: 256
   control_interval: 20
   frame_stack: 4
