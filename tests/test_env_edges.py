@@ -271,3 +271,24 @@ def test_sb3_infos_carry_the_early_end_penalty(cache):
     venv.step_async(np.zeros((2, 1), np.float32))
     _, _, _, infos = venv.step_wait()
     assert all(info["early_end_penalty"] == 0.0 for info in infos)
+
+
+# -- soak ---------------------------------------------------------------------------------------
+def test_the_soak_checks_what_it_says(cache, tmp_path):
+    # A short soak: the fresh-process episode must match bitwise and nothing may be left open.
+    # (The 1 % memory criterion needs the long run: benchmarks/soak.py's defaults.)
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    cmd = [sys.executable, os.path.join(root, "benchmarks", "soak.py"), "--steps", "320"]
+    cmd += ["--num-envs", "8", "--steps-3d", "0", "--max-episode-steps", "10", "--max-growth", "100"]
+    cmd += ["--cache-dir", cache, "--out", str(tmp_path)]
+    run = subprocess.run(cmd, capture_output=True, text=True, cwd=tmp_path, timeout=600)
+    assert run.returncode == 0, run.stdout + run.stderr
+    import json
+
+    result = json.loads((tmp_path / "soak.json").read_text())
+    (phase,) = result["phases"]
+    # 40 batch steps of 8 boards: a cut after 10 actions, then the autoreset step: 3 cuts each
+    assert phase["steps"] == 320 and phase["episodes_ended"] == 24
+    assert all(phase["checks"].values()) and result["fresh_process"]["surf_board_2d"]["equal"]
+    bad = subprocess.run(cmd[:2] + ["--steps", "3", "--out", str(tmp_path)], capture_output=True, text=True)
+    assert bad.returncode == 2 and "--steps must be at least --num-envs (32)" in bad.stderr
