@@ -240,6 +240,21 @@ def test_make_vec_honours_max_episode_steps(cache):
     assert not trunc.any() and list(info["reason"]) == ["reset", "reset"]
 
 
+def test_a_single_env_cut_after_k_actions_says_time_limit(cache):
+    # gymnasium.make's TimeLimit adds no reason; episode_time = K * control_interval * dt does
+    dt = SurfEnv(cache_dir=cache).facts.info["dt"]
+    env = gym.make("surf_env/Surf2D-v0", cache_dir=cache, episode_time=3 * 5 * dt, control_interval=5)
+    env.reset(seed=0)
+    ends = [env.step(a(0.0))[2:5] for _ in range(3)]
+    assert [bool(t or tr) for t, tr, _ in ends] == [False, False, True]
+    assert ends[-1][1] and ends[-1][2]["reason"] == "time_limit"
+    limited = gym.make("surf_env/Surf2D-v0", cache_dir=cache, max_episode_steps=2, control_interval=5)
+    limited.reset(seed=0)
+    limited.step(a(0.0))
+    _, _, _, truncated, info = limited.step(a(0.0))
+    assert truncated and "reason" not in info  # as documented: TimeLimit's cut says nothing
+
+
 def test_vector_infos_match_the_single_env_keys_and_masks(cache):
     single = SurfEnv(cache_dir=cache, **SHORT)
     single.reset(seed=0)
