@@ -122,7 +122,7 @@ def soak_vector(args, bar) -> dict:
     venv.reset(seed=args.seed)
     samples, done, episodes = Samples(), 0, 0
     samples.take(0)
-    every = max(1, args.steps // 400)
+    every = max(1, args.steps // args.num_envs // 400)  # batch steps between samples
     while done < args.steps:
         a = rng.uniform(-1, 1, (args.num_envs, 1)).astype(np.float32)
         _, _, term, trunc, _ = venv.step(a)
