@@ -172,8 +172,9 @@ def compare(groups: dict[str, list[Path]], reference: str, seed: int = 0, reps: 
     row_folders = {name: [str(f) for f in folders] for name, folders in groups.items()}
     for name, folders in groups.items():
         if len(folders) > 1:
-            for f in folders:
-                rows[f"{name}: {Path(f).name}"] = score_matrix([f])
+            # score_matrix stacked the folders' equal blocks in order: each seed is its block
+            for f, block in zip(folders, np.split(errors[name], len(folders)), strict=True):
+                rows[f"{name}: {Path(f).name}"] = block
                 row_folders[f"{name}: {Path(f).name}"] = [str(f)]
     shapes = {name: m.shape[1] for name, m in rows.items()}
     if len(set(shapes.values())) != 1:

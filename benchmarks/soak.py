@@ -133,16 +133,8 @@ def soak_vector(args, bar) -> dict:
             samples.take(done)
     samples.take(done)
     venv.close()
-    fds1, thr1 = open_fds(), threads()
-    return dict(
-        env=f"SurfVectorEnv({args.num_envs}, scene={args.scene!r})",
-        steps=done,
-        episodes_ended=episodes,
-        fds_before=fds0,
-        fds_after_close=fds1,
-        threads_before=thr0,
-        threads_after_close=thr1,
-        samples=samples,
+    return closed_phase(
+        f"SurfVectorEnv({args.num_envs}, scene={args.scene!r})", done, episodes, fds0, thr0, samples
     )
 
 
@@ -153,7 +145,7 @@ def soak_single(args, bar) -> dict:
     env = SurfEnv(scene=args.scene_3d, cache_dir=args.cache_dir, control_interval=args.control_interval)
     rng = np.random.default_rng(args.seed + 1)
     env.reset(seed=args.seed)
-    samples, episodes, t = Samples(), 0, 0
+    samples, episodes = Samples(), 0
     samples.take(0)
     every = max(1, args.steps_3d // 200)
     for t in range(1, args.steps_3d + 1):
@@ -166,9 +158,14 @@ def soak_single(args, bar) -> dict:
             samples.take(t)
     samples.take(args.steps_3d)
     env.close()
+    return closed_phase(f"SurfEnv(scene={args.scene_3d!r})", args.steps_3d, episodes, fds0, thr0, samples)
+
+
+def closed_phase(env: str, steps: int, episodes: int, fds0: int, thr0: int, samples: Samples) -> dict:
+    """A phase's record, read once its env is closed: descriptors and threads then against before."""
     return dict(
-        env=f"SurfEnv(scene={args.scene_3d!r})",
-        steps=args.steps_3d,
+        env=env,
+        steps=steps,
         episodes_ended=episodes,
         fds_before=fds0,
         fds_after_close=open_fds(),
