@@ -46,6 +46,15 @@ pub mod tools;
 #[cfg(feature = "python")]
 mod python;
 
+/// The Python module's allocator. Under glibc's malloc the native vector env's resident memory
+/// crept up by 2 % over 60,000 steps of resets and never levelled (fragmentation of the arenas
+/// of rayon's threads: Python's heap stayed flat, one arena cut the creep 4x); under mimalloc it
+/// levels within 15,000 steps, some 25 MiB higher (benchmarks/soak.py). The CLI, tests and
+/// benches keep the system allocator.
+#[cfg(feature = "python")]
+#[global_allocator]
+static ALLOCATOR: mimalloc::MiMalloc = mimalloc::MiMalloc;
+
 /// The SPH simulation of either dimension: its points, its step and what it reports.
 pub mod sph {
     pub use crate::adaptive_step::adapted_dt;
