@@ -3,10 +3,12 @@ recomputed so that chaos is not read as error.
 
     python3 benchmarks/surf_ensemble.py --jobs 2             # 8 members per case, ~25 min
     python3 benchmarks/surf_ensemble.py --members 12 --docs  # and write docs/surf_ensemble.md
+    python3 benchmarks/surf_ensemble.py --problem sheet_wave_2d --docs  # docs/sheet_ensemble.md
 
 The board on the wave is chaotic: one ulp of one input moves (4.1) by several per cent, so one
 run against one reference run measures chaos as much as accuracy. Here every case is an
-ensemble of ``--members`` runs of ``surf-sim front-case surf_board_2d`` (the relaxation from
+ensemble of ``--members`` runs of ``surf-sim front-case PROBLEM`` (``--problem``: surf_board_2d,
+or sheet_wave_2d, the same board on the 3.5 m/s sheet wave; the relaxation from
 rest, then 10 s of the paper's controller at Z~ = -0.2, one thread each) that differ only in the
 last bits of one input of the start: member k has the board's density moved k ulps away from
 zero (member 0 is the scene itself). The board is held through the relaxation, so the members
@@ -49,7 +51,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import front  # noqa: E402  (the front's case runner and binary pinning)
 
 ROOT = front.ROOT
-PROBLEM = "surf_board_2d"
+#: The board scenes `front-case` runs.
+PROBLEMS = ("surf_board_2d", "sheet_wave_2d")
 #: The input whose last bits tell the members apart.
 MEMBER_INPUT = "board.density"
 #: The reference of each variant: (dx factor, dt factor).
@@ -59,15 +62,15 @@ BOOTSTRAP = 2000
 QUORUM = 0.5
 
 
-def scene_value(key: str) -> float:
-    table = tomllib.loads((ROOT / "scenes" / f"{PROBLEM}.toml").read_text())
+def scene_value(problem: str, key: str) -> float:
+    table = tomllib.loads((ROOT / "scenes" / f"{problem}.toml").read_text())
     section, name = key.split(".")
     return float(table[section][name])
 
 
-def member_setting(k: int) -> str:
+def member_setting(problem: str, k: int) -> str:
     """Member k: the input moved k ulps away from zero (repr round-trips the double)."""
-    value = scene_value(MEMBER_INPUT)
+    value = scene_value(problem, MEMBER_INPUT)
     for _ in range(k):
         value = math.nextafter(value, math.copysign(math.inf, value))
     return f"{MEMBER_INPUT}={value!r}"
@@ -199,6 +202,7 @@ def fmt_interval(m: float, lo: float, hi: float, digits: int = 3) -> str:
 
 
 def report(
+    problem: str,
     ensembles: dict[tuple[str, float, float], Ensemble],
     variants: list[str],
     dxs: list[float],
@@ -210,10 +214,11 @@ def report(
     rng = np.random.default_rng(20261225)
     refs = {v: ensembles[(v, *REFERENCE)] for v in variants}
     lines = [
-        "# The surf scene's accuracy as ensemble statistics",
+        f"# The {'surf' if problem == PROBLEMS[0] else 'sheet-wave'} scene's accuracy as ensemble statistics",
         "",
-        f"Written by `python3 benchmarks/surf_ensemble.py --members {members}` (build {build}).",
-        f"Every case is {members} runs of `surf-sim front-case {PROBLEM}` (the relaxation from rest,",
+        f"Written by `python3 benchmarks/surf_ensemble.py --problem {problem} --members {members}`"
+        f" (build {build}).",
+        f"Every case is {members} runs of `surf-sim front-case {problem}` (the relaxation from rest,",
         "then 10 s of the paper's controller at Z~ = -0.2, one thread) whose board density differs",
         "in the last bits (member k: k ulps from 100). Intervals are bootstrap 95 % (members",
         f"resampled, {BOOTSTRAP} draws). The references are each variant at dx x0.5, dt x0.5.",
@@ -324,13 +329,19 @@ def plot(ensembles, refs, variants, results, dxs, out_png: Path) -> None:
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    ap.add_argument("--out", type=Path, default=ROOT / "out" / "surf_ensemble")
+    ap.add_argument("--problem", default=PROBLEMS[0], choices=PROBLEMS, help="the board scene")
+    ap.add_argument("--out", type=Path, default=None, help="default: out/surf_ensemble (out/NAME_ensemble)")
     ap.add_argument("--variants", default="paper,robust")
     ap.add_argument("--dx", default="1.5,1,0.75", help="spacing factors of the compared ensembles")
     ap.add_argument("--members", type=int, default=8, help="runs per ensemble (>= 8)")
     ap.add_argument("--jobs", type=int, default=2, help="runs at once (each on one thread)")
-    ap.add_argument("--docs", action="store_true", help="write docs/surf_ensemble.md and its figure")
+    ap.add_argument(
+        "--docs", action="store_true", help="write docs/surf_ensemble.md (sheet_ensemble.md) + figure"
+    )
     args = ap.parse_args()
+    if args.out is None:
+        name = "surf" if args.problem == PROBLEMS[0] else args.problem
+        args.out = ROOT / "out" / f"{name}_ensemble"
     variants = args.variants.split(",")
     bad = [v for v in variants if v not in front.VARIANTS or v in front.NO_BOARD]
     if bad:
@@ -362,7 +373,8 @@ def main() -> None:
 
     def one(r: tuple[str, float, float, int]) -> dict:
         v, dx, dt, k = r
-        row = front.run_case(exe, PROBLEM, v, dx, dt, extra=(member_setting(k),) if k else ())
+        extra = (member_setting(args.problem, k),) if k else ()
+        row = front.run_case(exe, args.problem, v, dx, dt, extra=extra)
         row["run"] = run_key(*r)
         return row
 
@@ -389,10 +401,11 @@ def main() -> None:
         ensembles[c] = ensemble_of(f"{c[0]} x{c[1]:g}", members)
         ensembles[c].runs = len(made)
     build = front.build_label()
-    md, png = args.out / "surf_ensemble.md", args.out / "surf_ensemble.png"
+    stem = "surf_ensemble" if args.problem == PROBLEMS[0] else "sheet_ensemble"
+    md, png = args.out / f"{stem}.md", args.out / f"{stem}.png"
     if args.docs:
-        md, png = ROOT / "docs" / "surf_ensemble.md", ROOT / "docs" / "figures" / "surf_ensemble.png"
-    report(ensembles, variants, dxs, args.members, md, png, build)
+        md, png = ROOT / "docs" / f"{stem}.md", ROOT / "docs" / "figures" / f"{stem}.png"
+    report(args.problem, ensembles, variants, dxs, args.members, md, png, build)
     print(f"wrote {md} and {png}", file=sys.stderr)
 
 
