@@ -119,6 +119,22 @@ impl<D: Dim> PairTerm<D> for WallTerm<'_, D> {
         )
     }
 
+    /// A fluid point's group without a wall or body point, and any group of a point that is
+    /// neither fluid nor extrapolated, give nothing: most of the half pairs in a scene of
+    /// mostly fluid, whose positions the sum then never gathers.
+    #[inline(always)]
+    unsafe fn gives_nothing<L: Lanes>(
+        &self,
+        &(kind_i, _, _): &(Kind, f64, f64),
+        j: &L::Index,
+    ) -> bool {
+        if extrapolated(kind_i) {
+            return false;
+        }
+        kind_i != Kind::Fluid
+            || !L::any(L::mask_of(j, |j| extrapolated(*self.kind.get_unchecked(j))))
+    }
+
     #[inline(always)]
     unsafe fn pairs<L: Lanes>(
         &self,

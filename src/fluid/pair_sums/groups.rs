@@ -110,6 +110,11 @@ impl<D: Dim> NeighbourLists<D> {
                 // pairs of the chunk, whose points lie in its window, and their results are
                 // masked to +0.0.
                 let (j, f) = unsafe { L::group(all_j, all_f, s) };
+                // SAFETY: the j_l are points of the window, below `term.points()`.
+                if unsafe { term.gives_nothing::<L>(&p, &j) } {
+                    s += n;
+                    continue;
+                }
                 // SAFETY: the j_l are points of the window.
                 let mut r_ji = minus::<D, L>(&unsafe { L::gather_vectors(pos, &j) }, xi);
                 let mut grad_ji = [L::splat(0.0); 3];

@@ -128,6 +128,17 @@ pub trait PairTerm<D: Dim>: Sync {
     /// `i` is below [`Self::points`].
     unsafe fn point(&self, i: usize) -> Self::Point;
 
+    /// Whether the group gives +0.0 to every sum of both sides in every lane, known from the
+    /// points alone: the sum then skips it before gathering anything. Skipping it changes no
+    /// bit, since a sum is never -0.0 and x + 0.0 = x for every other x. None by default.
+    ///
+    /// # Safety
+    /// Every j_l is below [`Self::points`].
+    #[inline(always)]
+    unsafe fn gives_nothing<L: Lanes>(&self, _i: &Self::Point, _j: &L::Index) -> bool {
+        false
+    }
+
     /// The contributions to i and to each j_l of a group of pairs, lane by lane.
     ///
     /// # Safety
