@@ -58,6 +58,15 @@ impl<V: Vector> Sum for Extrapolation<V> {
     }
 
     #[inline(always)]
+    fn lane<L: Lanes>(x: &ExtrapolationLanes<L>, l: usize) -> Self {
+        Extrapolation {
+            weight: x.weight.lane(l),
+            pressure: x.pressure.lane(l),
+            moment: vector_lane::<V, L>(&x.moment, l),
+        }
+    }
+
+    #[inline(always)]
     unsafe fn add_lanes<L: Lanes>(
         own: &mut Self,
         window: &mut [Self],
@@ -66,14 +75,9 @@ impl<V: Vector> Sum for Extrapolation<V> {
         to_i: &ExtrapolationLanes<L>,
         to_j: &ExtrapolationLanes<L>,
     ) {
-        let at = |x: &ExtrapolationLanes<L>, l: usize| Extrapolation {
-            weight: x.weight.lane(l),
-            pressure: x.pressure.lane(l),
-            moment: vector_lane::<V, L>(&x.moment, l),
-        };
         for l in 0..L::WIDTH {
-            *own += at(to_i, l);
-            *window.get_unchecked_mut(L::index(j, l) - lo) += at(to_j, l);
+            *own += Self::lane::<L>(to_i, l);
+            *window.get_unchecked_mut(L::index(j, l) - lo) += Self::lane::<L>(to_j, l);
         }
     }
 }
@@ -88,6 +92,10 @@ fn extrapolated(kind: Kind) -> bool {
 pub struct AdamiWalls<V> {
     /// p_f of every point (read for fluid only).
     pressure: Vec<f64>,
+    /// The wall and body points before each point (one entry more than the points): the
+    /// extrapolated points' ranks, the slots of their sums.
+    rank: Vec<u32>,
+    /// The sums of the extrapolated points, by rank.
     sums: Vec<Extrapolation<V>>,
     windows: SumWindows<Extrapolation<V>>,
 }
@@ -208,7 +216,6 @@ impl<V: Vector> AdamiWalls<V> {
         body_force: V,
         rho: &mut [f64],
     ) {
-        let n = rho.len();
         self.pressure.clear();
         self.pressure.extend(rho.iter().zip(kind).map(|(&r, &k)| {
             if k == Kind::Fluid {
@@ -217,23 +224,31 @@ impl<V: Vector> AdamiWalls<V> {
                 0.0
             }
         }));
-        self.sums.resize(n, Extrapolation::default());
+        self.rank.clear();
+        self.rank.push(0);
+        let mut ranked = 0u32;
+        self.rank.extend(kind.iter().map(|&k| {
+            ranked += u32::from(extrapolated(k));
+            ranked
+        }));
+        self.sums.resize(ranked as usize, Extrapolation::default());
         let term = WallTerm {
             kind,
             rho,
             pressure: &self.pressure,
             kernel,
         };
-        lists.pair_sums(&term, &mut self.windows, &mut self.sums, |_, s| s);
-        for ((slot, s), &k) in rho.iter_mut().zip(&self.sums).zip(kind) {
-            if extrapolated(k) {
-                *slot = if s.weight > 0.0 {
-                    let p = (s.pressure + body_force.dot(s.moment)) / s.weight;
-                    eos.density(p.max(0.0))
-                } else {
-                    eos.rho0
-                };
-            }
+        // Only the walls' and bodies' sums are read: the fluid's are not formed.
+        lists.pair_sums_ranked(&term, &self.rank, &mut self.windows, &mut self.sums);
+        // The extrapolated points in point order are the sums in rank order.
+        let walls = rho.iter_mut().zip(kind).filter(|&(_, &k)| extrapolated(k));
+        for ((slot, _), s) in walls.zip(&self.sums) {
+            *slot = if s.weight > 0.0 {
+                let p = (s.pressure + body_force.dot(s.moment)) / s.weight;
+                eos.density(p.max(0.0))
+            } else {
+                eos.rho0
+            };
         }
     }
 }

@@ -24,6 +24,118 @@ fn image_axis<L: Lanes>(image: &MinimumImage, axis: usize, x: L) -> L {
     x + shift
 }
 
+/// Where a chunk's sums go: [`Dense`], a window over every point the chunk's pairs touch, or
+/// [`Ranked`], one over the ranked points among them only. Either adds the same terms in the
+/// same order to each point it keeps.
+pub(super) trait Windowing<S: Sum>: Sync {
+    /// `window` sized for `chunk` and zero where it will be read.
+    fn clear<V>(&self, chunk: &HalfChunk<V>, window: &mut Vec<S>);
+
+    /// Adds the first `used` lanes of `to_i` to `own` and of `to_j` to the window's slots of
+    /// the j_l, in lane order.
+    ///
+    /// # Safety
+    /// Every j_l lies in the chunk's window, which starts at point `lo`.
+    #[allow(clippy::too_many_arguments)]
+    unsafe fn add<L: Lanes>(
+        &self,
+        own: &mut S,
+        window: &mut [S],
+        lo: usize,
+        j: &L::Index,
+        to_i: &S::Lanes<L>,
+        to_j: &S::Lanes<L>,
+        used: usize,
+    );
+
+    /// Adds the first point's own sum to its slot.
+    fn close(&self, window: &mut [S], lo: usize, i: usize, own: S);
+}
+
+/// Every point of the chunk's window has a slot.
+pub(super) struct Dense;
+
+impl<S: Sum> Windowing<S> for Dense {
+    #[inline(always)]
+    fn clear<V>(&self, chunk: &HalfChunk<V>, window: &mut Vec<S>) {
+        chunk.clear_window(window);
+    }
+
+    #[inline(always)]
+    unsafe fn add<L: Lanes>(
+        &self,
+        own: &mut S,
+        window: &mut [S],
+        lo: usize,
+        j: &L::Index,
+        to_i: &S::Lanes<L>,
+        to_j: &S::Lanes<L>,
+        _used: usize,
+    ) {
+        // The spare lanes hold +0.0 (masked), which changes no sum.
+        S::add_lanes::<L>(own, window, lo, j, to_i, to_j);
+    }
+
+    #[inline(always)]
+    fn close(&self, window: &mut [S], lo: usize, i: usize, own: S) {
+        window[i - lo] += own;
+    }
+}
+
+/// Only the ranked points have slots: point p is ranked when `rank[p + 1] > rank[p]`, and its
+/// slot is `rank[p]` less the rank of the window's start (`rank` counts the ranked points
+/// before each point, `n + 1` entries). The unranked points' sums are not formed; the ranked
+/// ones get the [`Dense`] additions less those of +0.0 (the spare lanes), so the same bits.
+pub(super) struct Ranked<'a> {
+    pub rank: &'a [u32],
+}
+
+impl Ranked<'_> {
+    /// The slot of point `p` in a window starting at point `lo`, if `p` is ranked.
+    #[inline(always)]
+    unsafe fn slot(&self, p: usize, lo: usize) -> Option<usize> {
+        let (r, next) = (*self.rank.get_unchecked(p), *self.rank.get_unchecked(p + 1));
+        (next > r).then(|| (r - *self.rank.get_unchecked(lo)) as usize)
+    }
+}
+
+impl<S: Sum> Windowing<S> for Ranked<'_> {
+    #[inline(always)]
+    fn clear<V>(&self, chunk: &HalfChunk<V>, window: &mut Vec<S>) {
+        let w = &chunk.window;
+        let len = (self.rank[w.end] - self.rank[w.start]) as usize;
+        window.clear();
+        window.resize(len, S::default());
+    }
+
+    #[inline(always)]
+    unsafe fn add<L: Lanes>(
+        &self,
+        own: &mut S,
+        window: &mut [S],
+        lo: usize,
+        j: &L::Index,
+        to_i: &S::Lanes<L>,
+        to_j: &S::Lanes<L>,
+        used: usize,
+    ) {
+        for l in 0..used {
+            *own += S::lane::<L>(to_i, l);
+            if let Some(k) = self.slot(L::index(j, l), lo) {
+                *window.get_unchecked_mut(k) += S::lane::<L>(to_j, l);
+            }
+        }
+    }
+
+    #[inline(always)]
+    fn close(&self, window: &mut [S], lo: usize, i: usize, own: S) {
+        // SAFETY: i and lo lie in the chunk's window, below the points `rank` counts.
+        if let Some(k) = unsafe { self.slot(i, lo) } {
+            window[k] += own;
+        }
+    }
+}
+
 impl<D: Dim> NeighbourLists<D> {
     /// [`Self::accumulate`] four pairs at a time.
     ///
@@ -31,13 +143,14 @@ impl<D: Dim> NeighbourLists<D> {
     /// The processor has AVX2.
     #[cfg(target_arch = "x86_64")]
     #[target_feature(enable = "avx2")]
-    pub(super) unsafe fn accumulate_avx2<P: PairTerm<D>>(
+    pub(super) unsafe fn accumulate_avx2<P: PairTerm<D>, W: Windowing<P::Sum>>(
         &self,
         chunk: &HalfChunk<D::V>,
         term: &P,
+        windowing: &W,
         window: &mut Vec<P::Sum>,
     ) {
-        self.accumulate::<crate::simd::F64x4, P>(chunk, term, window);
+        self.accumulate::<crate::simd::F64x4, P, W>(chunk, term, windowing, window);
     }
 
     /// The terms of one chunk's pairs, summed into its window in pair order, `L::WIDTH` pairs
@@ -46,10 +159,11 @@ impl<D: Dim> NeighbourLists<D> {
     /// # Safety
     /// The processor has `L`'s instructions (always, for one lane).
     #[inline(always)]
-    pub(super) unsafe fn accumulate<L: Lanes, P: PairTerm<D>>(
+    pub(super) unsafe fn accumulate<L: Lanes, P: PairTerm<D>, W: Windowing<P::Sum>>(
         &self,
         chunk: &HalfChunk<D::V>,
         term: &P,
+        windowing: &W,
         window: &mut Vec<P::Sum>,
     ) {
         // The periodic axes as constants: the loop carries the image code of those axes only,
@@ -58,7 +172,7 @@ impl<D: Dim> NeighbourLists<D> {
         let periodic = [0, 1, 2].map(|axis| self.image.axis(axis).1 != 0.0);
         macro_rules! on {
             ($x:literal, $y:literal, $z:literal) => {
-                self.accumulate_on::<L, P, $x, $y, $z>(chunk, term, window)
+                self.accumulate_on::<L, P, W, $x, $y, $z>(chunk, term, windowing, window)
             };
         }
         match periodic {
@@ -82,6 +196,7 @@ impl<D: Dim> NeighbourLists<D> {
     unsafe fn accumulate_on<
         L: Lanes,
         P: PairTerm<D>,
+        W: Windowing<P::Sum>,
         const X: bool,
         const Y: bool,
         const Z: bool,
@@ -89,6 +204,7 @@ impl<D: Dim> NeighbourLists<D> {
         &self,
         chunk: &HalfChunk<D::V>,
         term: &P,
+        windowing: &W,
         window: &mut Vec<P::Sum>,
     ) {
         let pos = &self.pos[..];
@@ -96,7 +212,7 @@ impl<D: Dim> NeighbourLists<D> {
         let lo = chunk.window.start;
         // The reads are unchecked: every point of the chunk's pairs lies in its window.
         assert!(chunk.window.end <= pos.len().min(term.points()));
-        chunk.clear_window(window);
+        windowing.clear(chunk, window);
         let periodic = [X, Y, Z];
         let (all_j, all_f) = (&chunk.second[..], &chunk.factor[..]);
         for (i, range) in chunk.first_points() {
@@ -138,11 +254,11 @@ impl<D: Dim> NeighbourLists<D> {
                     (li, lj)
                 };
                 // In pair order. SAFETY: the chunk's window spans every point of its pairs (it
-                // is their minimum to maximum, `fill_half_chunk`), and `window` is that long.
-                unsafe { P::Sum::add_lanes::<L>(&mut own, window, lo, &j, &li, &lj) };
+                // is their minimum to maximum, `fill_half_chunk`), and `window` is sized for it.
+                unsafe { windowing.add::<L>(&mut own, window, lo, &j, &li, &lj, n) };
                 s += n;
             }
-            window[i - lo] += own;
+            windowing.close(window, lo, i, own);
         }
     }
 }

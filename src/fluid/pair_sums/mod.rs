@@ -12,6 +12,8 @@
 
 mod groups;
 
+use groups::{Dense, Ranked, Windowing};
+
 use crate::dim::{Dim, Vector};
 use crate::exec::min_len;
 use crate::neighbours::{HalfChunk, NeighbourLists};
@@ -49,6 +51,9 @@ pub trait Sum: Copy + Default + AddAssign + Send + Sync {
     /// `x` with the lanes not in `used` set to +0.0: what a group short of a full width adds.
     fn masked<L: Lanes>(x: &Self::Lanes<L>, used: L::Mask) -> Self::Lanes<L>;
 
+    /// Lane `l` of `x`.
+    fn lane<L: Lanes>(x: &Self::Lanes<L>, l: usize) -> Self;
+
     /// Adds the lanes of `to_i` to `own` and of `to_j` to `window[j_l - lo]`, a pair at a time
     /// in lane order: the additions of a loop over the pairs. A masked lane holds +0.0, which
     /// changes no sum: every sum starts at +0.0, so it is never -0.0, and v + 0.0 = v for any
@@ -75,6 +80,11 @@ impl Sum for f64 {
     }
 
     #[inline(always)]
+    fn lane<L: Lanes>(x: &L, l: usize) -> f64 {
+        x.lane(l)
+    }
+
+    #[inline(always)]
     unsafe fn add_lanes<L: Lanes>(
         own: &mut f64,
         window: &mut [f64],
@@ -93,6 +103,11 @@ impl<V: Vector> Sum for V {
     #[inline(always)]
     fn masked<L: Lanes>(x: &Axes<L>, used: L::Mask) -> Axes<L> {
         crate::simd::and_axes(x, used)
+    }
+
+    #[inline(always)]
+    fn lane<L: Lanes>(x: &Axes<L>, l: usize) -> V {
+        crate::simd::vector_lane::<V, L>(x, l)
     }
 
     #[inline(always)]
@@ -166,38 +181,59 @@ impl<D: Dim> NeighbourLists<D> {
         out: &mut [P::Sum],
         finish: impl Fn(usize, P::Sum) -> P::Sum + Sync + Send,
     ) {
-        let avx2 = crate::simd::has_avx2();
-        #[cfg(target_arch = "x86_64")]
-        if avx2 && LANES_ENABLED.load(std::sync::atomic::Ordering::Relaxed) {
-            return self.reduce(scratch, out, finish, |chunk, window| {
-                // SAFETY: the processor has AVX2.
-                unsafe { self.accumulate_avx2(chunk, term, window) }
-            });
-        }
-        self.reduce(scratch, out, finish, |chunk, window| {
-            // SAFETY: one lane is plain f64.
-            crate::simd::with_avx2(avx2, || unsafe {
-                self.accumulate::<f64, P>(chunk, term, window)
-            });
-        });
+        self.accumulate_all(term, &Dense, scratch, out.len());
+        self.combine(scratch, out, finish);
     }
 
-    /// Runs `accumulate` on every chunk into its window, then adds each point's windows in
-    /// chunk order and applies `finish`.
-    fn reduce<S: Copy + Default + AddAssign + Send + Sync>(
+    /// `out[k]` = the sum of the k-th ranked point, where point p is ranked when
+    /// `rank[p + 1] > rank[p]` (`rank` counts the ranked points before each point, one entry
+    /// more than there are points): bitwise what [`Self::pair_sums`] gives that point, without
+    /// forming the other points' sums. A sum that only a few points read (the walls'
+    /// extrapolation) so skips the windows of all the rest.
+    pub fn pair_sums_ranked<P: PairTerm<D>>(
         &self,
-        scratch: &mut SumWindows<S>,
-        out: &mut [S],
-        finish: impl Fn(usize, S) -> S + Sync + Send,
-        accumulate: impl Fn(&HalfChunk<D::V>, &mut Vec<S>) + Sync + Send,
+        term: &P,
+        rank: &[u32],
+        scratch: &mut SumWindows<P::Sum>,
+        out: &mut [P::Sum],
     ) {
+        let n = self.pos.len();
+        assert_eq!(rank.len(), n + 1, "rank: one entry per point and one more");
+        assert_eq!(
+            out.len(),
+            rank[n] as usize,
+            "out: one slot per ranked point"
+        );
+        self.accumulate_all(term, &Ranked { rank }, scratch, n);
+        self.combine_ranked(scratch, rank, out);
+    }
+
+    /// Every chunk's terms into its window ([`Windowing`]), four pairs at a time where the
+    /// processor has AVX2, else one at a time (the same bits).
+    fn accumulate_all<P: PairTerm<D>, W: Windowing<P::Sum>>(
+        &self,
+        term: &P,
+        windowing: &W,
+        scratch: &mut SumWindows<P::Sum>,
+        n: usize,
+    ) {
+        let avx2 = crate::simd::has_avx2();
+        let lanes = avx2 && LANES_ENABLED.load(std::sync::atomic::Ordering::Relaxed);
+        let accumulate = |(chunk, window): (&HalfChunk<D::V>, &mut Vec<P::Sum>)| {
+            #[cfg(target_arch = "x86_64")]
+            if lanes {
+                // SAFETY: the processor has AVX2.
+                return unsafe { self.accumulate_avx2(chunk, term, windowing, window) };
+            }
+            // SAFETY: one lane is plain f64.
+            crate::simd::with_avx2(avx2, || unsafe {
+                self.accumulate::<f64, P, W>(chunk, term, windowing, window)
+            });
+        };
         let half = &self.half[..];
         scratch.windows.resize_with(half.len(), Vec::new);
-        let accumulate =
-            |(chunk, window): (&HalfChunk<D::V>, &mut Vec<S>)| accumulate(chunk, window);
         let windows = &mut scratch.windows[..];
-        let inline = self.inline_below(out.len());
-        if inline {
+        if self.inline_below(n) {
             half.iter().zip(windows.iter_mut()).for_each(accumulate);
         } else {
             half.par_iter()
@@ -205,6 +241,57 @@ impl<D: Dim> NeighbourLists<D> {
                 .with_min_len(min_len(1))
                 .for_each(accumulate);
         }
+    }
+
+    /// Each ranked point's windows added in chunk order, from +0.0.
+    fn combine_ranked<S: Copy + Default + AddAssign + Send + Sync>(
+        &self,
+        scratch: &SumWindows<S>,
+        rank: &[u32],
+        out: &mut [S],
+    ) {
+        let (half, windows) = (&self.half[..], &scratch.windows[..]);
+        let size = self.chunk_size;
+        let combine = |(c, out): (usize, &mut [S])| {
+            let base = c * size;
+            let end = base + out.len();
+            out.fill(S::default());
+            for (chunk, window) in half.iter().zip(windows) {
+                let w = &chunk.window;
+                let (a, b) = (rank[w.start] as usize, rank[w.end] as usize);
+                let (from, to) = (base.max(a), end.min(b));
+                if from >= to {
+                    continue;
+                }
+                // A window holds +0.0 wherever its chunk added nothing: adding it all is
+                // adding the touched part.
+                for (slot, &v) in out[from - base..to - base]
+                    .iter_mut()
+                    .zip(&window[from - a..])
+                {
+                    *slot += v;
+                }
+            }
+        };
+        if self.inline_below(self.pos.len()) {
+            out.chunks_mut(size).enumerate().for_each(combine);
+        } else {
+            out.par_chunks_mut(size)
+                .enumerate()
+                .with_min_len(min_len(1))
+                .for_each(combine);
+        }
+    }
+
+    /// Each point's windows added in chunk order, then `finish`.
+    fn combine<S: Copy + Default + AddAssign + Send + Sync>(
+        &self,
+        scratch: &SumWindows<S>,
+        out: &mut [S],
+        finish: impl Fn(usize, S) -> S + Sync + Send,
+    ) {
+        let half = &self.half[..];
+        let inline = self.inline_below(out.len());
         let windows = &scratch.windows[..];
         let size = self.chunk_size;
         let combine = |(c, out): (usize, &mut [S])| {
@@ -331,5 +418,42 @@ mod tests {
             "the sums differ from whole windows'"
         );
         assert!(out.iter().any(|&x| x != 0.0));
+    }
+
+    #[test]
+    fn ranked_sums_are_the_sums_of_their_points_bit_for_bit() {
+        let config = SceneConfig::load("dam_break_3d").unwrap();
+        let mut sim = Simulation::<D3>::new(config).unwrap();
+        for _ in 0..3 {
+            sim.step().unwrap();
+        }
+        let lists = sim.lists();
+        let n = lists.pos.len();
+        let mut all = vec![0.0; n];
+        lists.pair_sums(&Probe, &mut SumWindows::default(), &mut all, |_, s| s);
+        // Every third point and every wall point ranked, on one thread and on two.
+        let kind = &sim.particles.kind;
+        let chosen = |p: usize| p % 3 == 0 || kind[p] != crate::particles::Kind::Fluid;
+        let mut rank = vec![0u32];
+        for p in 0..n {
+            rank.push(rank[p] + u32::from(chosen(p)));
+        }
+        let expected: Vec<u64> = (0..n)
+            .filter(|&p| chosen(p))
+            .map(|p| all[p].to_bits())
+            .collect();
+        for threads in [1, 2] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let mut ranked = vec![f64::NAN; rank[n] as usize];
+            pool.install(|| {
+                lists.pair_sums_ranked(&Probe, &rank, &mut SumWindows::default(), &mut ranked)
+            });
+            let got: Vec<u64> = ranked.iter().map(|x| x.to_bits()).collect();
+            assert!(got == expected, "ranked sums differ on {threads} threads");
+        }
+        assert!(expected.iter().any(|&b| f64::from_bits(b) != 0.0));
     }
 }
