@@ -433,7 +433,7 @@ mod tests {
         lists.pair_sums(&Probe, &mut SumWindows::default(), &mut all, |_, s| s);
         // Every third point and every wall point ranked, on one thread and on two.
         let kind = &sim.particles.kind;
-        let chosen = |p: usize| p % 3 == 0 || kind[p] != crate::particles::Kind::Fluid;
+        let chosen = |p: usize| p.is_multiple_of(3) || kind[p] != crate::particles::Kind::Fluid;
         let mut rank = vec![0u32];
         for p in 0..n {
             rank.push(rank[p] + u32::from(chosen(p)));
