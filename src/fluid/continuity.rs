@@ -2,11 +2,12 @@
 
 use crate::dim::Dim;
 use crate::exec::fill_with;
-use crate::fluid::pair_sums::{LanePairs, PairTerm, SumWindows};
+use crate::fluid::pair_sums::{LanePairs, PairTerm, Sum, SumLanes, SumWindows};
 use crate::neighbours::NeighbourLists;
 use crate::particles::Kind;
 use crate::simd::{dot, minus, Lanes};
 use std::cell::RefCell;
+use std::ops::AddAssign;
 
 thread_local! {
     /// m_j / rho_j of every point, reused from call to call by the thread that calls.
@@ -75,4 +76,149 @@ pub fn density_rates<D: Dim>(
     };
     lists.pair_sums(&term, windows, out, finish);
     VOLUMES.with(|v| *v.borrow_mut() = volume);
+}
+
+/// The sums of (3.9) and of a second density-rate term taken in the same pass over the pairs.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct DensitySums {
+    continuity: f64,
+    extra: f64,
+}
+
+impl AddAssign for DensitySums {
+    #[inline(always)]
+    fn add_assign(&mut self, o: Self) {
+        self.continuity += o.continuity;
+        self.extra += o.extra;
+    }
+}
+
+/// [`DensitySums`] of a group of pairs, lane by lane.
+#[derive(Clone, Copy)]
+pub struct DensitySumsLanes<L> {
+    continuity: L,
+    extra: L,
+}
+
+impl Sum for DensitySums {
+    type Lanes<L: Lanes> = DensitySumsLanes<L>;
+
+    #[inline(always)]
+    fn masked<L: Lanes>(x: &DensitySumsLanes<L>, used: L::Mask) -> DensitySumsLanes<L> {
+        DensitySumsLanes {
+            continuity: x.continuity.and(used),
+            extra: x.extra.and(used),
+        }
+    }
+
+    #[inline(always)]
+    fn lane<L: Lanes>(x: &DensitySumsLanes<L>, l: usize) -> Self {
+        DensitySums {
+            continuity: x.continuity.lane(l),
+            extra: x.extra.lane(l),
+        }
+    }
+
+    /// Each sum's additions in the order of its own pass ([`Lanes::add_scalar`]'s, lane by
+    /// lane), so each is bitwise the sum of a pass of its own.
+    #[inline(always)]
+    unsafe fn add_lanes<L: Lanes>(
+        own: &mut Self,
+        window: &mut [Self],
+        lo: usize,
+        j: &L::Index,
+        to_i: &DensitySumsLanes<L>,
+        to_j: &DensitySumsLanes<L>,
+    ) {
+        for l in 0..L::WIDTH {
+            *own += Self::lane::<L>(to_i, l);
+            *window.get_unchecked_mut(L::index(j, l) - lo) += Self::lane::<L>(to_j, l);
+        }
+    }
+}
+
+/// (3.9)'s term and `extra`'s of the same pairs.
+struct WithExtra<'a, D: Dim, X> {
+    continuity: Continuity<'a, D::V>,
+    extra: &'a X,
+}
+
+impl<D: Dim, X: PairTerm<D, Sum = f64>> PairTerm<D> for WithExtra<'_, D, X> {
+    type Sum = DensitySums;
+    type Point = ((D::V, f64), X::Point);
+
+    fn points(&self) -> usize {
+        PairTerm::<D>::points(&self.continuity).min(self.extra.points())
+    }
+
+    #[inline(always)]
+    unsafe fn point(&self, i: usize) -> Self::Point {
+        (
+            PairTerm::<D>::point(&self.continuity, i),
+            self.extra.point(i),
+        )
+    }
+
+    #[inline(always)]
+    unsafe fn pairs<L: Lanes>(
+        &self,
+        (c, x): &Self::Point,
+        pairs: &LanePairs<L>,
+    ) -> (SumLanes<Self, D, L>, SumLanes<Self, D, L>) {
+        let (ci, cj) = PairTerm::<D>::pairs::<L>(&self.continuity, c, pairs);
+        let (xi, xj) = self.extra.pairs::<L>(x, pairs);
+        (
+            DensitySumsLanes {
+                continuity: ci,
+                extra: xi,
+            },
+            DensitySumsLanes {
+                continuity: cj,
+                extra: xj,
+            },
+        )
+    }
+}
+
+/// [`density_rates`] with a second density-rate term (delta-SPH's diffusion) summed in the same
+/// pass over the pairs: `out[i]` = (3.9)'s rate, plus `extra_rate(i, its sum)` where that is
+/// `Some`. The pairs' positions and factors are read once for both; each sum is bitwise the one
+/// of a pass of its own, so the rates are those of the two passes one after the other.
+#[allow(clippy::too_many_arguments)]
+pub fn density_rates_with<D: Dim, X: PairTerm<D, Sum = f64>>(
+    lists: &NeighbourLists<D>,
+    kind: &[Kind],
+    vel: &[D::V],
+    rho: &[f64],
+    mass: &[f64],
+    dynamic_boundaries: bool,
+    extra: &X,
+    extra_rate: impl Fn(usize, f64) -> Option<f64>,
+    windows: &mut SumWindows<DensitySums>,
+    sums: &mut Vec<DensitySums>,
+    out: &mut [f64],
+) {
+    let mut volume = VOLUMES.with(|v| std::mem::take(&mut *v.borrow_mut()));
+    fill_with(&mut volume, mass.len(), |i| mass[i] / rho[i]);
+    let term = WithExtra {
+        continuity: Continuity {
+            vel,
+            volume: &volume,
+        },
+        extra,
+    };
+    sums.resize(out.len(), DensitySums::default());
+    lists.pair_sums(&term, windows, sums, |_, s| s);
+    VOLUMES.with(|v| *v.borrow_mut() = volume);
+    for (i, (slot, s)) in out.iter_mut().zip(sums.iter()).enumerate() {
+        // As `density_rates` finishes, then the extra added: the two passes' operations.
+        *slot = if kind[i].has_density_rate(dynamic_boundaries) {
+            rho[i] * s.continuity
+        } else {
+            0.0
+        };
+        if let Some(add) = extra_rate(i, s.extra) {
+            *slot += add;
+        }
+    }
 }

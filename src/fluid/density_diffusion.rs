@@ -22,7 +22,10 @@
 //! 0.04).
 
 use crate::dim::Dim;
-use crate::fluid::pair_sums::{LanePairs, PairTerm, SumWindows};
+#[cfg(test)]
+use crate::fluid::pair_sums::SumWindows;
+use crate::fluid::pair_sums::{LanePairs, PairTerm};
+#[cfg(test)]
 use crate::neighbours::NeighbourLists;
 use crate::particles::Kind;
 use crate::simd::{dot, splat_vector, Lanes};
@@ -36,7 +39,10 @@ pub struct DensityDiffusion {
     eta2: f64,
     /// rho0 / c0^2: rho^H_ij = -rho0 / c0^2 (b . r_ij).
     hydrostatic: f64,
+    /// The scratch of [`Self::add_rates`], the pass of its own the tests compare with.
+    #[cfg(test)]
     windows: SumWindows<f64>,
+    #[cfg(test)]
     sums: Vec<f64>,
 }
 
@@ -102,7 +108,9 @@ impl DensityDiffusion {
             scale: 2.0 * delta * h * speed_of_sound,
             eta2: 0.01 * h * h,
             hydrostatic: rho0 / (speed_of_sound * speed_of_sound),
+            #[cfg(test)]
             windows: SumWindows::default(),
+            #[cfg(test)]
             sums: Vec::new(),
         }
     }
@@ -113,8 +121,36 @@ impl DensityDiffusion {
         self.scale
     }
 
+    /// The pair term, for a pass that sums it with (3.9) ([`crate::fluid::continuity::density_rates_with`]),
+    /// and what a point's sum adds to its rate ([`Self::rate`]).
+    pub fn term<'a, D: Dim>(
+        &self,
+        kind: &'a [Kind],
+        rho: &'a [f64],
+        mass: &'a [f64],
+        body_force: D::V,
+    ) -> impl PairTerm<D, Sum = f64> + 'a {
+        Diffusion {
+            kind,
+            rho,
+            mass,
+            hydrostatic_b: body_force * self.hydrostatic,
+            eta2: self.eta2,
+        }
+    }
+
+    /// What the sum `sum` of [`Self::term`] adds to point i's rate: 2 delta h c0 sum for fluid,
+    /// nothing for other kinds (as [`Self::add_rates`]).
+    #[inline(always)]
+    pub fn rate(&self, kind: Kind, sum: f64) -> Option<f64> {
+        let add = self.scale * sum;
+        (kind == Kind::Fluid).then_some(add)
+    }
+
     /// Adds the diffusion to `drho` of every fluid point; other kinds are left as they are.
-    /// `body_force` is b of (3.11) at the step's time (the hydrostatic correction's g).
+    /// `body_force` is b of (3.11) at the step's time (the hydrostatic correction's g). A pass
+    /// of its own: the step sums it with (3.9) ([`Self::term`]); the tests compare the two.
+    #[cfg(test)]
     pub fn add_rates<D: Dim>(
         &mut self,
         lists: &NeighbourLists<D>,

@@ -82,19 +82,35 @@ impl<D: BodyDim> Simulation<D> {
         let w = &mut self.work;
         w.drho.resize(p.len(), 0.0);
         let vel = if use_half_step { &p.vel_half } else { &p.vel };
-        continuity::density_rates(
-            &w.lists,
-            &p.kind,
-            vel,
-            &p.rho,
-            &p.mass,
-            self.settings.dynamic_boundaries,
-            &mut w.drho_windows,
-            &mut w.drho,
-        );
+        let dynamic = self.settings.dynamic_boundaries;
         let b = self.scheme.body_force(self.time);
-        if let Some(diffusion) = &mut self.scheme.diffusion {
-            diffusion.add_rates(&w.lists, &p.kind, &p.rho, &p.mass, b, &mut w.drho);
+        if let Some(diffusion) = &self.scheme.diffusion {
+            // delta-SPH summed with (3.9) in one pass over the pairs (the same bits as two).
+            let term = diffusion.term::<D>(&p.kind, &p.rho, &p.mass, b);
+            continuity::density_rates_with(
+                &w.lists,
+                &p.kind,
+                vel,
+                &p.rho,
+                &p.mass,
+                dynamic,
+                &term,
+                |i, sum| diffusion.rate(p.kind[i], sum),
+                &mut w.drho_pair_windows,
+                &mut w.drho_pairs,
+                &mut w.drho,
+            );
+        } else {
+            continuity::density_rates(
+                &w.lists,
+                &p.kind,
+                vel,
+                &p.rho,
+                &p.mass,
+                dynamic,
+                &mut w.drho_windows,
+                &mut w.drho,
+            );
         }
         self.timings.density += t0.elapsed();
     }

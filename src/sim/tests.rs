@@ -259,3 +259,36 @@ fn symmetric_pair_sums_match_the_directed_sums() {
     check_against_directed::<D3>("surf_board_3d_coarse", &[paper], 5);
     check_against_directed::<D3>("dam_break_3d", &[], 5);
 }
+
+/// delta-SPH summed with (3.9) in one pass gives the rates of the two passes one after the
+/// other, bit for bit (2D and 3D, on the half step's velocities as the staggered update takes
+/// them).
+#[test]
+fn density_rates_in_one_pass_are_the_two_passes_bit_for_bit() {
+    fn check<D: BodyDim>(scene: &str) {
+        let overrides = ["numerics.density_diffusion=0.1".to_string()];
+        let mut sim = stepped::<D>(scene, &overrides, 5);
+        sim.compute_density_rates(true);
+        let fused = sim.work.drho.clone();
+        let p = &sim.particles;
+        let mut two = vec![0.0; p.len()];
+        crate::fluid::continuity::density_rates(
+            &sim.work.lists,
+            &p.kind,
+            &p.vel_half,
+            &p.rho,
+            &p.mass,
+            sim.settings.dynamic_boundaries,
+            &mut crate::fluid::pair_sums::SumWindows::default(),
+            &mut two,
+        );
+        let b = sim.scheme.body_force(sim.time);
+        let diffusion = sim.scheme.diffusion.as_mut().unwrap();
+        diffusion.add_rates(&sim.work.lists, &p.kind, &p.rho, &p.mass, b, &mut two);
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert!(bits(&fused) == bits(&two), "{scene}: the one pass differs");
+        assert!(fused.iter().any(|&x| x != 0.0));
+    }
+    check::<D2>("dam_break_2d");
+    check::<D3>("dam_break_3d");
+}

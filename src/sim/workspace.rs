@@ -3,6 +3,7 @@
 //! pair sums' windows.
 
 use crate::dim::Dim;
+use crate::fluid::continuity::DensitySums;
 use crate::fluid::pair_sums::SumWindows;
 use crate::neighbours::{CellGrid, NeighbourLists};
 use crate::particles::PermuteScratch;
@@ -20,6 +21,9 @@ pub(super) struct Workspace<D: Dim> {
     /// The per-chunk partial sums of (3.11) and (3.9).
     pub(super) acc_windows: SumWindows<D::V>,
     pub(super) drho_windows: SumWindows<f64>,
+    /// (3.9) and delta-SPH summed in one pass: the windows and the per-point sums.
+    pub(super) drho_pair_windows: SumWindows<DensitySums>,
+    pub(super) drho_pairs: Vec<DensitySums>,
     /// p_i / rho_i^2 of every point, (3.12) read by (3.11).
     pub(super) p_over_rho2: Vec<f64>,
     /// The free boundary's removal flags.
@@ -38,6 +42,8 @@ impl<D: Dim> Workspace<D> {
             drho: Vec::new(),
             acc_windows: SumWindows::default(),
             drho_windows: SumWindows::default(),
+            drho_pair_windows: SumWindows::default(),
+            drho_pairs: Vec::new(),
             p_over_rho2: Vec::new(),
             remove: Vec::new(),
         }
