@@ -65,21 +65,6 @@ impl<V: Vector> Sum for Extrapolation<V> {
             moment: vector_lane::<V, L>(&x.moment, l),
         }
     }
-
-    #[inline(always)]
-    unsafe fn add_lanes<L: Lanes>(
-        own: &mut Self,
-        window: &mut [Self],
-        lo: usize,
-        j: &L::Index,
-        to_i: &ExtrapolationLanes<L>,
-        to_j: &ExtrapolationLanes<L>,
-    ) {
-        for l in 0..L::WIDTH {
-            *own += Self::lane::<L>(to_i, l);
-            *window.get_unchecked_mut(L::index(j, l) - lo) += Self::lane::<L>(to_j, l);
-        }
-    }
 }
 
 /// The kinds whose density is extrapolated: walls and body points.

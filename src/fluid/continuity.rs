@@ -58,23 +58,33 @@ pub fn density_rates<D: Dim>(
     windows: &mut SumWindows<f64>,
     out: &mut [f64],
 ) {
-    let finish = |i: usize, sum: f64| {
-        if kind[i].has_density_rate(dynamic_boundaries) {
-            rho[i] * sum
-        } else {
-            0.0
-        }
-    };
-    // m_j / rho_j once per point rather than once per pair.
-    // The buffer is taken out of the thread-local for the loop: a job this thread steals
-    // meanwhile (another simulation's step) then finds none and makes its own.
+    with_continuity(vel, rho, mass, |term| {
+        lists.pair_sums(term, windows, out, |i, sum| {
+            finished_rate(kind[i], dynamic_boundaries, rho[i], sum)
+        });
+    });
+}
+
+/// (3.9)'s rate of a point of kind `kind` and density `rho` from its sum.
+#[inline(always)]
+fn finished_rate(kind: Kind, dynamic_boundaries: bool, rho: f64, sum: f64) -> f64 {
+    if kind.has_density_rate(dynamic_boundaries) {
+        rho * sum
+    } else {
+        0.0
+    }
+}
+
+/// Runs `f` with (3.9)'s term over `vel`, its m_j / rho_j computed once per point rather than
+/// once per pair. The buffer is taken out of the thread-local for the loop: a job this thread
+/// steals meanwhile (another simulation's step) then finds none and makes its own.
+fn with_continuity<V>(vel: &[V], rho: &[f64], mass: &[f64], f: impl FnOnce(&Continuity<'_, V>)) {
     let mut volume = VOLUMES.with(|v| std::mem::take(&mut *v.borrow_mut()));
     fill_with(&mut volume, mass.len(), |i| mass[i] / rho[i]);
-    let term = Continuity {
+    f(&Continuity {
         vel,
         volume: &volume,
-    };
-    lists.pair_sums(&term, windows, out, finish);
+    });
     VOLUMES.with(|v| *v.borrow_mut() = volume);
 }
 
@@ -118,28 +128,13 @@ impl Sum for DensitySums {
             extra: x.extra.lane(l),
         }
     }
-
-    /// Each sum's additions in the order of its own pass ([`Lanes::add_scalar`]'s, lane by
-    /// lane), so each is bitwise the sum of a pass of its own.
-    #[inline(always)]
-    unsafe fn add_lanes<L: Lanes>(
-        own: &mut Self,
-        window: &mut [Self],
-        lo: usize,
-        j: &L::Index,
-        to_i: &DensitySumsLanes<L>,
-        to_j: &DensitySumsLanes<L>,
-    ) {
-        for l in 0..L::WIDTH {
-            *own += Self::lane::<L>(to_i, l);
-            *window.get_unchecked_mut(L::index(j, l) - lo) += Self::lane::<L>(to_j, l);
-        }
-    }
+    // add_lanes: the default, lane by lane, each sum's additions in the order of its own pass
+    // ([`Lanes::add_scalar`]'s), so each is bitwise the sum of a pass of its own.
 }
 
 /// (3.9)'s term and `extra`'s of the same pairs.
 struct WithExtra<'a, D: Dim, X> {
-    continuity: Continuity<'a, D::V>,
+    continuity: &'a Continuity<'a, D::V>,
     extra: &'a X,
 }
 
@@ -148,13 +143,13 @@ impl<D: Dim, X: PairTerm<D, Sum = f64>> PairTerm<D> for WithExtra<'_, D, X> {
     type Point = ((D::V, f64), X::Point);
 
     fn points(&self) -> usize {
-        PairTerm::<D>::points(&self.continuity).min(self.extra.points())
+        PairTerm::<D>::points(self.continuity).min(self.extra.points())
     }
 
     #[inline(always)]
     unsafe fn point(&self, i: usize) -> Self::Point {
         (
-            PairTerm::<D>::point(&self.continuity, i),
+            PairTerm::<D>::point(self.continuity, i),
             self.extra.point(i),
         )
     }
@@ -165,7 +160,7 @@ impl<D: Dim, X: PairTerm<D, Sum = f64>> PairTerm<D> for WithExtra<'_, D, X> {
         (c, x): &Self::Point,
         pairs: &LanePairs<L>,
     ) -> (SumLanes<Self, D, L>, SumLanes<Self, D, L>) {
-        let (ci, cj) = PairTerm::<D>::pairs::<L>(&self.continuity, c, pairs);
+        let (ci, cj) = PairTerm::<D>::pairs::<L>(self.continuity, c, pairs);
         let (xi, xj) = self.extra.pairs::<L>(x, pairs);
         (
             DensitySumsLanes {
@@ -198,25 +193,14 @@ pub fn density_rates_with<D: Dim, X: PairTerm<D, Sum = f64>>(
     sums: &mut Vec<DensitySums>,
     out: &mut [f64],
 ) {
-    let mut volume = VOLUMES.with(|v| std::mem::take(&mut *v.borrow_mut()));
-    fill_with(&mut volume, mass.len(), |i| mass[i] / rho[i]);
-    let term = WithExtra {
-        continuity: Continuity {
-            vel,
-            volume: &volume,
-        },
-        extra,
-    };
     sums.resize(out.len(), DensitySums::default());
-    lists.pair_sums(&term, windows, sums, |_, s| s);
-    VOLUMES.with(|v| *v.borrow_mut() = volume);
+    with_continuity(vel, rho, mass, |continuity| {
+        let term = WithExtra { continuity, extra };
+        lists.pair_sums(&term, windows, sums, |_, s| s);
+    });
     for (i, (slot, s)) in out.iter_mut().zip(sums.iter()).enumerate() {
         // As `density_rates` finishes, then the extra added: the two passes' operations.
-        *slot = if kind[i].has_density_rate(dynamic_boundaries) {
-            rho[i] * s.continuity
-        } else {
-            0.0
-        };
+        *slot = finished_rate(kind[i], dynamic_boundaries, rho[i], s.continuity);
         if let Some(add) = extra_rate(i, s.extra) {
             *slot += add;
         }

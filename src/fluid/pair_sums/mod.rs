@@ -59,8 +59,12 @@ pub trait Sum: Copy + Default + AddAssign + Send + Sync {
     /// changes no sum: every sum starts at +0.0, so it is never -0.0, and v + 0.0 = v for any
     /// other v.
     ///
+    /// By default lane by lane through [`Self::lane`]; the scalar and vector sums add their
+    /// lanes in registers ([`Lanes::add_scalar`], [`Lanes::add_vector`]), in the same order.
+    ///
     /// # Safety
     /// Every `j_l - lo` indexes `window`.
+    #[inline(always)]
     unsafe fn add_lanes<L: Lanes>(
         own: &mut Self,
         window: &mut [Self],
@@ -68,7 +72,12 @@ pub trait Sum: Copy + Default + AddAssign + Send + Sync {
         j: &L::Index,
         to_i: &Self::Lanes<L>,
         to_j: &Self::Lanes<L>,
-    );
+    ) {
+        for l in 0..L::WIDTH {
+            *own += Self::lane::<L>(to_i, l);
+            *window.get_unchecked_mut(L::index(j, l) - lo) += Self::lane::<L>(to_j, l);
+        }
+    }
 }
 
 impl Sum for f64 {
@@ -273,14 +282,7 @@ impl<D: Dim> NeighbourLists<D> {
                 }
             }
         };
-        if self.inline_below(self.pos.len()) {
-            out.chunks_mut(size).enumerate().for_each(combine);
-        } else {
-            out.par_chunks_mut(size)
-                .enumerate()
-                .with_min_len(min_len(1))
-                .for_each(combine);
-        }
+        for_each_out_chunk(self.inline_below(self.pos.len()), out, size, combine);
     }
 
     /// Each point's windows added in chunk order, then `finish`.
@@ -320,14 +322,25 @@ impl<D: Dim> NeighbourLists<D> {
                 *slot = finish(base + k, *slot);
             }
         };
-        if inline {
-            out.chunks_mut(size).enumerate().for_each(combine);
-        } else {
-            out.par_chunks_mut(size)
-                .enumerate()
-                .with_min_len(min_len(1))
-                .for_each(combine);
-        }
+        for_each_out_chunk(inline, out, size, combine);
+    }
+}
+
+/// `f((c, chunk c of out))` for the chunks of `size` of `out`, on the calling thread if
+/// `inline`, else one rayon task per chunk.
+fn for_each_out_chunk<S: Send>(
+    inline: bool,
+    out: &mut [S],
+    size: usize,
+    f: impl Fn((usize, &mut [S])) + Sync + Send,
+) {
+    if inline {
+        out.chunks_mut(size).enumerate().for_each(f);
+    } else {
+        out.par_chunks_mut(size)
+            .enumerate()
+            .with_min_len(min_len(1))
+            .for_each(f);
     }
 }
 
