@@ -1,0 +1,86 @@
+"""The transfer matrix (baselines.transfer): every policy on every scene beside the law and no
+control, resumable, the cells rliable's statistics of the folders' episodes."""
+
+import csv
+import json
+
+import numpy as np
+import pytest
+
+from baselines import transfer
+
+pytest.importorskip("rliable")
+
+# Two short scenes: the stable 2D board and the sheet wave, 0.02 s of control each.
+SCENES = ["surf_env/Surf2DStable-v0", "sheet_wave_2d=-0.3"]
+ARGS = ["--targets", "-0.3", "-0.4", "--episode-time", "0.02", "--threads", "1"]
+
+
+@pytest.fixture(scope="module")
+def cache(tmp_path_factory):
+    return str(tmp_path_factory.mktemp("surf_cache_transfer"))
+
+
+def run(out, cache, *extra):
+    argv = ["--source", "nudged=nudge,random", *extra, "--cache-dir", cache, "--out", str(out)]
+    for s in SCENES:
+        argv += ["--scene", s]
+    return transfer.main(argv + ARGS)
+
+
+def held_errors(folder):
+    with open(folder / "episodes.csv", newline="") as f:
+        return [float(r["error_held"]) for r in csv.DictReader(f)]
+
+
+def test_the_matrix_holds_every_row_on_every_scene_and_resumes(tmp_path, cache, monkeypatch):
+    out = tmp_path / "transfer"
+    result = run(out, cache)
+    assert result["scenes"] == ["surf_board_2d_stable", "sheet_wave_2d"]
+    assert result["rows"] == ["paper's law", "no control", "nudged"]
+    # per scene its own targets; the source's two policies are its two seeds
+    stable, sheet = (result["cells"]["nudged"][s] for s in result["scenes"])
+    assert (stable["runs"], stable["seeds"], stable["targets"]) == (4, 2, [-0.4, -0.3])
+    assert (sheet["runs"], sheet["seeds"], sheet["targets"]) == (2, 2, [-0.3])
+    law = result["cells"]["paper's law"]["surf_board_2d_stable"]
+    assert law["ratio_to_law"] == pytest.approx(1.0) and "improvement" not in law
+    # a cell's mean is the mean of its folders' held errors, its ratio the IQMs' ratio
+    errors = held_errors(out / "surf_board_2d_stable" / "nudged_s0") + held_errors(
+        out / "surf_board_2d_stable" / "nudged_s1"
+    )
+    assert stable["mean"] == pytest.approx(np.mean(errors), rel=1e-12)
+    assert stable["ratio_to_law"] == pytest.approx(stable["iqm"] / law["iqm"], rel=1e-12)
+    assert 0.0 <= stable["improvement"]["p"] <= 1.0
+    for name in ("transfer.md", "transfer.json", "transfer.png"):
+        assert (out / name).stat().st_size > 0
+    assert "| nudged |" in (out / "transfer.md").read_text()
+
+    # a rerun with the same settings evaluates nothing; a torn folder (no settings) is redone
+    calls = []
+    real = transfer.run_evaluation
+    monkeypatch.setattr(transfer, "run_evaluation", lambda *a: calls.append(a[:2]) or real(*a))
+    (out / "sheet_wave_2d" / "none" / "transfer.json").unlink()
+    again = run(out, cache)
+    assert calls == [("sheet_wave_2d", "none")]
+    assert again["cells"]["nudged"] == result["cells"]["nudged"]
+    # other settings (another seed) do not reuse a folder
+    law_folder = out / "surf_board_2d_stable" / "law"
+    settings = json.loads((law_folder / "transfer.json").read_text())
+    assert settings["seed"] == 500_000 and transfer.is_done(law_folder, settings)
+    assert not transfer.is_done(law_folder, dict(settings, seed=7))
+    assert not transfer.is_done(law_folder, dict(settings, targets=[-0.3]))
+
+
+def test_bad_sources_and_scenes_are_refused_by_name(tmp_path, capsys):
+    with pytest.raises(SystemExit):
+        transfer.main(["--source", "x=no_such_model.zip", "--scene", "surf_board_2d", "--out", str(tmp_path)])
+    assert "--source x" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        transfer.main(["--source", "paper's law=ode", "--scene", "surf_board_2d", "--out", str(tmp_path)])
+    assert "taken by a reference row" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        transfer.main(["--scene", "surf_board_2d=a,b", "--out", str(tmp_path)])
+    assert "must be numbers" in capsys.readouterr().err
+    with pytest.raises(SystemExit):
+        transfer.main(["--matrix-only", "--out", str(tmp_path / "empty")])
+    assert "no evaluations" in capsys.readouterr().err
