@@ -220,6 +220,7 @@ def matrix(out: Path, seed: int = 0, reps: int = REPS) -> dict[str, Any]:
                 "mean": s["mean"],
                 "mean_ci": s["mean_ci"],
                 "runs": int(m.size),
+                "runs_per_target": int(m.shape[0]),
                 "seeds": len(folders),
                 "held_to_end": held,
                 "targets": sorted(
@@ -250,7 +251,9 @@ def markdown(result: dict[str, Any], command: str | None = None) -> str:
         "Held error per run ((4.1), exit error held to the time limit; lower is better): IQM with its "
         f"stratified bootstrap 95 % interval ({result['reps']} resamples, rliable), (x law) = IQM / the "
         "law's IQM on that scene, P = probability that a run beats a run of the law on the same "
-        "target, held = runs that held the board to the time limit.",
+        "target, held = runs that held the board to the time limit. The intervals take in the "
+        "seeds and the starts; a row with one run per target has none (the env and the law are "
+        "deterministic: its runs differ only by their starts).",
         "",
         "| trained on \\ evaluated on | " + " | ".join(scenes) + " |",
         "|---|" + "---|" * len(scenes),
@@ -262,7 +265,11 @@ def markdown(result: dict[str, Any], command: str | None = None) -> str:
             if c is None:
                 parts.append("")
                 continue
-            text = f"{c['iqm']:.3f} [{c['iqm_ci'][0]:.3f}, {c['iqm_ci'][1]:.3f}]"
+            # one run per target: the stratified bootstrap has nothing to resample
+            if c["runs_per_target"] > 1:
+                text = f"{c['iqm']:.3f} [{c['iqm_ci'][0]:.3f}, {c['iqm_ci'][1]:.3f}]"
+            else:
+                text = f"{c['iqm']:.3f} (1 run per target: no interval)"
             if c.get("ratio_to_law") is not None and row != LAW_ROW:
                 text += f" (x{c['ratio_to_law']:.2f})"
             if "improvement" in c:

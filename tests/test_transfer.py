@@ -44,6 +44,7 @@ def test_the_matrix_holds_every_row_on_every_scene_and_resumes(tmp_path, cache, 
     assert (sheet["runs"], sheet["seeds"], sheet["targets"]) == (2, 2, [-0.3])
     law = result["cells"]["paper's law"]["surf_board_2d_stable"]
     assert law["ratio_to_law"] == pytest.approx(1.0) and "improvement" not in law
+    assert (law["runs_per_target"], stable["runs_per_target"]) == (1, 2)
     # a cell's mean is the mean of its folders' held errors, its ratio the IQMs' ratio
     errors = held_errors(out / "surf_board_2d_stable" / "nudged_s0") + held_errors(
         out / "surf_board_2d_stable" / "nudged_s1"
@@ -53,7 +54,10 @@ def test_the_matrix_holds_every_row_on_every_scene_and_resumes(tmp_path, cache, 
     assert 0.0 <= stable["improvement"]["p"] <= 1.0
     for name in ("transfer.md", "transfer.json", "transfer.png"):
         assert (out / name).stat().st_size > 0
-    assert "| nudged |" in (out / "transfer.md").read_text()
+    text = (out / "transfer.md").read_text()
+    lines = {line.split(" | ")[0]: line for line in text.splitlines() if line.startswith("| ")}
+    assert "1 run per target: no interval" in lines["| paper's law"]
+    assert "no interval" not in lines["| nudged"] and "P " in lines["| nudged"]
 
     # a rerun with the same settings evaluates nothing; a torn folder (no settings) is redone
     calls = []
