@@ -223,6 +223,10 @@ def matrix(out: Path, seed: int = 0, reps: int = REPS) -> dict[str, Any]:
                 "runs_per_target": int(m.shape[0]),
                 "seeds": len(folders),
                 "held_to_end": held,
+                # each seed's held (4.2): the mean over the targets of its held (4.1)
+                "held_4_2_per_seed": [
+                    float(json.loads((f / "summary.json").read_text())["eps_bar_held"]) for f in folders
+                ],
                 "targets": sorted(
                     {t for f in folders for t in json.loads((f / "transfer.json").read_text())["targets"]}
                 ),
@@ -251,9 +255,10 @@ def markdown(result: dict[str, Any], command: str | None = None) -> str:
         "Held error per run ((4.1), exit error held to the time limit; lower is better): IQM with its "
         f"stratified bootstrap 95 % interval ({result['reps']} resamples, rliable), (x law) = IQM / the "
         "law's IQM on that scene, P = probability that a run beats a run of the law on the same "
-        "target, held = runs that held the board to the time limit. The intervals take in the "
-        "seeds and the starts; a row with one run per target has none (the env and the law are "
-        "deterministic: its runs differ only by their starts).",
+        "target, held = runs that held the board to the time limit, (4.2) = each seed's held (4.2) "
+        "(its mean over the targets). The intervals take in the seeds and the starts; a row with "
+        "one run per target has none (the env and the law are deterministic: its runs differ "
+        "only by their starts).",
         "",
         "| trained on \\ evaluated on | " + " | ".join(scenes) + " |",
         "|---|" + "---|" * len(scenes),
@@ -275,6 +280,7 @@ def markdown(result: dict[str, Any], command: str | None = None) -> str:
             if "improvement" in c:
                 text += f", P {c['improvement']['p']:.2f}"
             text += f", held {c['held_to_end']}/{c['runs']}"
+            text += "; (4.2) " + " / ".join(f"{x:.3f}" for x in c["held_4_2_per_seed"])
             parts.append(text)
         lines.append(f"| {row} | " + " | ".join(parts) + " |")
     lines += ["", "Runs per cell and targets:", ""]

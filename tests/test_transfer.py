@@ -51,6 +51,10 @@ def test_the_matrix_holds_every_row_on_every_scene_and_resumes(tmp_path, cache, 
     )
     assert stable["mean"] == pytest.approx(np.mean(errors), rel=1e-12)
     assert stable["ratio_to_law"] == pytest.approx(stable["iqm"] / law["iqm"], rel=1e-12)
+    # each seed's held (4.2) is its mean over the targets (one run per target here)
+    assert stable["held_4_2_per_seed"] == pytest.approx(
+        [np.mean(held_errors(out / "surf_board_2d_stable" / f"nudged_s{k}")) for k in (0, 1)], rel=1e-12
+    )
     assert 0.0 <= stable["improvement"]["p"] <= 1.0
     for name in ("transfer.md", "transfer.json", "transfer.png"):
         assert (out / name).stat().st_size > 0
