@@ -29,6 +29,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import re
 import shlex
 import sys
@@ -48,6 +49,8 @@ REFERENCE_ROWS = (("paper's law", "law", "ode"), ("no control", "none", "none"))
 LAW_ROW = REFERENCE_ROWS[0][0]
 #: The matrix's column and row order, kept across invocations.
 ORDER_FILE = "order.json"
+#: An evaluation's claim by the process running it (its pid), removed when it is written.
+RUNNING_FILE = "running.pid"
 #: The bootstrap resamples of a cell's intervals (fewer than compare's 2,000: a matrix has many
 #: cells, and a cell's interval moves by about 1 % between 500 and 2,000).
 REPS = 500
@@ -89,13 +92,16 @@ def parse_scene(text: str) -> tuple[str, list[float] | None]:
 
 
 def plan(
-    sources: Sequence[tuple[str, list[str]]], scenes: Sequence[tuple[str, list[float] | None]]
+    sources: Sequence[tuple[str, list[str]]],
+    scenes: Sequence[tuple[str, list[float] | None]],
+    references: bool = True,
 ) -> list[tuple[str, str, str, str]]:
     """Every evaluation of the matrix: (scene, row name, folder name, policy), scene by scene
-    (the law and no control first, so a cell can be read against the law as soon as it is in)."""
+    (the law and no control first, so a cell can be read against the law as soon as it is in;
+    without ``references``, the sources only)."""
     items = []
     for scene, _ in scenes:
-        for row, folder, policy in REFERENCE_ROWS:
+        for row, folder, policy in REFERENCE_ROWS if references else ():
             items.append((scene, row, folder, policy))
         for name, policies in sources:
             for k, policy in enumerate(policies):
@@ -131,6 +137,24 @@ def is_done(folder: Path, settings: dict[str, Any]) -> bool:
         return json.loads(path.read_text()) == settings
     except json.JSONDecodeError:
         return False
+
+
+def claimed_elsewhere(folder: Path) -> bool:
+    """Whether another live process is running this evaluation (its ``RUNNING_FILE`` names a
+    process id that still exists): two invocations on one OUT then split the work."""
+    try:
+        pid = int((folder / RUNNING_FILE).read_text())
+    except (OSError, ValueError):
+        return False
+    if pid == os.getpid():
+        return False
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False  # a process that died mid-evaluation: redo it
+    except PermissionError:
+        pass
+    return True
 
 
 def run_evaluation(scene: str, policy: str, targets: Sequence[float], args: argparse.Namespace, folder: Path):
@@ -365,6 +389,11 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
     add_kick_args(ap, "start", 0.3, 0.5)
     add_profile_argument(ap)
     ap.add_argument("--matrix-only", action="store_true", help="rewrite the matrix from OUT; run nothing")
+    ap.add_argument(
+        "--sources-only",
+        action="store_true",
+        help="evaluate the sources only, not the law and no control (e.g. a second process on the same OUT)",
+    )
     ap.add_argument("--out", type=Path, required=True)
     args = ap.parse_args(argv)
     if args.episodes < 1:
@@ -382,17 +411,20 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
                 except (ValueError, ImportError) as e:
                     ap.error(f"--source {source}: {e}")
         targets_of = {scene: zs or args.targets for scene, zs in args.scene}
-        items = plan(args.source, args.scene)
+        items = plan(args.source, args.scene, references=not args.sources_only)
         remember_order(args.out, [scene for scene, _ in args.scene], [name for name, _ in args.source])
         for n, (scene, row, folder_name, policy) in enumerate(items, 1):
             folder = args.out / slug(scene) / folder_name
             settings = settings_of(scene, row, policy, targets_of[scene], args)
-            if is_done(folder, settings):
+            if is_done(folder, settings) or claimed_elsewhere(folder):
                 continue
             print(f"[{n}/{len(items)}] {row} ({policy}) on {scene}", flush=True)
+            folder.mkdir(parents=True, exist_ok=True)
             (folder / "transfer.json").unlink(missing_ok=True)
+            (folder / RUNNING_FILE).write_text(str(os.getpid()))
             run_evaluation(scene, policy, targets_of[scene], args, folder)
             (folder / "transfer.json").write_text(json.dumps(settings, indent=2) + "\n")
+            (folder / RUNNING_FILE).unlink(missing_ok=True)
             write_matrix(args.out, command)
     if not list(args.out.glob("*/*/transfer.json")):
         ap.error(f"{args.out} holds no evaluations yet")

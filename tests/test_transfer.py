@@ -92,3 +92,26 @@ def test_bad_sources_and_scenes_are_refused_by_name(tmp_path, capsys):
     with pytest.raises(SystemExit):
         transfer.main(["--matrix-only", "--out", str(tmp_path / "empty")])
     assert "no evaluations" in capsys.readouterr().err
+
+
+def test_an_evaluation_claimed_by_a_live_process_is_left_to_it(tmp_path):
+    import os
+    import subprocess
+    import sys
+
+    folder = tmp_path / "scene" / "row"
+    folder.mkdir(parents=True)
+    assert not transfer.claimed_elsewhere(folder)  # no claim
+    other = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(30)"])
+    try:
+        (folder / transfer.RUNNING_FILE).write_text(str(other.pid))
+        assert transfer.claimed_elsewhere(folder)
+    finally:
+        other.kill()
+        other.wait()
+    assert not transfer.claimed_elsewhere(folder)  # its process is gone: redo it
+    (folder / transfer.RUNNING_FILE).write_text(str(os.getpid()))
+    assert not transfer.claimed_elsewhere(folder)  # our own claim
+    # the sources-only plan leaves out the law and no control
+    rows = {r for _, r, _, _ in transfer.plan([("a", ["none"])], [("surf_board_2d", None)], references=False)}
+    assert rows == {"a"}
