@@ -37,9 +37,11 @@ def plot_z_of_t(episodes: Sequence[Episode], title: str, path: Path) -> Path:
 
 
 def plot_learning_curve(run_dir: Path, title: str) -> Path | None:
-    """``learning_curve.png`` of a training run: the mean evaluation return (EvalCallback's
-    ``evaluations.npz``, +- its standard deviation) and the training episodes' mean return
-    (``progress.csv``) against environment steps. None if neither was written yet."""
+    """``learning_curve.png`` of a training run, two panels against environment steps: the
+    mean evaluation return (EvalCallback's ``evaluations.npz``, +- its standard deviation) and
+    the training episodes' mean return (``progress.csv``); below, the episodes' mean length in
+    actions, the time the boards are held (a return alone misleads: an episode that ends early
+    sums fewer interval errors). None if neither file was written yet."""
     import csv
 
     import matplotlib
@@ -49,7 +51,7 @@ def plot_learning_curve(run_dir: Path, title: str) -> Path | None:
     import numpy as np
 
     run_dir = Path(run_dir)
-    fig, ax = plt.subplots(figsize=(6.4, 3.6))
+    fig, (ax, lax) = plt.subplots(2, 1, figsize=(6.4, 5.4), sharex=True, height_ratios=(3, 2))
     drawn = False
     progress = run_dir / "progress.csv"
     if progress.exists():
@@ -59,6 +61,10 @@ def plot_learning_curve(run_dir: Path, title: str) -> Path | None:
             x = [float(r["time/total_timesteps"]) for r in rows]
             y = [float(r["rollout/ep_rew_mean"]) for r in rows]
             ax.plot(x, y, lw=1, alpha=0.7, label="training episodes (mean return)")
+            if all(r.get("rollout/ep_len_mean") for r in rows):
+                lax.plot(
+                    x, [float(r["rollout/ep_len_mean"]) for r in rows], lw=1, alpha=0.7, label="training"
+                )
             drawn = True
     evaluations = run_dir / "evaluations.npz"
     if evaluations.exists():
@@ -67,15 +73,19 @@ def plot_learning_curve(run_dir: Path, title: str) -> Path | None:
         ax.errorbar(
             d["timesteps"], mean, yerr=std, fmt="o-", ms=3, capsize=2, label="evaluation (deterministic)"
         )
+        lax.plot(d["timesteps"], d["ep_lengths"].mean(axis=1), "o-", ms=3, label="evaluation")
         drawn = True
     if not drawn:
         plt.close(fig)
         return None
-    ax.set_xlabel("environment steps")
+    lax.set_xlabel("environment steps")
     ax.set_ylabel("return (-sum of interval errors, m)")
-    ax.set_title(title)
+    lax.set_ylabel("episode length (actions)")
+    ax.set_title(title, fontsize=10)
     ax.legend(fontsize=8)
+    lax.legend(fontsize=8)
     ax.grid(alpha=0.3)
+    lax.grid(alpha=0.3)
     path = run_dir / "learning_curve.png"
     fig.tight_layout()
     fig.savefig(path, dpi=120)
