@@ -28,6 +28,7 @@ the time limit) and ``transfer.png`` (the ratio to the law, a heat map).
 from __future__ import annotations
 
 import argparse
+import hashlib
 import json
 import os
 import re
@@ -51,6 +52,8 @@ LAW_ROW = REFERENCE_ROWS[0][0]
 ORDER_FILE = "order.json"
 #: An evaluation's claim by the process running it (its pid), removed when it is written.
 RUNNING_FILE = "running.pid"
+#: The cells' bootstrap statistics, keyed by the episodes they were computed from.
+CACHE_FILE = "cells_cache.json"
 #: The bootstrap resamples of a cell's intervals (fewer than compare's 2,000: a matrix has many
 #: cells, and a cell's interval moves by about 1 % between 500 and 2,000).
 REPS = 500
@@ -225,6 +228,29 @@ def matrix(out: Path, seed: int = 0, reps: int = REPS) -> dict[str, Any]:
     cells = read_cells(out)
     path = out / ORDER_FILE
     order = json.loads(path.read_text()) if path.is_file() else {"scenes": [], "rows": []}
+    # rliable's bootstrap runs in Python (about 50 s of CPU for a matrix of 20 cells): a cell
+    # whose episodes (and the law's) are unchanged is read back from the cache
+    cache_path = out / CACHE_FILE
+    try:
+        cache = json.loads(cache_path.read_text())
+    except (OSError, json.JSONDecodeError):
+        cache = {}
+    fresh: dict[str, Any] = {}
+
+    def statistics(m: np.ndarray, law: np.ndarray | None, folders: list[Path], refs: list[Path]) -> dict:
+        digest = hashlib.sha256(f"{seed} {reps}".encode())
+        for f in [*folders, None, *refs]:
+            digest.update(b"|" if f is None else (f / "episodes.csv").read_bytes())
+        key = digest.hexdigest()
+        if key not in cache:
+            s = interval_estimates({"row": m}, seed, reps)["row"]
+            found = {k: s[k] for k in ("iqm", "iqm_ci", "mean", "mean_ci")}
+            if law is not None:
+                found["improvement"] = improvement(m, law, seed, reps)
+            cache[key] = found
+        fresh[key] = cache[key]
+        return cache[key]
+
     result: dict[str, Any] = {
         "reps": reps,
         "scenes": ordered(list(cells), order["scenes"]),
@@ -236,7 +262,13 @@ def matrix(out: Path, seed: int = 0, reps: int = REPS) -> dict[str, Any]:
         law_iqm = None
         for row, folders in rows.items():
             m = score_matrix(folders)
-            s = interval_estimates({row: m}, seed, reps)[row]
+            pairs = (
+                row != LAW_ROW
+                and law is not None
+                and law.shape[1] == m.shape[1]
+                and m.shape[0] % law.shape[0] == 0
+            )
+            s = statistics(m, law if pairs else None, folders, rows[LAW_ROW] if pairs else [])
             held, total = held_to_the_end(folders)
             cell = {
                 "iqm": s["iqm"],
@@ -257,14 +289,15 @@ def matrix(out: Path, seed: int = 0, reps: int = REPS) -> dict[str, Any]:
             }
             if row == LAW_ROW:
                 law_iqm = s["iqm"]
-            elif law is not None and law.shape[1] == m.shape[1] and m.shape[0] % law.shape[0] == 0:
-                cell["improvement"] = improvement(m, law, seed, reps)
+            elif "improvement" in s:
+                cell["improvement"] = s["improvement"]
             result["cells"].setdefault(row, {})[scene] = cell
             if row not in result["rows"]:
                 result["rows"].append(row)
         for row in rows:
             cell = result["cells"][row][scene]
             cell["ratio_to_law"] = None if not law_iqm else cell["iqm"] / law_iqm
+    cache_path.write_text(json.dumps(fresh, indent=1) + "\n")
     # the reference rows first, then the sources in the order the commands named them
     refs = [r for r, _, _ in REFERENCE_ROWS if r in result["rows"]]
     result["rows"] = refs + ordered([r for r in result["rows"] if r not in refs], order["rows"])

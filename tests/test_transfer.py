@@ -51,9 +51,10 @@ def test_the_matrix_holds_every_row_on_every_scene_and_resumes(tmp_path, cache, 
     )
     assert stable["mean"] == pytest.approx(np.mean(errors), rel=1e-12)
     assert stable["ratio_to_law"] == pytest.approx(stable["iqm"] / law["iqm"], rel=1e-12)
-    # each seed's held (4.2) is its mean over the targets (one run per target here)
+    # each seed's held (4.2) is its mean over the targets (one run per target here; the CSV
+    # keeps 7 significant digits)
     assert stable["held_4_2_per_seed"] == pytest.approx(
-        [np.mean(held_errors(out / "surf_board_2d_stable" / f"nudged_s{k}")) for k in (0, 1)], rel=1e-12
+        [np.mean(held_errors(out / "surf_board_2d_stable" / f"nudged_s{k}")) for k in (0, 1)], rel=1e-6
     )
     assert 0.0 <= stable["improvement"]["p"] <= 1.0
     for name in ("transfer.md", "transfer.json", "transfer.png"):
@@ -62,6 +63,17 @@ def test_the_matrix_holds_every_row_on_every_scene_and_resumes(tmp_path, cache, 
     lines = {line.split(" | ")[0]: line for line in text.splitlines() if line.startswith("| ")}
     assert "1 run per target: no interval" in lines["| paper's law"]
     assert "no interval" not in lines["| nudged"] and "P " in lines["| nudged"]
+
+    # the matrix is read back from the cells' cache while their episodes are unchanged
+    from baselines import compare
+
+    def no_bootstrap(*a, **kw):
+        raise AssertionError("recomputed a cached cell")
+
+    with monkeypatch.context() as m:
+        m.setattr(compare, "interval_estimates", no_bootstrap)
+        m.setattr(compare, "improvement", no_bootstrap)
+        assert transfer.matrix(out)["cells"] == result["cells"]
 
     # a rerun with the same settings evaluates nothing; a torn folder (no settings) is redone
     calls = []
