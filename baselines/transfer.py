@@ -461,6 +461,9 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
             write_matrix(args.out, command)
     if not list(args.out.glob("*/*/transfer.json")):
         ap.error(f"{args.out} holds no evaluations yet")
+    if args.matrix_only and (args.out / "transfer.json").is_file():
+        # the command that ran the evaluations, not this redraw
+        command = json.loads((args.out / "transfer.json").read_text()).get("command") or command
     result = write_matrix(args.out, command)
     print((args.out / "transfer.md").read_text(), end="")
     print(f"wrote {args.out}/transfer.md, transfer.json, transfer.png")
