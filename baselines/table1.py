@@ -479,6 +479,7 @@ def main(argv: list[str] | None = None) -> str:
     against = None
     if args.against is not None:
         there = meta(args.against, "--against")
+
         # The same grid of the same scene; the numerics profile may differ (that is one thing
         # --against compares). A store from before the switch ran the paper's scheme.
         def grid(m: dict[str, Any]) -> dict[str, Any]:

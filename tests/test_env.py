@@ -474,8 +474,6 @@ def test_flow_blow_up_is_terminated_or_raised(cache):
             raiser.step(np.zeros(1, np.float32))
 
 
-
-
 def test_relaxation_blow_up_raises_project_exception(tmp_path):
     env = SurfEnv(overrides=["numerics.max_density_error=1e-9"], cache_dir=str(tmp_path), **SHORT)
     with pytest.raises(surf_env.BlowUpError, match="numerical blow-up at step 1 .*max_density_error"):

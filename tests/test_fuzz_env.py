@@ -21,6 +21,7 @@ def fast(n: int) -> settings:
     """n derandomized cases, no deadline (a reset may relax the scene), no health checks."""
     return settings(max_examples=n, deadline=None, suppress_health_check=list(HealthCheck), derandomize=True)
 
+
 anything = st.one_of(
     st.none(),
     st.booleans(),

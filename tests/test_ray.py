@@ -33,9 +33,7 @@ def _computed(runs):
 @pytest.fixture(scope="module")
 def cluster(tmp_path_factory):
     crash_flag = tmp_path_factory.mktemp("ray") / "crash_once"
-    backend = RayBackend(
-        "local", local_cpus=2, runtime_env={"env_vars": {CRASH_ONCE_ENV: str(crash_flag)}}
-    )
+    backend = RayBackend("local", local_cpus=2, runtime_env={"env_vars": {CRASH_ONCE_ENV: str(crash_flag)}})
     backend.connect()
     yield backend, crash_flag
     backend.shutdown()
