@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Z(t) of the board for each target, like the paper's Figure 7, from `surf-sim baseline` output.
 
-    python3 scripts/plot_board.py out/baseline -o out/baseline/z_of_t.png
+python3 scripts/plot_board.py out/baseline -o out/baseline/z_of_t.png
 """
 
 import argparse
@@ -26,7 +26,7 @@ def main(argv=None):
         sys.exit(f"no board_*.csv in {args.folder}")
     fig, ax = plt.subplots(figsize=(8, 4.5))
     for k, path in enumerate(files):
-        target = float(os.path.basename(path)[len("board_"):-len(".csv")])
+        target = float(os.path.basename(path)[len("board_") : -len(".csv")])
         rows = list(csv.DictReader(open(path)))
         t = [float(r["t"]) for r in rows]
         z = [float(r["z"]) for r in rows]

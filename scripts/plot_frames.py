@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """Side views of surf-sim VTK frames: points coloured by speed (fluid) or kind.
 
-    python3 scripts/plot_frames.py out/surf_flow_2d/frame_00003.vtu ... -o strip.png
+python3 scripts/plot_frames.py out/surf_flow_2d/frame_00003.vtu ... -o strip.png
 """
 
 import argparse

@@ -22,6 +22,7 @@ def main(argv=None):
     ap.add_argument("folder")
     ap.add_argument("-o", "--output", default=None)
     args = ap.parse_args(argv)
+
     def mu_of(path):
         return float(os.path.basename(path)[3:-4])
 

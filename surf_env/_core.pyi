@@ -72,9 +72,7 @@ class Env:
     ) -> npt.NDArray[np.float32]: ...
     def step(
         self, action: float
-    ) -> tuple[
-        npt.NDArray[np.float32], float, bool, bool, dict[str, Any], npt.NDArray[np.float64] | None
-    ]:
+    ) -> tuple[npt.NDArray[np.float32], float, bool, bool, dict[str, Any], npt.NDArray[np.float64] | None]:
         """One action a, mapped onto T (or dT) by the spec's t_range; ValueError if not finite."""
         ...
     def points(self) -> _SideView | None: ...

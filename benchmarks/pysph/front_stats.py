@@ -17,8 +17,7 @@ import sys
 import numpy as np
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-TABLE2 = os.path.join(HERE, "..", "..", "tests", "data",
-                      "mm1952_surge_front_n2_2_a2.25in_table2.csv")
+TABLE2 = os.path.join(HERE, "..", "..", "tests", "data", "mm1952_surge_front_n2_2_a2.25in_table2.csv")
 LATE_FROM = 2.0
 
 
@@ -70,14 +69,18 @@ def stats(path, table=TABLE2):
 def main():
     if len(sys.argv) < 2:
         sys.exit(__doc__.strip().splitlines()[0] + "\nusage: front_stats.py CSV...")
-    print("| file | front RMS vs M&M | max error | Z(3.33) (M&M 4.11) "
-          "| late dZ/dT run | late dZ/dT M&M | best delay in T | RMS once delayed |")
+    print(
+        "| file | front RMS vs M&M | max error | Z(3.33) (M&M 4.11) "
+        "| late dZ/dT run | late dZ/dT M&M | best delay in T | RMS once delayed |"
+    )
     print("|---|---:|---:|---:|---:|---:|---:|---:|")
     for path in sys.argv[1:]:
         s = stats(path)
-        print(f"| {os.path.basename(path)} | {100 * s['rms']:.2f}% | {100 * s['max']:+.1f}% "
-              f"| {s['z_last']:.3f} | {s['late_run']:.3f} ({100 * (s['late_run'] / s['late_mm'] - 1):+.1f}%) "
-              f"| {s['late_mm']:.3f} | {s['best_shift']:.3f} | {100 * s['rms_at_best_shift']:.2f}% |")
+        print(
+            f"| {os.path.basename(path)} | {100 * s['rms']:.2f}% | {100 * s['max']:+.1f}% "
+            f"| {s['z_last']:.3f} | {s['late_run']:.3f} ({100 * (s['late_run'] / s['late_mm'] - 1):+.1f}%) "
+            f"| {s['late_mm']:.3f} | {s['best_shift']:.3f} | {100 * s['rms_at_best_shift']:.2f}% |"
+        )
 
 
 if __name__ == "__main__":

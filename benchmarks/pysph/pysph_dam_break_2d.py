@@ -100,10 +100,21 @@ def read_case(path, per_a):
     if gravity[0] != 0.0 or abs(gravity[1] + G) > 1e-12:
         sys.exit(f"pysph_dam_break_2d.py: {path}: gravity must be [0, -{G}], got {gravity}")
     return dict(
-        a=a, per_a=per_a, ratio=ratio, dx=dx, h=h, hdx=h / dx, rho0=fluid["rho0"],
-        c0=fluid["speed_of_sound"], gamma=fluid.get("gamma", 7.0), gy=gravity[1],
-        dt=scene["time"]["dt"] * ratio, end=scene["time"]["end"],
-        fluid_box=(block["min"], block["max"]), wall_boxes=walls, tank_length=hi[0] - lo[0],
+        a=a,
+        per_a=per_a,
+        ratio=ratio,
+        dx=dx,
+        h=h,
+        hdx=h / dx,
+        rho0=fluid["rho0"],
+        c0=fluid["speed_of_sound"],
+        gamma=fluid.get("gamma", 7.0),
+        gy=gravity[1],
+        dt=scene["time"]["dt"] * ratio,
+        end=scene["time"]["end"],
+        fluid_box=(block["min"], block["max"]),
+        wall_boxes=walls,
+        tank_length=hi[0] - lo[0],
         wall_layers=round(thickness / dx),
     )
 
@@ -126,21 +137,33 @@ class DamBreak2D(Application):
         self.min_wall_gap = math.inf  # least distance of fluid to the first wall layer / dx
 
     def add_user_options(self, group):
-        group.add_argument("--per-a", type=float, dest="per_a", default=25.0,
-                           help="resolution a / dx (12.5, 25, 50)")
-        group.add_argument("--out", dest="out_csv", default=None,
-                           help="CSV of the front (T,Z) to write")
-        group.add_argument("--every", type=float, dest="every", default=1e-4,
-                           help="sample the front every this many seconds of simulated time "
-                                "(to the nearest step)")
-        group.add_argument("--integrator", choices=["pec", "epec"], default="pec",
-                           help="pec: configure_solver's default PECIntegrator (one evaluation "
-                                "a step); epec: EPECIntegrator (two)")
-        group.add_argument("--xsph-eps", type=float, dest="xsph_eps", default=None,
-                           help="change the eps of the scheme's XSPHCorrection (stock: 0.5); "
-                                "a departure from the stock scheme, for diagnosis only")
-        group.add_argument("--scene", dest="scene", default=SCENE,
-                           help="surf-sim's scene file of the case")
+        group.add_argument(
+            "--per-a", type=float, dest="per_a", default=25.0, help="resolution a / dx (12.5, 25, 50)"
+        )
+        group.add_argument("--out", dest="out_csv", default=None, help="CSV of the front (T,Z) to write")
+        group.add_argument(
+            "--every",
+            type=float,
+            dest="every",
+            default=1e-4,
+            help="sample the front every this many seconds of simulated time (to the nearest step)",
+        )
+        group.add_argument(
+            "--integrator",
+            choices=["pec", "epec"],
+            default="pec",
+            help="pec: configure_solver's default PECIntegrator (one evaluation "
+            "a step); epec: EPECIntegrator (two)",
+        )
+        group.add_argument(
+            "--xsph-eps",
+            type=float,
+            dest="xsph_eps",
+            default=None,
+            help="change the eps of the scheme's XSPHCorrection (stock: 0.5); "
+            "a departure from the stock scheme, for diagnosis only",
+        )
+        group.add_argument("--scene", dest="scene", default=SCENE, help="surf-sim's scene file of the case")
 
     def consume_user_options(self):
         o = self.options
@@ -152,23 +175,43 @@ class DamBreak2D(Application):
         # The values here are placeholders (h0, c0 ... are set in configure_scheme from the
         # scene); alpha = 0 is the default, overridable by the scheme's own --alpha option.
         return WCSPHScheme(
-            ["fluid"], ["wall"], dim=2, rho0=1000.0, c0=30.0, h0=1.0, hdx=1.3, gamma=7.0,
-            gy=-G, alpha=0.0, beta=0.0, tensile_correction=False, hg_correction=False,
-            update_h=False, delta_sph=False, summation_density=False,
+            ["fluid"],
+            ["wall"],
+            dim=2,
+            rho0=1000.0,
+            c0=30.0,
+            h0=1.0,
+            hdx=1.3,
+            gamma=7.0,
+            gy=-G,
+            alpha=0.0,
+            beta=0.0,
+            tensile_correction=False,
+            hg_correction=False,
+            update_h=False,
+            delta_sph=False,
+            summation_density=False,
         )
 
     def configure_scheme(self):
         c = self.case
-        self.scheme.configure(rho0=c["rho0"], c0=c["c0"], h0=c["h"], hdx=c["hdx"],
-                              gamma=c["gamma"], gy=c["gy"])
+        self.scheme.configure(
+            rho0=c["rho0"], c0=c["c0"], h0=c["h"], hdx=c["hdx"], gamma=c["gamma"], gy=c["gy"]
+        )
         # The stock integrator (configure_solver's default PECIntegrator, WCSPHStep for every
         # array), fixed dt, no damping, fixed h.
         from pysph.sph.integrator import EPECIntegrator, PECIntegrator
+
         integrator = EPECIntegrator if self.options.integrator == "epec" else PECIntegrator
         self.scheme.configure_solver(
-            kernel=CubicSpline(dim=2), integrator_cls=integrator, dt=c["dt"], tf=c["end"],
+            kernel=CubicSpline(dim=2),
+            integrator_cls=integrator,
+            dt=c["dt"],
+            tf=c["end"],
             adaptive_timestep=False,
-            n_damp=0, fixed_h=True, pfreq=10**9,
+            n_damp=0,
+            fixed_h=True,
+            pfreq=10**9,
         )
 
     def create_equations(self):
@@ -211,8 +254,7 @@ class DamBreak2D(Application):
         x, y = fluid.get("x", only_real_particles=True), fluid.get("y", only_real_particles=True)
         err = float(np.max(np.abs(rho / self.case["rho0"] - 1.0)))
         self.max_density_error = max(self.max_density_error, err)
-        gap = min(x.min() + 0.5 * dx, y.min() + 0.5 * dx,
-                  self.case["tank_length"] + 0.5 * dx - x.max()) / dx
+        gap = min(x.min() + 0.5 * dx, y.min() + 0.5 * dx, self.case["tank_length"] + 0.5 * dx - x.max()) / dx
         self.min_wall_gap = min(self.min_wall_gap, gap)
 
     def post_step(self, solver):
@@ -249,28 +291,43 @@ def main():
     integrator = type(app.solver.integrator).__name__
     steppers = sorted({type(v).__name__ for v in app.solver.integrator.steppers.values()})
     summary = {
-        "code": "pysph", "version": pysph.__version__, "per_a": c["per_a"], "dx": c["dx"],
-        "h": c["h"], "dt": c["dt"], "end": t_end, "steps": app.solver.count,
+        "code": "pysph",
+        "version": pysph.__version__,
+        "per_a": c["per_a"],
+        "dx": c["dx"],
+        "h": c["h"],
+        "dt": c["dt"],
+        "end": t_end,
+        "steps": app.solver.count,
         "fluid": int(fluid.get_number_of_particles()),
         "wall": int(app.particles[1].get_number_of_particles()),
-        "wall_layers": c["wall_layers"], "alpha": s.alpha, "integrator": integrator,
+        "wall_layers": c["wall_layers"],
+        "alpha": s.alpha,
+        "integrator": integrator,
         "xsph_eps": app.xsph_eps,
-        "finite": finite, "setup_s": compiled - started, "solve_s": finished - compiled,
-        "front_end_Z": rows[-1][1], "max_density_error": app.max_density_error,
-        "min_wall_gap_dx": app.min_wall_gap, "openmp": bool(get_config().use_openmp),
+        "finite": finite,
+        "setup_s": compiled - started,
+        "solve_s": finished - compiled,
+        "front_end_Z": rows[-1][1],
+        "max_density_error": app.max_density_error,
+        "min_wall_gap_dx": app.min_wall_gap,
+        "openmp": bool(get_config().use_openmp),
     }
     if o.out_csv:
         from importlib.metadata import PackageNotFoundError, version
+
         versions = {}
         for name in ("compyle", "Cython"):
             try:
                 versions[name] = version(name)
             except PackageNotFoundError:
                 pass
-        threads = ("OpenMP, OMP_NUM_THREADS=" + os.environ.get("OMP_NUM_THREADS", "?")
-                   if summary["openmp"] else "serial")
-        nx, ny = (int(np.floor((hi - lo) / c["dx"] + 1e-9))
-                  for lo, hi in zip(*c["fluid_box"], strict=True))
+        threads = (
+            "OpenMP, OMP_NUM_THREADS=" + os.environ.get("OMP_NUM_THREADS", "?")
+            if summary["openmp"]
+            else "serial"
+        )
+        nx, ny = (int(np.floor((hi - lo) / c["dx"] + 1e-9)) for lo, hi in zip(*c["fluid_box"], strict=True))
         header = [
             f"PySPH {pysph.__version__} (stock scheme) on surf-sim's 2D Martin & Moyce dam break "
             f"(scenes/dam_break_2d.toml) at dx = a/{c['per_a']:g} = {c['dx']:.6g} m",
@@ -278,8 +335,8 @@ def main():
             f"{datetime.datetime.now().astimezone().isoformat(timespec='seconds')}, "
             f"Python {platform.python_version()}, numpy {np.__version__}, "
             f"compyle {versions.get('compyle', '?')}, Cython {versions.get('Cython', '?')}",
-            "command: " + shlex.join(["python", "benchmarks/pysph/pysph_dam_break_2d.py"]
-                                     + sys.argv[1:])
+            "command: "
+            + shlex.join(["python", "benchmarks/pysph/pysph_dam_break_2d.py"] + sys.argv[1:])
             + (f" (run by {os.environ['MADE_BY']})" if os.environ.get("MADE_BY") else ""),
             "scheme: " + settings,
             f"integrator: {integrator} with {', '.join(steppers)} (fluid and walls); "

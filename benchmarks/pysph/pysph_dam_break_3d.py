@@ -59,8 +59,13 @@ def read_case(path):
         sys.exit(f"pysph_dam_break_3d.py: {path}: box velocities are not reproduced")
     fluid = scene["fluid"]
     return dict(
-        dx=fluid["spacing"], h=fluid["h"], rho0=fluid["rho0"], c0=fluid["speed_of_sound"],
-        gamma=fluid.get("gamma", 7.0), gravity=scene["time"]["gravity"], dt=scene["time"]["dt"],
+        dx=fluid["spacing"],
+        h=fluid["h"],
+        rho0=fluid["rho0"],
+        c0=fluid["speed_of_sound"],
+        gamma=fluid.get("gamma", 7.0),
+        gravity=scene["time"]["gravity"],
+        dt=scene["time"]["dt"],
         fluid_boxes=[(b["min"], b["max"]) for b in scene["fluid_blocks"]],
         wall_boxes=[(b["min"], b["max"]) for b in scene["walls"]],
         z_period=(scene["domain"]["min"][2], scene["domain"]["max"][2]),
@@ -83,8 +88,14 @@ def particle_array(name, boxes, case):
     n = x.size
     props = ["uhalf", "vhalf", "whalf", "au", "av", "aw", "arho", "prho2"]
     pa = get_particle_array(
-        name=name, x=x, y=y, z=z, m=np.full(n, rho0 * dx**3), h=np.full(n, case["h"]),
-        rho=np.full(n, rho0), additional_props=props,
+        name=name,
+        x=x,
+        y=y,
+        z=z,
+        m=np.full(n, rho0 * dx**3),
+        h=np.full(n, case["h"]),
+        rho=np.full(n, rho0),
+        additional_props=props,
     )
     return pa
 
@@ -137,17 +148,50 @@ class Continuity(Equation):
     def initialize(self, d_idx, d_arho):
         d_arho[d_idx] = 0.0
 
-    def loop(self, d_idx, s_idx, d_rho, d_arho, s_m, s_rho, d_uhalf, d_vhalf, d_whalf,
-             s_uhalf, s_vhalf, s_whalf, DWIJ):
-        vdotdw = ((d_uhalf[d_idx] - s_uhalf[s_idx]) * DWIJ[0]
-                  + (d_vhalf[d_idx] - s_vhalf[s_idx]) * DWIJ[1]
-                  + (d_whalf[d_idx] - s_whalf[s_idx]) * DWIJ[2])
+    def loop(
+        self,
+        d_idx,
+        s_idx,
+        d_rho,
+        d_arho,
+        s_m,
+        s_rho,
+        d_uhalf,
+        d_vhalf,
+        d_whalf,
+        s_uhalf,
+        s_vhalf,
+        s_whalf,
+        DWIJ,
+    ):
+        vdotdw = (
+            (d_uhalf[d_idx] - s_uhalf[s_idx]) * DWIJ[0]
+            + (d_vhalf[d_idx] - s_vhalf[s_idx]) * DWIJ[1]
+            + (d_whalf[d_idx] - s_whalf[s_idx]) * DWIJ[2]
+        )
         d_arho[d_idx] += d_rho[d_idx] * s_m[s_idx] / s_rho[s_idx] * vdotdw
 
 
 class FluidDrift(IntegratorStep):
-    def stage1(self, d_idx, d_x, d_y, d_z, d_u, d_v, d_w, d_uhalf, d_vhalf, d_whalf,
-               d_au, d_av, d_aw, d_rho, d_arho, dt):
+    def stage1(
+        self,
+        d_idx,
+        d_x,
+        d_y,
+        d_z,
+        d_u,
+        d_v,
+        d_w,
+        d_uhalf,
+        d_vhalf,
+        d_whalf,
+        d_au,
+        d_av,
+        d_aw,
+        d_rho,
+        d_arho,
+        dt,
+    ):
         d_x[d_idx] += d_uhalf[d_idx] * dt
         d_y[d_idx] += d_vhalf[d_idx] * dt
         d_z[d_idx] += d_whalf[d_idx] * dt
@@ -182,17 +226,23 @@ class OneEvaluationLeapfrog(Integrator):
 def equations(case):
     eos = dict(rho0=case["rho0"], c0=case["c0"], gamma=case["gamma"])
     return [
-        Group(equations=[
-            TaitPressure(dest="fluid", sources=None, **eos),
-            TaitPressure(dest="wall", sources=None, **eos),
-        ]),
-        Group(equations=[
-            MomentumAndKick(dest="fluid", sources=["fluid", "wall"], gravity=case["gravity"]),
-        ]),
-        Group(equations=[
-            Continuity(dest="fluid", sources=["fluid", "wall"]),
-            Continuity(dest="wall", sources=["fluid"]),
-        ]),
+        Group(
+            equations=[
+                TaitPressure(dest="fluid", sources=None, **eos),
+                TaitPressure(dest="wall", sources=None, **eos),
+            ]
+        ),
+        Group(
+            equations=[
+                MomentumAndKick(dest="fluid", sources=["fluid", "wall"], gravity=case["gravity"]),
+            ]
+        ),
+        Group(
+            equations=[
+                Continuity(dest="fluid", sources=["fluid", "wall"]),
+                Continuity(dest="wall", sources=["fluid"]),
+            ]
+        ),
     ]
 
 
@@ -202,13 +252,15 @@ def main():
     parser.add_argument("--steps", type=int, default=30, help="timed steps (>= 1)")
     parser.add_argument("--warmup", type=int, default=10, help="untimed steps first (>= 0)")
     parser.add_argument("--openmp", action="store_true", help="OpenMP (threads: OMP_NUM_THREADS)")
-    parser.add_argument("--cache-nnps", action="store_true",
-                        help="cache the neighbour lists (PySPH's --cache-nnps)")
+    parser.add_argument(
+        "--cache-nnps", action="store_true", help="cache the neighbour lists (PySPH's --cache-nnps)"
+    )
     args = parser.parse_args()
     if args.steps < 1 or args.warmup < 0:
         sys.exit("pysph_dam_break_3d.py: --steps must be >= 1 and --warmup >= 0")
 
     from compyle.config import get_config
+
     get_config().use_openmp = args.openmp
 
     case = read_case(args.scene)
@@ -228,8 +280,14 @@ def main():
     zmin, zmax = case["z_period"]
     domain = DomainManager(zmin=zmin, zmax=zmax, periodic_in_z=True)
     # PySPH's default NNPS (Application: --nnps ll, no cache), with h fixed as it is here.
-    nnps = LinkedListNNPS(dim=3, particles=arrays, radius_scale=kernel.radius_scale,
-                          domain=domain, fixed_h=True, cache=args.cache_nnps)
+    nnps = LinkedListNNPS(
+        dim=3,
+        particles=arrays,
+        radius_scale=kernel.radius_scale,
+        domain=domain,
+        fixed_h=True,
+        cache=args.cache_nnps,
+    )
     a_eval.set_nnps(nnps)
     integrator.set_nnps(nnps)
     integrator.set_fixed_h(True)
@@ -250,17 +308,25 @@ def main():
     speed2 = (fluid.u**2 + fluid.v**2 + fluid.w**2)[real]
     rho = fluid.rho[real]
     finite = bool(np.isfinite(rho).all() and np.isfinite(speed2).all())
-    print(json.dumps({
-        "code": "pysph", "openmp": args.openmp,
-        "threads": int(os.environ.get("OMP_NUM_THREADS", "0")) if args.openmp else 1,
-        "fluid": int(fluid.get_number_of_particles(real=True)),
-        "wall": int(wall.get_number_of_particles(real=True)),
-        "dt": dt, "warmup": args.warmup, "steps": args.steps,
-        "s_per_step": elapsed / args.steps, "finite": finite,
-        "kinetic_energy": float(0.5 * np.sum(fluid.m[real] * speed2)),
-        "max_density_error": float(np.max(np.abs(rho / rho0 - 1.0))),
-        "max_speed": float(np.sqrt(np.max(speed2))),
-    }))
+    print(
+        json.dumps(
+            {
+                "code": "pysph",
+                "openmp": args.openmp,
+                "threads": int(os.environ.get("OMP_NUM_THREADS", "0")) if args.openmp else 1,
+                "fluid": int(fluid.get_number_of_particles(real=True)),
+                "wall": int(wall.get_number_of_particles(real=True)),
+                "dt": dt,
+                "warmup": args.warmup,
+                "steps": args.steps,
+                "s_per_step": elapsed / args.steps,
+                "finite": finite,
+                "kinetic_energy": float(0.5 * np.sum(fluid.m[real] * speed2)),
+                "max_density_error": float(np.max(np.abs(rho / rho0 - 1.0))),
+                "max_speed": float(np.sqrt(np.max(speed2))),
+            }
+        )
+    )
 
 
 if __name__ == "__main__":
