@@ -173,9 +173,13 @@ def compare(groups: dict[str, list[Path]], reference: str, seed: int = 0, reps: 
     for name, folders in groups.items():
         if len(folders) > 1:
             # score_matrix stacked the folders' equal blocks in order: each seed is its block
+            # a folder is named by its last part, or by its path where two share that part
+            # (the same seed's evaluations from several start sets)
+            names = [Path(f).name for f in folders]
             for f, block in zip(folders, np.split(errors[name], len(folders)), strict=True):
-                rows[f"{name}: {Path(f).name}"] = block
-                row_folders[f"{name}: {Path(f).name}"] = [str(f)]
+                label = Path(f).name if names.count(Path(f).name) == 1 else str(f)
+                rows[f"{name}: {label}"] = block
+                row_folders[f"{name}: {label}"] = [str(f)]
     shapes = {name: m.shape[1] for name, m in rows.items()}
     if len(set(shapes.values())) != 1:
         raise ValueError(f"the policies were evaluated on different numbers of targets: {shapes}")
@@ -186,7 +190,10 @@ def compare(groups: dict[str, list[Path]], reference: str, seed: int = 0, reps: 
     for name, m in tqdm(rows.items(), desc="bootstrap", unit="policy", leave=False):
         s = stats[name] = interval_estimates({name: m}, seed, reps)[name]
         s["folders"] = row_folders[name]
-        if name != reference:
+        # the reference's runs pair with a policy's only in whole blocks: a group that does not
+        # pair is refused (improvement raises); one folder of a group may have fewer runs per
+        # target than a reference of several, and then gets no P(better)
+        if name != reference and (name in groups or m.shape[0] % ref.shape[0] == 0):
             s["improvement"] = improvement(m, ref, seed, reps)
     for s in stats.values():
         s["iqm_ratio"] = s["iqm"] / stats[reference]["iqm"]

@@ -124,3 +124,24 @@ def test_the_command_writes_table_json_and_profile(tmp_path, folders):
     assert (out / "profile.png").stat().st_size > 10_000
     with pytest.raises(SystemExit):
         cmp.main(["--reference", "law", "--out", str(out)])  # no =FOLDER
+
+
+def test_start_sets_of_one_seed_pool_and_unpaired_folders_get_no_p(tmp_path):
+    # Three start sets, each with one run per target: the law pooled over them (3 runs), a
+    # seed's folders of the same name under different sets kept apart, and a single folder
+    # (1 run) not paired with the 3-run law.
+    rng = np.random.default_rng(5)
+    groups: dict[str, list] = {"law": [], "s0": []}
+    for k in range(3):
+        groups["law"].append(
+            cmp.Path(write_eval(tmp_path / f"set{k}" / "law", 0.3 + 0.01 * rng.random((1, 5))))
+        )
+        groups["s0"].append(
+            cmp.Path(write_eval(tmp_path / f"set{k}" / "s0", 0.05 + 0.01 * rng.random((1, 5))))
+        )
+    result = cmp.compare(groups, "law", reps=100)
+    rows = result["policies"]
+    assert rows["s0"]["runs_per_task"] == 3 and rows["s0"]["improvement"]["p"] == 1.0
+    singles = [name for name in rows if name.startswith("s0: ")]
+    assert len(singles) == 3 and all("set" in name for name in singles)
+    assert all("improvement" not in rows[name] for name in singles)
