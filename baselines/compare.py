@@ -58,6 +58,18 @@ def read_runs(folder: Path) -> dict[float, list[float]]:
     return runs
 
 
+def held_to_the_end(folders: Sequence[Path]) -> tuple[int, int]:
+    """(runs that reached the time limit, runs) over the folders' episodes: beside a held error,
+    whether the board was held at all (a run that leaves early at a small error scores well)."""
+    held = total = 0
+    for folder in folders:
+        with (Path(folder) / "episodes.csv").open() as f:
+            for row in csv.DictReader(f):
+                total += 1
+                held += row.get("reason") == "time_limit"
+    return held, total
+
+
 def score_matrix(folders: Sequence[Path]) -> np.ndarray:
     """(runs, tasks) held errors of one policy: each folder's episodes stacked, tasks the
     targets in ascending order. Every folder must have the same targets and episodes per target."""
@@ -190,6 +202,7 @@ def compare(groups: dict[str, list[Path]], reference: str, seed: int = 0, reps: 
     for name, m in tqdm(rows.items(), desc="bootstrap", unit="policy", leave=False):
         s = stats[name] = interval_estimates({name: m}, seed, reps)[name]
         s["folders"] = row_folders[name]
+        s["held_to_end"] = list(held_to_the_end([Path(f) for f in row_folders[name]]))
         # the reference's runs pair with a policy's only in whole blocks: a group that does not
         # pair is refused (improvement raises); one folder of a group may have fewer runs per
         # target than a reference of several, and then gets no P(better)
@@ -206,12 +219,13 @@ def markdown(result: dict[str, Any]) -> str:
         "Held error per run ((4.1), exit error held; their mean over targets is the held (4.2)), "
         f"IQM and mean with stratified bootstrap 95 % intervals ({result['reps']:,} resamples; rliable);"
         f" ratio = IQM / IQM of {ref}; P(better) = probability that a run of the "
-        f"policy holds closer than a run of {ref} on the same target.",
+        f"policy holds closer than a run of {ref} on the same target; held to the end = runs that "
+        "reached the time limit (an early exit at a small error scores well by the held error).",
         "",
         "| policy | runs x targets | IQM [95 % CI] | ratio | mean [95 % CI] | P(better than "
         + ref
-        + ") [95 % CI] |",
-        "|---|---|---|---|---|---|",
+        + ") [95 % CI] | held to the end |",
+        "|---|---|---|---|---|---|---|",
     ]
     for name, s in result["policies"].items():
         imp = s.get("improvement")
@@ -219,7 +233,7 @@ def markdown(result: dict[str, Any]) -> str:
         lines.append(
             f"| {name} | {s['runs_per_task']} x {s['tasks']} | {s['iqm']:.4f} [{s['iqm_ci'][0]:.4f}, "
             f"{s['iqm_ci'][1]:.4f}] | {s['iqm_ratio']:.2f} | {s['mean']:.4f} [{s['mean_ci'][0]:.4f}, "
-            f"{s['mean_ci'][1]:.4f}] | {p} |"
+            f"{s['mean_ci'][1]:.4f}] | {p} | {s['held_to_end'][0]}/{s['held_to_end'][1]} |"
         )
     return "\n".join(lines) + "\n"
 

@@ -193,19 +193,6 @@ def read_cells(out: Path) -> dict[str, dict[str, list[Path]]]:
     return cells
 
 
-def held_to_the_end(folders: Sequence[Path]) -> tuple[int, int]:
-    """(runs that reached the time limit, runs) over the folders' episodes."""
-    import csv
-
-    held = total = 0
-    for f in folders:
-        with open(f / "episodes.csv", newline="") as fh:
-            for r in csv.DictReader(fh):
-                total += 1
-                held += r["reason"] == "time_limit"
-    return held, total
-
-
 def remember_order(out: Path, scenes: Sequence[str], rows: Sequence[str]) -> None:
     """Adds scenes and rows to OUT/order.json (the matrix's column and row order: the order the
     commands named them in, over every invocation)."""
@@ -223,7 +210,7 @@ def ordered(found: Sequence[str], order: Sequence[str]) -> list[str]:
 
 def matrix(out: Path, seed: int = 0, reps: int = REPS) -> dict[str, Any]:
     """The cells of every (row, scene) evaluated under OUT, against the law on each scene."""
-    from .compare import improvement, interval_estimates, score_matrix
+    from .compare import held_to_the_end, improvement, interval_estimates, score_matrix
 
     cells = read_cells(out)
     path = out / ORDER_FILE

@@ -104,6 +104,8 @@ def test_mismatched_evaluations_are_refused_by_folder(tmp_path, folders):
 
 def test_the_command_writes_table_json_and_profile(tmp_path, folders):
     groups, _, _ = folders
+    episodes = cmp.Path(groups["law"][0]) / "episodes.csv"
+    episodes.write_text(episodes.read_text().replace("time_limit", "left_domain", 1))
     out = tmp_path / "cmp"
     cmp.main(
         [
@@ -119,6 +121,9 @@ def test_the_command_writes_table_json_and_profile(tmp_path, folders):
     )
     table = (out / "compare.md").read_text()
     assert "| learned | 15 x 5 |" in table and "| law | 5 x 5 |" in table
+    # every synthetic run reached the time limit but the one of the law's made to leave early
+    rows = {line.split(" | ")[0]: line for line in table.splitlines() if line.startswith("| ")}
+    assert rows["| law"].endswith("| 24/25 |") and rows["| learned"].endswith("| 75/75 |")
     result = json.loads((out / "compare.json").read_text())
     assert result["reference"] == "law" and result["reps"] == 100
     assert (out / "profile.png").stat().st_size > 10_000
