@@ -121,11 +121,17 @@ def interval_estimates(
     }
 
 
+def pairs_with(errors: np.ndarray, reference: np.ndarray) -> bool:
+    """Whether the reference's runs pair with a policy's: the same tasks, and the policy's runs
+    whole blocks of the reference's (one per seed evaluated from the same starts)."""
+    return errors.shape[1] == reference.shape[1] and errors.shape[0] % reference.shape[0] == 0
+
+
 def improvement(errors: np.ndarray, reference: np.ndarray, seed: int = 0, reps: int = REPS) -> dict[str, Any]:
     """P(a run of the policy holds closer than a run of the reference on the same task), with its
     interval. The reference's runs are tiled to pair with each block of the policy's."""
     rly, metrics = _rliable()
-    if errors.shape[0] % reference.shape[0] or errors.shape[1] != reference.shape[1]:
+    if not pairs_with(errors, reference):
         raise ValueError(f"runs x tasks {errors.shape} do not pair with the reference's {reference.shape}")
     tiled = np.tile(reference, (errors.shape[0] // reference.shape[0], 1))
     np.random.seed(seed)
@@ -206,7 +212,7 @@ def compare(groups: dict[str, list[Path]], reference: str, seed: int = 0, reps: 
         # the reference's runs pair with a policy's only in whole blocks: a group that does not
         # pair is refused (improvement raises); one folder of a group may have fewer runs per
         # target than a reference of several, and then gets no P(better)
-        if name != reference and (name in groups or m.shape[0] % ref.shape[0] == 0):
+        if name != reference and (name in groups or pairs_with(m, ref)):
             s["improvement"] = improvement(m, ref, seed, reps)
     for s in stats.values():
         s["iqm_ratio"] = s["iqm"] / stats[reference]["iqm"]

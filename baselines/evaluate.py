@@ -40,7 +40,7 @@ from .ode_policy import OdeLaw
 from .plots import plot_z_of_t
 from .policies import PolicySpec, policy_spec
 from .profiles import add_profile_argument
-from .start_kick import add_kick_args, start_kick
+from .start_kick import add_kick_args, kick_kwargs, start_kick
 from .sweep import HELD_RULE
 
 DEFAULT_SCENE = "surf_board_2d"
@@ -359,10 +359,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         control_interval=args.control_interval,
         cache_dir=args.cache_dir,
         threads=args.threads,
-        start_velocity=args.start_velocity,
-        start_pitch_rate=args.start_pitch_rate,
-        start_offset=args.start_offset,
-        start_pitch=args.start_pitch,
+        **kick_kwargs(args),
         backend=backend,
         profile=args.profile,
     )

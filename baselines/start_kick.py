@@ -30,6 +30,16 @@ def kick_argv(args: argparse.Namespace) -> list[str]:
     return [a for flag, attr, _, _ in KICK_FLAGS for a in (flag, str(getattr(args, attr)))]
 
 
+def kick_kwargs(args: argparse.Namespace) -> dict[str, float]:
+    """The kick flags of ``args`` as keywords (``SurfEnv``'s, ``evaluate``'s)."""
+    return {attr: getattr(args, attr) for _, attr, _, _ in KICK_FLAGS}
+
+
+def start_kick_of(args: argparse.Namespace) -> dict[str, float]:
+    """:func:`start_kick` of the kick flags of ``args`` (KICK_FLAGS is in its argument order)."""
+    return start_kick(*kick_kwargs(args).values())
+
+
 def start_kick(
     velocity: float, pitch_rate: float, offset: float = 0.0, pitch: float = 0.0
 ) -> dict[str, float]:

@@ -57,7 +57,7 @@ from typing import Any
 import numpy as np
 
 from .profiles import add_profile_argument, profile_in_force
-from .start_kick import add_kick_args, start_kick
+from .start_kick import add_kick_args, kick_kwargs, start_kick_of
 
 DEFAULT_SCENE = "surf_board_2d"
 #: The progress bar's resolution (per mille of the budget).
@@ -650,10 +650,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         num_threads=args.threads,
         # the early-end charge is the return of staying, at the agent's gamma (1: undiscounted)
         discount=charge_discount,
-        start_velocity=args.start_velocity,
-        start_pitch_rate=args.start_pitch_rate,
-        start_offset=args.start_offset,
-        start_pitch=args.start_pitch,
+        **kick_kwargs(args),
     )
     if args.vec_env == "native":
         venv = VecMonitor(surf_env.make_sb3_vec_env(num_envs, **env_kw))
@@ -839,9 +836,7 @@ def main(argv: list[str] | None = None) -> dict[str, Any]:
         "charge_discount": charge_discount,
         "normalize": normalize,
         "frame_stack": frame_stack,
-        "start_kick": start_kick(
-            args.start_velocity, args.start_pitch_rate, args.start_offset, args.start_pitch
-        ),
+        "start_kick": start_kick_of(args),
         "vec_env": args.vec_env,
         "steps_trained": int(model.num_timesteps),  # in all, with those of --init-from
         "steps_this_run": int(model.num_timesteps) - start_steps,  # this sitting's

@@ -43,7 +43,7 @@ import numpy as np
 from .metrics import PAPER_TARGETS
 from .policies import policy_spec
 from .profiles import add_profile_argument
-from .start_kick import add_kick_args, start_kick
+from .start_kick import add_kick_args, kick_kwargs, start_kick_of
 
 #: The rows every scene gets besides the sources: (row name, folder, policy).
 REFERENCE_ROWS = (("paper's law", "law", "ode"), ("no control", "none", "none"))
@@ -126,9 +126,7 @@ def settings_of(
         "seed": args.seed,
         "episode_time": args.episode_time,
         "profile": args.profile,
-        "start_kick": start_kick(
-            args.start_velocity, args.start_pitch_rate, args.start_offset, args.start_pitch
-        ),
+        "start_kick": start_kick_of(args),
     }
 
 
@@ -174,10 +172,7 @@ def run_evaluation(scene: str, policy: str, targets: Sequence[float], args: argp
         episode_time=args.episode_time,
         cache_dir=args.cache_dir,
         threads=args.threads,
-        start_velocity=args.start_velocity,
-        start_pitch_rate=args.start_pitch_rate,
-        start_offset=args.start_offset,
-        start_pitch=args.start_pitch,
+        **kick_kwargs(args),
         profile=args.profile,
     )
     summary["policy"] = policy
@@ -193,14 +188,19 @@ def read_cells(out: Path) -> dict[str, dict[str, list[Path]]]:
     return cells
 
 
-def remember_order(out: Path, scenes: Sequence[str], rows: Sequence[str]) -> None:
-    """Adds scenes and rows to OUT/order.json (the matrix's column and row order: the order the
-    commands named them in, over every invocation)."""
+def read_order(out: Path) -> dict[str, list[str]]:
+    """OUT/order.json: the matrix's column and row order, the order the commands named them in
+    over every invocation."""
     path = out / ORDER_FILE
-    order = json.loads(path.read_text()) if path.is_file() else {"scenes": [], "rows": []}
+    return json.loads(path.read_text()) if path.is_file() else {"scenes": [], "rows": []}
+
+
+def remember_order(out: Path, scenes: Sequence[str], rows: Sequence[str]) -> None:
+    """Adds scenes and rows to OUT/order.json (:func:`read_order`)."""
+    order = read_order(out)
     for key, new in (("scenes", scenes), ("rows", rows)):
         order[key] += [x for x in new if x not in order[key]]
-    path.write_text(json.dumps(order, indent=2) + "\n")
+    (out / ORDER_FILE).write_text(json.dumps(order, indent=2) + "\n")
 
 
 def ordered(found: Sequence[str], order: Sequence[str]) -> list[str]:
@@ -210,11 +210,10 @@ def ordered(found: Sequence[str], order: Sequence[str]) -> list[str]:
 
 def matrix(out: Path, seed: int = 0, reps: int = REPS) -> dict[str, Any]:
     """The cells of every (row, scene) evaluated under OUT, against the law on each scene."""
-    from .compare import held_to_the_end, improvement, interval_estimates, score_matrix
+    from .compare import held_to_the_end, improvement, interval_estimates, pairs_with, score_matrix
 
     cells = read_cells(out)
-    path = out / ORDER_FILE
-    order = json.loads(path.read_text()) if path.is_file() else {"scenes": [], "rows": []}
+    order = read_order(out)
     # rliable's bootstrap runs in Python (about 50 s of CPU for a matrix of 20 cells): a cell
     # whose episodes (and the law's) are unchanged is read back from the cache
     cache_path = out / CACHE_FILE
@@ -249,14 +248,9 @@ def matrix(out: Path, seed: int = 0, reps: int = REPS) -> dict[str, Any]:
         law_iqm = None
         for row, folders in rows.items():
             m = score_matrix(folders)
-            pairs = (
-                row != LAW_ROW
-                and law is not None
-                and law.shape[1] == m.shape[1]
-                and m.shape[0] % law.shape[0] == 0
-            )
+            pairs = row != LAW_ROW and law is not None and pairs_with(m, law)
             s = statistics(m, law if pairs else None, folders, rows[LAW_ROW] if pairs else [])
-            held, total = held_to_the_end(folders)
+            held, _ = held_to_the_end(folders)
             cell = {
                 "iqm": s["iqm"],
                 "iqm_ci": s["iqm_ci"],
