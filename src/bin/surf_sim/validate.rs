@@ -420,7 +420,9 @@ fn dam_break_study(
 /// Buchner's sensors against their records (`validation::buchner`), at each spacing: impact,
 /// peak, plateau, RMS difference; the orders of the RMS. The verdict, at the finest spacing
 /// run: P1's impact time within 5 % of the record's and its plateau within 15 %, P2 wet with
-/// its impact within 10 % (the 6 mm point is reported only).
+/// its impact within 10 % (the 6 mm point is reported only). The impacts are the first
+/// crossings, as the issue states them; the smoothed ones (`Features::impact_time_smoothed`,
+/// record and run alike) are printed beside them.
 fn buchner_study(out: &Path, base: &SceneConfig, spacings: &[f64]) -> Result<Verdict, SimError> {
     let height = base.fluid_blocks[0].max[1] - base.fluid_blocks[0].min[1];
     println!(
@@ -429,8 +431,15 @@ fn buchner_study(out: &Path, base: &SceneConfig, spacings: &[f64]) -> Result<Ver
     for sensor in &buchner::SENSORS {
         let f = buchner::Features::of(&buchner::record(sensor.record), sensor);
         println!(
-            "  Buchner {} (for {}): impact at t sqrt(g/H) = {:.2}, peak {:.3}, plateau {:.3} over {:.1}-{:.1}",
-            sensor.record, sensor.probe, f.impact_time, f.peak, f.plateau, sensor.plateau.0, sensor.plateau.1
+            "  Buchner {} (for {}): impact at t sqrt(g/H) = {:.2} (smoothed {:.2}), peak {:.3}, plateau {:.3} over {:.1}-{:.1}",
+            sensor.record,
+            sensor.probe,
+            f.impact_time,
+            f.impact_time_smoothed,
+            f.peak,
+            f.plateau,
+            sensor.plateau.0,
+            sensor.plateau.1
         );
     }
     let mut csv = String::from("dx,sensor,t_sqrt_g_over_H,p_over_rho_g_H\n");
@@ -451,10 +460,12 @@ fn buchner_study(out: &Path, base: &SceneConfig, spacings: &[f64]) -> Result<Ver
         for (k, s) in r.sensors.iter().enumerate() {
             let relative = |sph: f64, exp: f64| 100.0 * (sph / exp - 1.0);
             println!(
-                "    {:>6}: impact {:.2} ({:+.1} %), peak {:.3}, plateau {:.3} ({:+.1} %); RMS difference over the record {:.3} rho g H",
+                "    {:>6}: impact {:.2} ({:+.1} %; smoothed {:.2}, {:+.1} %), peak {:.3}, plateau {:.3} ({:+.1} %); RMS difference over the record {:.3} rho g H",
                 s.sensor.probe,
                 s.sph.impact_time,
                 relative(s.sph.impact_time, s.experiment.impact_time),
+                s.sph.impact_time_smoothed,
+                relative(s.sph.impact_time_smoothed, s.experiment.impact_time_smoothed),
                 s.sph.peak,
                 s.sph.plateau,
                 relative(s.sph.plateau, s.experiment.plateau),

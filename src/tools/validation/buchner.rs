@@ -12,6 +12,11 @@
 //! Compared in the record's units, t sqrt(g / H) and p / (rho0 g H): the impact time (the
 //! first time the sensor reads more than 0.1), the peak (over the sensor's peak window), the
 //! plateau (the mean over the sensor's plateau window) and the RMS difference over the record.
+//! The impact is also read at the record's resolution ([`Features::impact_time_smoothed`],
+//! reported beside the verdict's first crossing): the record, digitised from a figure with
+//! samples 0.04-0.12 apart, cannot show a burst shorter than that, while an SPH probe reads
+//! acoustic noise sample to sample (+-0.5-3.7 rho g H on P1 after the impact at H/40) whose
+//! first spike need not be where the mean pressure rises.
 
 use super::resolution::{interpolate, read_series};
 use crate::dim::D2;
@@ -77,11 +82,19 @@ pub fn record(name: &str) -> Vec<(f64, f64)> {
     read_series(text)
 }
 
+/// The window of the trailing mean the smoothed impact is read through, in t sqrt(g/H): about
+/// the spacing of the digitised records' samples.
+pub const SMOOTHING_WINDOW: f64 = 0.1;
+
 /// The features of one pressure signal, in the record's units.
 #[derive(Clone, Copy, Debug)]
 pub struct Features {
     /// The first time the pressure exceeds 0.1 rho g H (NaN: never, the sensor stayed dry).
     pub impact_time: f64,
+    /// The first time the mean of the signal over the trailing [`SMOOTHING_WINDOW`] exceeds
+    /// 0.1 rho g H (NaN: never). Read alike from a record and a run (the mean of the linear
+    /// interpolant), so a run's zero-mean noise does not count as an impact.
+    pub impact_time_smoothed: f64,
     /// The largest pressure over the sensor's peak window.
     pub peak: f64,
     /// The mean pressure over the sensor's plateau window.
@@ -104,6 +117,7 @@ impl Features {
             .collect();
         Features {
             impact_time,
+            impact_time_smoothed: smoothed_crossing(signal, SMOOTHING_WINDOW, 0.1),
             peak,
             plateau: plateau.iter().sum::<f64>() / plateau.len() as f64,
         }
@@ -113,6 +127,32 @@ impl Features {
     pub fn wet(&self) -> bool {
         self.impact_time.is_finite()
     }
+}
+
+/// The first time the trailing mean of `signal` (its linear interpolant) over `window`
+/// exceeds `level`, checked every window / 20 from the signal's start + `window` on.
+fn smoothed_crossing(signal: &[(f64, f64)], window: f64, level: f64) -> f64 {
+    const PARTS: usize = 20;
+    let (Some(first), Some(last)) = (signal.first(), signal.last()) else {
+        return f64::NAN;
+    };
+    if signal.len() < 2 {
+        return f64::NAN;
+    }
+    let step = window / PARTS as f64;
+    let mut t = first.0 + window;
+    while t <= last.0 {
+        // The trapezoidal mean over [t - window, t] of the interpolant.
+        let values: Vec<f64> = (0..=PARTS)
+            .map(|k| interpolate(signal, t - window + k as f64 * step))
+            .collect();
+        let mean = (values.iter().sum::<f64>() - 0.5 * (values[0] + values[PARTS])) / PARTS as f64;
+        if mean > level {
+            return t;
+        }
+        t += step;
+    }
+    f64::NAN
 }
 
 /// One sensor of a run against its record.
@@ -240,6 +280,32 @@ mod tests {
         assert!((f.impact_time - 4.86676).abs() < 1e-9, "{f:?}");
         assert!((f.peak - 0.235722).abs() < 1e-9, "{f:?}");
         assert!(f.plateau > 0.15 && f.plateau < 0.22, "{f:?}");
+        // Read through the trailing mean the smooth records cross later by under the window.
+        for (r, sensor) in [(&p1, &SENSORS[0]), (&p2, &SENSORS[1])] {
+            let f = Features::of(r, sensor);
+            let lag = f.impact_time_smoothed - f.impact_time;
+            assert!(lag > 0.0 && lag < SMOOTHING_WINDOW, "{f:?}");
+        }
+    }
+
+    #[test]
+    fn zero_mean_noise_is_no_smoothed_impact_but_a_sustained_rise_is() {
+        let sensor = &SENSORS[1];
+        // Spikes of +-1 every other sample (0.016 apart), then 0.3 from t = 4.
+        let signal: Vec<(f64, f64)> = (0..400)
+            .map(|k| {
+                let t = 0.016 * k as f64;
+                let spike = if k % 2 == 0 { 1.0 } else { -1.0 };
+                let p = if t < 4.0 { spike } else { 0.3 };
+                (t, p)
+            })
+            .collect();
+        let f = Features::of(&signal, sensor);
+        assert!(f.impact_time < 0.1, "{f:?}");
+        assert!(
+            f.impact_time_smoothed > 4.0 && f.impact_time_smoothed < 4.1,
+            "{f:?}"
+        );
     }
 
     #[test]
