@@ -82,6 +82,9 @@ pub fn record(name: &str) -> Vec<(f64, f64)> {
     read_series(text)
 }
 
+/// A sensor is hit once it reads more than this, in rho g H (both impact readings).
+pub const IMPACT_LEVEL: f64 = 0.1;
+
 /// The window of the trailing mean the smoothed impact is read through, in t sqrt(g/H): about
 /// the spacing of the digitised records' samples.
 pub const SMOOTHING_WINDOW: f64 = 0.1;
@@ -103,7 +106,10 @@ pub struct Features {
 
 impl Features {
     pub fn of(signal: &[(f64, f64)], sensor: &Sensor) -> Self {
-        let impact_time = signal.iter().find(|s| s.1 > 0.1).map_or(f64::NAN, |s| s.0);
+        let impact_time = signal
+            .iter()
+            .find(|s| s.1 > IMPACT_LEVEL)
+            .map_or(f64::NAN, |s| s.0);
         let peak = signal
             .iter()
             .filter(|s| s.0 < sensor.peak_before)
@@ -117,7 +123,7 @@ impl Features {
             .collect();
         Features {
             impact_time,
-            impact_time_smoothed: smoothed_crossing(signal, SMOOTHING_WINDOW, 0.1),
+            impact_time_smoothed: smoothed_crossing(signal, SMOOTHING_WINDOW, IMPACT_LEVEL),
             peak,
             plateau: plateau.iter().sum::<f64>() / plateau.len() as f64,
         }
@@ -133,20 +139,17 @@ impl Features {
 /// exceeds `level`, checked every window / 20 from the signal's start + `window` on.
 fn smoothed_crossing(signal: &[(f64, f64)], window: f64, level: f64) -> f64 {
     const PARTS: usize = 20;
-    let (Some(first), Some(last)) = (signal.first(), signal.last()) else {
-        return f64::NAN;
-    };
     if signal.len() < 2 {
         return f64::NAN;
     }
+    let (first, last) = (signal[0].0, signal[signal.len() - 1].0);
     let step = window / PARTS as f64;
-    let mut t = first.0 + window;
-    while t <= last.0 {
+    let mut t = first + window;
+    while t <= last {
         // The trapezoidal mean over [t - window, t] of the interpolant.
-        let values: Vec<f64> = (0..=PARTS)
-            .map(|k| interpolate(signal, t - window + k as f64 * step))
-            .collect();
-        let mean = (values.iter().sum::<f64>() - 0.5 * (values[0] + values[PARTS])) / PARTS as f64;
+        let at = |k: usize| interpolate(signal, t - window + k as f64 * step);
+        let inner: f64 = (1..PARTS).map(at).sum();
+        let mean = (inner + 0.5 * (at(0) + at(PARTS))) / PARTS as f64;
         if mean > level {
             return t;
         }
